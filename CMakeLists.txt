@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.16)
+project(burrow VERSION 0.1.0 LANGUAGES C CXX)
+
+# burrow: onboard real-time deployment controller for a Unitree Go2 in narrow pipes.
+# Each top-level folder is one library target (burrow_<folder> or burrow_drivers_<sub>);
+# executables land in ${CMAKE_BINARY_DIR}/bin.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(BURROW_BUILD_SIM "Build the MuJoCo fake Go2 (burrow-sim); not needed on the robot" ON)
+option(BURROW_BUILD_TESTS "Build the test suite" ON)
+option(BURROW_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(BURROW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BURROW_WERROR "Treat warnings as errors" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(BurrowOptions)
+include(BurrowDependencies)
+
+# The source tree's config/ is the default place for robot descriptions, deploy files and policies.
+set(BURROW_SOURCE_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+add_subdirectory(common)
+add_subdirectory(drivers)
+add_subdirectory(policy)
+add_subdirectory(controller)
+if(BURROW_BUILD_SIM)
+  add_subdirectory(sim_bridge)
+endif()
+add_subdirectory(tools)
+
+if(BURROW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BURROW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(GNUInstallDirs)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/burrow/config)

@@ -1,0 +1,101 @@
+# Every dependency is a Debian package. A missing one is a configure error naming the package,
+# so `apt-get install <name>` is always the fix (scripts/setup.sh installs them all).
+
+function(burrow_missing what debian_package)
+  message(FATAL_ERROR
+    "burrow: ${what} not found. Install it with:\n"
+    "    sudo apt-get install ${debian_package}\n"
+    "(or run scripts/setup.sh, which installs every dependency).")
+endfunction()
+
+find_package(PkgConfig QUIET)
+if(NOT PkgConfig_FOUND)
+  burrow_missing("pkg-config" "pkg-config")
+endif()
+
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+if(NOT TARGET Eigen3::Eigen)
+  burrow_missing("Eigen 3 (>= 3.3)" "libeigen3-dev")
+endif()
+
+find_package(yaml-cpp QUIET)
+if(NOT yaml-cpp_FOUND)
+  burrow_missing("yaml-cpp" "libyaml-cpp-dev")
+endif()
+# yaml-cpp 0.6 (Ubuntu 20.04) exports a plain `yaml-cpp` target, 0.7 (Debian 12) too.
+if(NOT TARGET yaml-cpp)
+  burrow_missing("yaml-cpp CMake target" "libyaml-cpp-dev")
+endif()
+
+find_package(CLI11 QUIET CONFIG)
+if(NOT CLI11_FOUND)
+  burrow_missing("CLI11" "libcli11-dev")
+endif()
+
+pkg_check_modules(URDFDOM QUIET IMPORTED_TARGET urdfdom)
+if(NOT URDFDOM_FOUND)
+  burrow_missing("urdfdom" "liburdfdom-dev")
+endif()
+
+find_package(CycloneDDS QUIET CONFIG)
+if(NOT CycloneDDS_FOUND)
+  burrow_missing("Cyclone DDS" "cyclonedds-dev")
+endif()
+find_program(BURROW_IDLC idlc)
+if(NOT BURROW_IDLC)
+  burrow_missing("Cyclone DDS IDL compiler (idlc)" "cyclonedds-tools")
+endif()
+
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio)
+if(NOT OpenCV_FOUND)
+  burrow_missing("OpenCV (core, imgproc, imgcodecs, videoio)" "libopencv-dev")
+endif()
+
+find_package(Protobuf QUIET)
+if(NOT Protobuf_FOUND)
+  burrow_missing("protobuf" "libprotobuf-dev protobuf-compiler")
+endif()
+find_package(ONNX QUIET CONFIG)
+if(NOT ONNX_FOUND)
+  burrow_missing("ONNX protobuf definitions" "libonnx-dev")
+endif()
+
+pkg_check_modules(SYSTEMD QUIET IMPORTED_TARGET libsystemd)
+if(NOT SYSTEMD_FOUND)
+  burrow_missing("libsystemd" "libsystemd-dev")
+endif()
+
+find_package(Threads REQUIRED)
+
+if(BURROW_BUILD_SIM)
+  find_package(mujoco QUIET CONFIG)
+  if(NOT mujoco_FOUND)
+    message(FATAL_ERROR
+      "burrow: MuJoCo not found (needed only for the fake robot, burrow-sim). Either install it:\n"
+      "    sudo apt-get install libmujoco-dev\n"
+      "or configure without the simulator: -DBURROW_BUILD_SIM=OFF (the robot does not need it).")
+  endif()
+endif()
+
+if(BURROW_BUILD_TESTS)
+  find_package(GTest QUIET)
+  if(NOT GTest_FOUND)
+    burrow_missing("GoogleTest" "libgtest-dev libgmock-dev")
+  endif()
+  # Tests and tools use Debian's python3 (python3-torch, python3-onnx, python3-numpy live there),
+  # not whatever interpreter comes first on PATH.
+  find_program(BURROW_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT BURROW_PYTHON)
+    find_program(BURROW_PYTHON python3)
+  endif()
+  if(NOT BURROW_PYTHON)
+    burrow_missing("Python 3 (tests and tools only)" "python3")
+  endif()
+endif()
+
+if(BURROW_BUILD_BENCH)
+  find_package(benchmark QUIET CONFIG)
+  if(NOT benchmark_FOUND)
+    burrow_missing("Google Benchmark" "libbenchmark-dev")
+  endif()
+endif()

@@ -1,0 +1,84 @@
+#pragma once
+// DeployConfig: everything that differs between the robot and the simulator, loaded from one YAML
+// file (config/deploy/go2.yaml, config/deploy/sim.yaml). The controller binary is the same in both
+// worlds; only this file changes. Loading validates every key, type and range and names the file and
+// key path on error; an unknown key is an error, so a misspelt safety limit cannot be ignored.
+
+#include <string>
+
+namespace burrow::controller {
+
+enum class CameraSource { kNone, kV4l2, kRealsense, kDds, kReplay };
+enum class JoystickSource { kNone, kGo2Remote, kEvdev, kKeyboard };
+
+struct DdsConfig {
+  int domain = 0;                  // DDS domain id, 0..232
+  std::string interface = "lo";    // network interface name (eth0 on the robot, lo in simulation)
+  bool release_sport_mode = true;  // release Unitree sport mode through motion_switcher before writing
+};
+
+struct CameraConfig {
+  CameraSource source = CameraSource::kNone;
+  std::string device = "auto";  // v4l2: "auto" or /dev/videoN; replay: recording directory
+  int width = 424;              // pixels
+  int height = 240;             // pixels
+  int fps = 30;                 // frames per second requested from the camera
+};
+
+struct JoystickConfig {
+  JoystickSource source = JoystickSource::kNone;
+  std::string device = "auto";   // evdev: "auto" or /dev/input/eventN
+  std::string profile = "xbox";  // evdev mapping profile name
+};
+
+// The control loop runs at the policy bundle's control_hz; only publishing is set here.
+struct RatesConfig {
+  double publish_hz = 50.0;  // rt/lowcmd publish rate, Hz; an integer multiple of the bundle's rate
+};
+
+struct SafetyConfig {
+  double lowstate_timeout_s = 0.05;      // LowState older than this -> Damping, s
+  double depth_stale_s = 0.3;            // depth output older than this is held, s
+  double depth_dead_s = 1.0;             // older than this -> slow to a stop, then Stand, s
+  double joystick_timeout_s = 0.1;       // joystick silent longer than this -> zero command, s
+  double max_roll_rad = 0.8;             // |roll| beyond this -> Damping, rad
+  double max_pitch_rad = 0.8;            // |pitch| beyond this -> Damping, rad
+  double joint_limit_margin_rad = 0.05;  // targets clamped this far inside the URDF limits, rad
+  int torque_limit_cycles = 10;          // cycles over the effort limit before Damping
+  double damping_kd = 5.0;               // joint damping in the Damping state, N*m*s/rad
+  double stand_up_duration_s = 2.0;      // StandUp and LieDown interpolation time, s
+};
+
+struct RealtimeConfig {
+  int sched_fifo_priority = 0;  // 0: normal scheduling; 1..99: SCHED_FIFO priority
+  int cpu = -1;                 // -1: no affinity; else the CPU the control loop is pinned to
+  bool lock_memory = false;     // mlockall(MCL_CURRENT | MCL_FUTURE) before the loop
+};
+
+struct LoggingConfig {
+  std::string directory = "logs";  // relative paths are relative to the working directory
+  int max_file_mb = 256;           // rotate a log file at this size, MiB
+  int max_total_mb = 2048;         // delete the oldest logs beyond this total, MiB
+};
+
+struct DeployConfig {
+  std::string file;               // the YAML this was loaded from
+  std::string robot_description;  // robot.yaml (absolute or relative to the working dir)
+  std::string policy;             // policy bundle directory
+  DdsConfig dds;
+  CameraConfig camera;
+  JoystickConfig joystick;
+  RatesConfig rates;
+  SafetyConfig safety;
+  RealtimeConfig realtime;
+  LoggingConfig logging;
+};
+
+// Loads and validates a deploy config; throws common::ConfigError naming file and key path.
+// Paths inside the file (robot.description, policy) are resolved relative to the file.
+DeployConfig LoadDeployConfig(const std::string& path);
+
+const char* ToString(CameraSource source);
+const char* ToString(JoystickSource source);
+
+}  // namespace burrow::controller

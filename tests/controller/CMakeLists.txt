@@ -1,0 +1,1 @@
+burrow_add_test(deploy_config_test SOURCES deploy_config_test.cc LIBS burrow_controller)

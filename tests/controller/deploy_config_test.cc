@@ -1,0 +1,138 @@
+#include "controller/deploy_config.h"
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/yaml_reader.h"
+
+namespace burrow::controller {
+namespace {
+
+const std::string kConfigDir = std::string(BURROW_SOURCE_DIR) + "/config/deploy";
+
+// A minimal valid config; tests append or replace lines to break one thing at a time.
+const char* kMinimal =
+    "robot_description: robot.yaml\n"
+    "policy: policies/p\n"
+    "dds:\n"
+    "  domain: 3\n"
+    "  interface: lo\n";
+
+class TempConfig {
+ public:
+  explicit TempConfig(const std::string& text) {
+    path_ = ::testing::TempDir() + "/deploy_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".yaml";
+    std::ofstream(path_) << text;
+  }
+  ~TempConfig() { std::remove(path_.c_str()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Loads `text` and returns the ConfigError message (empty if it loaded).
+std::string LoadError(const std::string& text, std::string* path_out = nullptr) {
+  TempConfig file(text);
+  if (path_out) *path_out = file.path();
+  try {
+    LoadDeployConfig(file.path());
+  } catch (const common::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DeployConfigTest, SimConfigLoadsForLoopback) {
+  const DeployConfig c = LoadDeployConfig(kConfigDir + "/sim.yaml");
+  EXPECT_EQ(c.dds.interface, "lo");
+  EXPECT_FALSE(c.dds.release_sport_mode);
+  EXPECT_EQ(c.camera.source, CameraSource::kDds);
+  EXPECT_DOUBLE_EQ(c.rates.publish_hz, 50.0);
+  EXPECT_EQ(c.robot_description, kConfigDir + "/../robots/go2/robot.yaml");
+}
+
+TEST(DeployConfigTest, RobotConfigUsesEth0DomainZeroAndReleasesSportMode) {
+  const DeployConfig c = LoadDeployConfig(kConfigDir + "/go2.yaml");
+  EXPECT_EQ(c.dds.interface, "eth0");
+  EXPECT_EQ(c.dds.domain, 0);
+  EXPECT_TRUE(c.dds.release_sport_mode);
+  EXPECT_EQ(c.camera.source, CameraSource::kV4l2);
+  EXPECT_EQ(c.realtime.sched_fifo_priority, 80);
+}
+
+TEST(DeployConfigTest, MinimalConfigGetsDocumentedDefaults) {
+  TempConfig file(kMinimal);
+  const DeployConfig c = LoadDeployConfig(file.path());
+  EXPECT_EQ(c.dds.domain, 3);
+  EXPECT_EQ(c.camera.source, CameraSource::kNone);
+  EXPECT_DOUBLE_EQ(c.safety.lowstate_timeout_s, SafetyConfig{}.lowstate_timeout_s);
+  EXPECT_DOUBLE_EQ(c.rates.publish_hz, RatesConfig{}.publish_hz);
+}
+
+TEST(DeployConfigTest, MissingFileIsNamed) {
+  try {
+    LoadDeployConfig("/nonexistent/deploy.yaml");
+    FAIL() << "expected ConfigError";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/deploy.yaml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DeployConfigTest, UnknownTopLevelKeyIsNamedWithFile) {
+  std::string path;
+  const std::string error = LoadError(std::string(kMinimal) + "polcy: typo\n", &path);
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("polcy: unknown key"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, UnknownNestedKeyIsNamedByPath) {
+  const std::string error = LoadError(std::string(kMinimal) + "safety:\n  max_tilt: 0.5\n");
+  EXPECT_NE(error.find("safety.max_tilt: unknown key"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, WrongTypeIsNamed) {
+  const std::string error =
+      LoadError("robot_description: r\npolicy: p\ndds:\n  domain: abc\n  interface: lo\n");
+  EXPECT_NE(error.find("dds.domain: expected an integer, got 'abc'"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, OutOfRangeValueIsNamed) {
+  const std::string error = LoadError(std::string(kMinimal) + "safety:\n  max_roll_rad: 7\n");
+  EXPECT_NE(error.find("safety.max_roll_rad: value 7 is out of range"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, DomainAboveDdsiMaximumIsRejected) {
+  const std::string error =
+      LoadError("robot_description: r\npolicy: p\ndds:\n  domain: 233\n  interface: lo\n");
+  EXPECT_NE(error.find("dds.domain"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, UnknownEnumValueListsTheAllowedOnes) {
+  const std::string error = LoadError(std::string(kMinimal) + "camera:\n  source: kinect\n");
+  EXPECT_NE(error.find("camera.source: unknown value 'kinect'"), std::string::npos) << error;
+  EXPECT_NE(error.find("v4l2"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, MissingRequiredKeyIsNamed) {
+  const std::string error = LoadError("policy: p\ndds:\n  domain: 0\n  interface: lo\n");
+  EXPECT_NE(error.find("robot_description: required key is missing"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, ControlRateBelongsToThePolicyBundle) {
+  const std::string error = LoadError(std::string(kMinimal) + "rates:\n  control_hz: 50\n");
+  EXPECT_NE(error.find("rates.control_hz: unknown key"), std::string::npos) << error;
+}
+
+TEST(DeployConfigTest, DeadDepthMustNotBeFresherThanStale) {
+  const std::string error =
+      LoadError(std::string(kMinimal) + "safety:\n  depth_stale_s: 0.5\n  depth_dead_s: 0.2\n");
+  EXPECT_NE(error.find("safety.depth_dead_s"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace burrow::controller
