@@ -60,6 +60,11 @@ if(NOT ONNX_FOUND)
   burrow_missing("ONNX protobuf definitions" "libonnx-dev")
 endif()
 
+find_package(nlohmann_json 3 QUIET CONFIG)
+if(NOT nlohmann_json_FOUND)
+  burrow_missing("nlohmann JSON" "nlohmann-json3-dev")
+endif()
+
 pkg_check_modules(SYSTEMD QUIET IMPORTED_TARGET libsystemd)
 if(NOT SYSTEMD_FOUND)
   burrow_missing("libsystemd" "libsystemd-dev")

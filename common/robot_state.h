@@ -19,7 +19,8 @@ struct RobotState {
   std::array<double, 3> imu_rpy{};                           // roll, pitch, yaw, rad
   JointVector q{};                                           // joint positions, rad
   JointVector dq{};                                          // joint velocities, rad/s
-  JointVector tau_estimate{};                                // estimated joint torques, N*m
+  JointVector ddq{};                                         // joint accelerations, rad/s^2
+  JointVector tau_est{};                                     // estimated joint torques, N*m
   std::array<double, kNumFeet> foot_force{};                 // foot contact force, sensor units
   uint32_t tick = 0;                                         // robot's ms tick of the sample
 };

@@ -9,6 +9,8 @@
 // programming language memory models?", MSPC 2012); on x86-64 and aarch64 these are plain loads.
 //
 // Exactly one thread may call Write(); any number may call Read()/version().
+// Read() gives up after kMaxReadAttempts overlapping writes instead of spinning forever: on one
+// core a SCHED_FIFO reader could otherwise spin on a writer it preempted mid-write.
 
 #include <atomic>
 #include <cstddef>
@@ -40,12 +42,13 @@ class SeqLock {
     sequence_.store(seq + 2, std::memory_order_release);
   }
 
-  // Copies the newest value into `out` and returns how many writes it reflects (0: nothing was
-  // ever written and `out` is left untouched). Any thread; lock-free, retries only while a write
-  // overlaps the copy. Real-time safe.
+  // Copies the newest value into `out` and returns how many writes it reflects. Returns 0 and
+  // leaves `out` untouched if nothing was written yet or a write overlapped every attempt (the
+  // caller keeps its previous copy and judges staleness by its own timestamps). Any thread;
+  // lock-free, bounded. Real-time safe.
   std::uint64_t Read(T* out) const {
     std::uint64_t staged[kWords];
-    for (;;) {
+    for (int attempt = 0; attempt < kMaxReadAttempts; ++attempt) {
       const std::uint64_t before = sequence_.load(std::memory_order_acquire);
       if (before == 0) return 0;
       if (before & 1u) continue;  // a write is in progress
@@ -56,12 +59,15 @@ class SeqLock {
         return before / 2;
       }
     }
+    return 0;
   }
 
   // Number of completed writes. Any thread; real-time safe.
   std::uint64_t version() const { return sequence_.load(std::memory_order_acquire) / 2; }
 
  private:
+  // A write takes well under a microsecond; this bounds a failed Read() to a few microseconds.
+  static constexpr int kMaxReadAttempts = 2000;
   static constexpr std::size_t kWords = (sizeof(T) + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
 
   std::atomic<std::uint64_t> sequence_{0};

@@ -62,6 +62,16 @@ JoystickConfig LoadJoystick(const YamlReader& r) {
   c.source = ParseEnum(r, "source", kJoystickSources, c.source);
   c.device = r.Get<std::string>("device", c.device);
   c.profile = r.Get<std::string>("profile", c.profile);
+  c.deadzone = r.GetInRange<double>("deadzone", 0.0, 0.9, c.deadzone);
+  c.expo = r.GetInRange<double>("expo", 0.0, 1.0, c.expo);
+  c.max_accel_vx = r.GetInRange<double>("max_accel_vx", 0.0, 100.0, c.max_accel_vx);
+  c.max_accel_vy = r.GetInRange<double>("max_accel_vy", 0.0, 100.0, c.max_accel_vy);
+  c.max_accel_wz = r.GetInRange<double>("max_accel_wz", 0.0, 100.0, c.max_accel_wz);
+  c.heading_hold = r.Get<bool>("heading_hold", c.heading_hold);
+  c.heading_gain = r.GetInRange<double>("heading_gain", 0.0, 20.0, c.heading_gain);
+  c.heading_max_rate = r.GetInRange<double>("heading_max_rate", 0.0, 5.0, c.heading_max_rate);
+  c.deadman = r.Get<bool>("deadman", c.deadman);
+  c.silence_timeout_s = r.GetInRange<double>("silence_timeout_s", 0.05, 10.0, c.silence_timeout_s);
   r.RejectUnknownKeys();
   return c;
 }
@@ -86,7 +96,19 @@ SafetyConfig LoadSafety(const YamlReader& r) {
       r.GetInRange<double>("joint_limit_margin_rad", 0.0, 0.5, c.joint_limit_margin_rad);
   c.torque_limit_cycles = r.GetInRange<int>("torque_limit_cycles", 1, 1000, c.torque_limit_cycles);
   c.damping_kd = r.GetInRange<double>("damping_kd", 0.0, 20.0, c.damping_kd);
-  c.stand_up_duration_s = r.GetInRange<double>("stand_up_duration_s", 0.2, 30.0, c.stand_up_duration_s);
+  c.max_target_step_rad = r.GetInRange<double>("max_target_step_rad", 0.001, 0.5, c.max_target_step_rad);
+  r.RejectUnknownKeys();
+  return c;
+}
+
+PostureConfig LoadPosture(const YamlReader& r) {
+  PostureConfig c;
+  c.kp = r.GetInRange<double>("kp", 1.0, 300.0, c.kp);
+  c.kd = r.GetInRange<double>("kd", 0.0, 30.0, c.kd);
+  c.stand_up_s = r.GetInRange<double>("stand_up_s", 0.2, 30.0, c.stand_up_s);
+  c.stand_s = r.GetInRange<double>("stand_s", 0.05, 10.0, c.stand_s);
+  c.lie_down_s = r.GetInRange<double>("lie_down_s", 0.2, 30.0, c.lie_down_s);
+  c.walk_exit_s = r.GetInRange<double>("walk_exit_s", 0.0, 5.0, c.walk_exit_s);
   r.RejectUnknownKeys();
   return c;
 }
@@ -123,6 +145,7 @@ DeployConfig LoadDeployConfig(const std::string& path) {
   config.joystick = root.Has("joystick") ? LoadJoystick(root.Child("joystick")) : JoystickConfig{};
   config.rates = root.Has("rates") ? LoadRates(root.Child("rates")) : RatesConfig{};
   config.safety = root.Has("safety") ? LoadSafety(root.Child("safety")) : SafetyConfig{};
+  config.posture = root.Has("posture") ? LoadPosture(root.Child("posture")) : PostureConfig{};
   config.realtime = root.Has("realtime") ? LoadRealtime(root.Child("realtime")) : RealtimeConfig{};
   config.logging = root.Has("logging") ? LoadLogging(root.Child("logging")) : LoggingConfig{};
   root.RejectUnknownKeys();

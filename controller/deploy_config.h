@@ -25,10 +25,21 @@ struct CameraConfig {
   int fps = 30;                 // frames per second requested from the camera
 };
 
+// Shaping, dead-man and loss detection: docs/joystick.md (drivers::input::ShaperConfig).
 struct JoystickConfig {
   JoystickSource source = JoystickSource::kNone;
-  std::string device = "auto";   // evdev: "auto" or /dev/input/eventN
-  std::string profile = "xbox";  // evdev mapping profile name
+  std::string device = "auto";     // evdev: "auto" or /dev/input/eventN
+  std::string profile = "xbox";    // evdev mapping profile name
+  double deadzone = 0.1;           // stick fraction around centre that gives zero, 0..0.9
+  double expo = 0.0;               // 0 linear .. 1 cubic stick response
+  double max_accel_vx = 1.0;       // m/s^2; 0: no limit
+  double max_accel_vy = 1.0;       // m/s^2; 0: no limit
+  double max_accel_wz = 2.0;       // rad/s^2; 0: no limit
+  bool heading_hold = false;       // hold the IMU yaw while the yaw stick is centred
+  double heading_gain = 1.0;       // heading hold: yaw rate per rad of error, 1/s
+  double heading_max_rate = 0.5;   // heading hold: largest yaw rate it commands, rad/s
+  bool deadman = false;            // R1 (RB) must be held for a non-zero command
+  double silence_timeout_s = 0.5;  // evdev: no event this long with a stick deflected -> inactive, s
 };
 
 // The control loop runs at the policy bundle's control_hz; only publishing is set here.
@@ -46,7 +57,18 @@ struct SafetyConfig {
   double joint_limit_margin_rad = 0.05;  // targets clamped this far inside the URDF limits, rad
   int torque_limit_cycles = 10;          // cycles over the effort limit before Damping
   double damping_kd = 5.0;               // joint damping in the Damping state, N*m*s/rad
-  double stand_up_duration_s = 2.0;      // StandUp and LieDown interpolation time, s
+  double max_target_step_rad = 0.05;     // largest posture target change per cycle, rad
+};
+
+// Posture control outside Walk: StandUp, Stand and LieDown interpolate from the measured pose to
+// the robot description's named poses under these gains.
+struct PostureConfig {
+  double kp = 60.0;           // stiffness in StandUp (ramped up from 0), Stand, LieDown, N*m/rad
+  double kd = 5.0;            // damping, N*m*s/rad
+  double stand_up_s = 2.0;    // StandUp: measured pose -> stand pose, s
+  double stand_s = 0.5;       // entering Stand from Walk: measured pose -> stand pose, s
+  double lie_down_s = 2.0;    // LieDown: measured pose -> lie_down pose, s
+  double walk_exit_s = 0.5;   // leaving Walk: policy runs with a zero command this long first, s
 };
 
 struct RealtimeConfig {
@@ -70,6 +92,7 @@ struct DeployConfig {
   JoystickConfig joystick;
   RatesConfig rates;
   SafetyConfig safety;
+  PostureConfig posture;
   RealtimeConfig realtime;
   LoggingConfig logging;
 };

@@ -1,28 +1,148 @@
-// burrow-controller: the onboard real-time controller of the Go2.
-#include <cstdio>
-#include <string>
-
+// burrow-controller: the onboard real-time controller of the Go2 (and of burrow-sim).
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "common/robot_model.h"
+#include "common/yaml_reader.h"
+#include "controller/control_loop.h"
+#include "controller/control_socket.h"
+#include "controller/dds_robot.h"
+#include "controller/deploy_config.h"
 #include "controller/preflight_check.h"
+#include "controller/realtime.h"
+#include "controller/run_log.h"
+#include "drivers/dds/motion_switcher.h"
+#include "policy/bundle.h"
+#include "policy/policy_runtime.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+
+std::string HeaderJson(const burrow::policy::PolicyBundle& bundle, const burrow::common::RobotModel& robot,
+                       const std::string& config_file) {
+  std::string joints;
+  for (const auto& name : robot.joint_names()) joints += (joints.empty() ? "\"" : ", \"") + name + "\"";
+  return "{\"config\": \"" + config_file + "\", \"policy\": \"" + bundle.name + "\", \"control_hz\": " +
+         std::to_string(bundle.control_hz) + ", \"record_bytes\": " +
+         std::to_string(sizeof(burrow::controller::LogRecord)) + ", \"joints_sdk_order\": [" + joints + "]}";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  namespace controller = burrow::controller;
   CLI::App app{
-      "burrow-controller: runs a policy bundle on a Unitree Go2 (or on burrow-sim) at the rate the "
-      "bundle declares, behind a safety supervisor."};
+      "burrow-controller: runs a policy bundle on a Unitree Go2 (or on burrow-sim) at the rate the bundle "
+      "declares, behind a safety supervisor. Starts in Passive; drive it with the joystick or burrow-ctl "
+      "(stand_up, walk, stand, lie_down, damp, passive, velocity VX VY WZ, status). Ctrl-C / SIGTERM damps "
+      "the joints, then exits."};
   std::string config_path;
   bool check_only = false;
+  bool lockstep = false;
+  int domain = -1;
+  std::string policy_dir;
+  std::string socket_path;
+  std::string log_dir;
+  double duration_s = 0.0;
+  double wait_state_s = 5.0;
   app.add_option("config", config_path, "deploy config YAML (config/deploy/go2.yaml, config/deploy/sim.yaml)")
       ->required();
   app.add_flag("--check", check_only,
-               "validate the deploy config, robot description and policy bundle without commanding "
-               "anything; prints a checklist, exit code 1 if any check fails");
+               "validate the deploy config, robot description and policy bundle without commanding anything; "
+               "prints a checklist, exit code 1 if any check fails");
+  app.add_flag("--lockstep", lockstep, "simulation only: pace the loop by burrow-sim's LowState ticks");
+  app.add_option("--domain", domain, "override dds.domain of the config")->check(CLI::Range(0, 232));
+  app.add_option("--policy", policy_dir, "override the config's policy bundle directory");
+  app.add_option("--control-socket", socket_path,
+                 "Unix socket for burrow-ctl (default /tmp/burrow-controller-<domain>.sock)");
+  app.add_option("--log-dir", log_dir, "override logging.directory of the config");
+  app.add_option("--duration", duration_s, "stop by itself after this many seconds of loop time (0: run until signalled)");
+  app.add_option("--wait-state", wait_state_s, "seconds to wait for the first LowState before giving up");
   CLI11_PARSE(app, argc, argv);
 
-  const bool ok = burrow::controller::PrintChecklist(burrow::controller::RunPreflightChecks(config_path));
-  if (check_only || !ok) return ok ? 0 : 1;
-  std::fprintf(stderr,
-               "burrow-controller: the control loop is not part of this build yet; only --check is "
-               "available.\n");
-  return 2;
+  const bool checks_ok = controller::PrintChecklist(controller::RunPreflightChecks(config_path));
+  if (check_only || !checks_ok) return checks_ok ? 0 : 1;
+
+  try {
+    controller::DeployConfig config = controller::LoadDeployConfig(config_path);
+    if (domain >= 0) config.dds.domain = domain;
+    if (!policy_dir.empty()) config.policy = policy_dir;
+    if (!log_dir.empty()) config.logging.directory = log_dir;
+    if (socket_path.empty()) socket_path = "/tmp/burrow-controller-" + std::to_string(config.dds.domain) + ".sock";
+
+    const burrow::common::RobotModel robot = burrow::common::RobotModel::FromConfig(config.robot_description);
+    burrow::policy::PolicyRuntime policy(burrow::policy::LoadPolicyBundle(config.policy, robot), robot);
+    const double control_hz = policy.bundle().control_hz;
+
+    controller::DdsRobot::Options io_options;
+    io_options.lockstep = lockstep;
+    io_options.repeat_period_s = config.rates.publish_hz > control_hz * 1.0001 ? 1.0 / config.rates.publish_hz : 0.0;
+    controller::DdsRobot robot_io(config.dds, io_options);
+    std::fprintf(stderr, "burrow-controller: DDS domain %d on %s, policy %s at %.0f Hz%s\n", config.dds.domain,
+                 config.dds.interface.c_str(), policy.bundle().name.c_str(), control_hz,
+                 lockstep ? " (lockstep)" : "");
+
+    if (config.dds.release_sport_mode) {
+      std::fprintf(stderr, "burrow-controller: releasing sport mode through motion_switcher...\n");
+      burrow::drivers::dds::MotionSwitcherClient(robot_io.participant()).ReleaseSportMode({});
+    }
+
+    // The robot (or simulator) must be there before anything is commanded.
+    burrow::common::RobotState state;
+    std::int64_t receive_ns = 0;
+    std::uint64_t sequence = 0;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_state_s);
+    while (!robot_io.ReadState(&state, &receive_ns, &sequence)) {
+      if (std::chrono::steady_clock::now() > give_up || g_stop.load()) {
+        std::fprintf(stderr,
+                     "burrow-controller: no LowState on rt/lowstate (domain %d, interface %s) within %.1f s: is the "
+                     "robot or burrow-sim running on this domain and interface? (burrow-dds check helps)\n",
+                     config.dds.domain, config.dds.interface.c_str(), wait_state_s);
+        return 1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (robot_io.other_writers() > 0) {
+      std::fprintf(stderr,
+                   "burrow-controller: WARNING: another participant writes rt/lowcmd; staying Passive until it "
+                   "stops (sport mode or a second controller?)\n");
+    }
+
+    controller::ControlSocket socket(socket_path);
+    controller::RunLog log(config.logging, HeaderJson(policy.bundle(), robot, config.file));
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime)) {
+      std::fprintf(stderr, "burrow-controller: WARNING: %s\n", warning.c_str());
+    }
+    std::fprintf(stderr, "burrow-controller: running; control socket %s\n", socket_path.c_str());
+
+    controller::LoopOptions options;
+    options.lockstep = lockstep;
+    options.duration_s = duration_s;
+    controller::ControlLoop loop(config, robot, &policy, &robot_io, &socket, &log, options);
+    const controller::LoopSummary summary = loop.Run(g_stop);
+    robot_io.Stop();
+    log.Close();
+    std::fprintf(stderr, "burrow-controller: stopped.\n%s", controller::FormatSummary(summary).c_str());
+    for (const std::string& file : log.files()) std::fprintf(stderr, "burrow-controller: log %s\n", file.c_str());
+    if (log.dropped() + log.lost() > 0) {
+      std::fprintf(stderr, "burrow-controller: WARNING: %llu log records dropped, %llu lost\n",
+                   static_cast<unsigned long long>(log.dropped()), static_cast<unsigned long long>(log.lost()));
+    }
+    return 0;
+  } catch (const burrow::common::ConfigError& e) {
+    std::fprintf(stderr, "burrow-controller: %s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "burrow-controller: %s\n", e.what());
+  }
+  return 1;
 }

@@ -1,6 +1,8 @@
 #include "controller/preflight_check.h"
 
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <sys/stat.h>
@@ -8,6 +10,8 @@
 #include "common/robot_model.h"
 #include "common/yaml_reader.h"
 #include "controller/deploy_config.h"
+#include "policy/bundle.h"
+#include "policy/policy_runtime.h"
 
 namespace burrow::controller {
 namespace {
@@ -17,14 +21,9 @@ bool IsDirectory(const std::string& path) {
   return stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode);
 }
 
-bool IsFile(const std::string& path) {
-  struct stat info {};
-  return stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
-}
-
-CheckResult CheckRobot(const DeployConfig& config) {
+CheckResult CheckRobot(const DeployConfig& config, std::optional<common::RobotModel>* robot_out) {
   try {
-    const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
+    const common::RobotModel& robot = robot_out->emplace(common::RobotModel::FromConfig(config.robot_description));
     std::ostringstream detail;
     detail << robot.joint_names().size() << " joints, " << robot.total_mass() << " kg, poses:";
     for (const std::string& pose : robot.PoseNames()) detail << " " << pose;
@@ -35,16 +34,29 @@ CheckResult CheckRobot(const DeployConfig& config) {
   }
 }
 
-CheckResult CheckPolicy(const DeployConfig& config) {
-  const std::string yaml = config.policy + "/policy.yaml";
+CheckResult CheckPolicy(const DeployConfig& config, const std::optional<common::RobotModel>& robot) {
+  if (!robot) return {"policy bundle", CheckStatus::kFail, "not checked: it needs a valid robot description"};
   if (!IsDirectory(config.policy)) {
     return {"policy bundle", CheckStatus::kFail,
             config.file + ": policy: no such directory '" + config.policy + "'"};
   }
-  if (!IsFile(yaml)) {
-    return {"policy bundle", CheckStatus::kFail, yaml + ": missing (a bundle needs its policy.yaml)"};
+  try {
+    // Constructing the runtime loads every graph and checks every binding against it.
+    const policy::PolicyRuntime runtime(policy::LoadPolicyBundle(config.policy, *robot), *robot);
+    const policy::PolicyBundle& b = runtime.bundle();
+    std::ostringstream detail;
+    detail << b.name << ": " << b.stages.size() << " stage(s) at " << b.control_hz << " Hz, observations";
+    for (const auto& obs : b.observations) detail << " " << obs.name << "[" << obs.size() << "]";
+    const double ratio = config.rates.publish_hz / b.control_hz;
+    if (ratio < 1.0 || std::fabs(ratio - std::round(ratio)) > 1e-9) {
+      return {"policy bundle", CheckStatus::kFail,
+              config.file + ": rates.publish_hz: " + std::to_string(config.rates.publish_hz) +
+                  " Hz is not an integer multiple of the policy's control_hz " + std::to_string(b.control_hz)};
+    }
+    return {"policy bundle", CheckStatus::kPass, detail.str()};
+  } catch (const common::ConfigError& e) {
+    return {"policy bundle", CheckStatus::kFail, e.what()};
   }
-  return {"policy bundle", CheckStatus::kPass, yaml};
 }
 
 }  // namespace
@@ -62,8 +74,9 @@ std::vector<CheckResult> RunPreflightChecks(const std::string& config_path) {
                      config_path + " (interface " + config.dds.interface + ", domain " +
                          std::to_string(config.dds.domain) + ", camera " + ToString(config.camera.source) +
                          ", joystick " + ToString(config.joystick.source) + ")"});
-  results.push_back(CheckRobot(config));
-  results.push_back(CheckPolicy(config));
+  std::optional<common::RobotModel> robot;
+  results.push_back(CheckRobot(config, &robot));
+  results.push_back(CheckPolicy(config, robot));
   return results;
 }
 

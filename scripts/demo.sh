@@ -11,6 +11,6 @@ cd "${BURROW_ROOT}"
 echo
 echo "[burrow] The sim-in-the-loop pipe run is not built yet (it needs the fake robot, the"
 echo "[burrow] controller loop and the harness). Running the closest thing that exists:"
-echo "[burrow] validating the simulator deploy config and the Go2 robot description."
+echo "[burrow] the pre-flight checks of the simulator deploy config: robot description, policy bundle."
 echo
 exec build/bin/burrow-controller --check config/deploy/sim.yaml

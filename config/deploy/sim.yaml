@@ -31,7 +31,15 @@ safety:
   joint_limit_margin_rad: 0.05
   torque_limit_cycles: 10
   damping_kd: 5.0
-  stand_up_duration_s: 2.0
+  max_target_step_rad: 0.05
+
+posture:                 # StandUp / Stand / LieDown outside the policy
+  kp: 60.0
+  kd: 5.0
+  stand_up_s: 2.0
+  stand_s: 0.5
+  lie_down_s: 2.0
+  walk_exit_s: 0.5
 
 realtime:
   sched_fifo_priority: 0

@@ -1,1 +1,5 @@
 burrow_add_test(deploy_config_test SOURCES deploy_config_test.cc LIBS burrow_controller)
+burrow_add_test(preflight_check_test SOURCES preflight_check_test.cc LIBS burrow_controller)
+burrow_add_test(state_machine_test SOURCES state_machine_test.cc LIBS burrow_controller)
+burrow_add_test(control_cycle_test SOURCES control_cycle_test.cc
+  LIBS burrow_controller burrow_test_support FIXTURES policy_runtime_fixtures)

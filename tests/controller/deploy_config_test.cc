@@ -134,5 +134,30 @@ TEST(DeployConfigTest, DeadDepthMustNotBeFresherThanStale) {
   EXPECT_NE(error.find("safety.depth_dead_s"), std::string::npos) << error;
 }
 
+TEST(DeployConfigTest, JoystickShapingKeysLoad) {
+  TempConfig file(std::string(kMinimal) +
+                  "joystick:\n  source: evdev\n  profile: f710\n  deadzone: 0.15\n  expo: 0.3\n"
+                  "  max_accel_vx: 0.8\n  max_accel_vy: 0.6\n  max_accel_wz: 1.5\n  heading_hold: true\n"
+                  "  heading_gain: 2.0\n  heading_max_rate: 0.4\n  deadman: true\n  silence_timeout_s: 0.3\n");
+  const JoystickConfig j = LoadDeployConfig(file.path()).joystick;
+  EXPECT_EQ(j.source, JoystickSource::kEvdev);
+  EXPECT_EQ(j.profile, "f710");
+  EXPECT_DOUBLE_EQ(j.deadzone, 0.15);
+  EXPECT_DOUBLE_EQ(j.expo, 0.3);
+  EXPECT_DOUBLE_EQ(j.max_accel_vx, 0.8);
+  EXPECT_DOUBLE_EQ(j.max_accel_vy, 0.6);
+  EXPECT_DOUBLE_EQ(j.max_accel_wz, 1.5);
+  EXPECT_TRUE(j.heading_hold);
+  EXPECT_DOUBLE_EQ(j.heading_gain, 2.0);
+  EXPECT_DOUBLE_EQ(j.heading_max_rate, 0.4);
+  EXPECT_TRUE(j.deadman);
+  EXPECT_DOUBLE_EQ(j.silence_timeout_s, 0.3);
+}
+
+TEST(DeployConfigTest, JoystickDeadzoneOutOfRangeIsNamed) {
+  const std::string error = LoadError(std::string(kMinimal) + "joystick:\n  deadzone: 0.95\n");
+  EXPECT_NE(error.find("joystick.deadzone: value 0.95 is out of range"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace burrow::controller

@@ -1,0 +1,209 @@
+#include "controller/control_cycle.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace burrow::controller {
+namespace {
+
+using common::kNumJoints;
+
+template <typename Array>
+bool AllFinite(const Array& values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+bool StateFinite(const common::RobotState& s) {
+  return AllFinite(s.q) && AllFinite(s.dq) && AllFinite(s.imu_quaternion) && AllFinite(s.imu_gyroscope) &&
+         AllFinite(s.imu_rpy) && AllFinite(s.tau_est);
+}
+
+// Half-cosine ease: 0 -> 1 with zero velocity at both ends.
+double Ease(double s) { return 0.5 - 0.5 * std::cos(M_PI * std::min(1.0, std::max(0.0, s))); }
+
+bool HoldsTorque(Mode mode) {
+  return mode == Mode::kStandUp || mode == Mode::kStand || mode == Mode::kWalk || mode == Mode::kLieDown;
+}
+
+}  // namespace
+
+const char* SafetyFlagName(int bit) {
+  static const char* const kNames[kSafetyFlagCount] = {
+      "state_missing", "state_stale",     "state_non_finite", "tilt_limit",       "torque_limit", "policy_non_finite",
+      "joint_clamped", "target_rate_limited", "joystick_lost", "request_refused", "other_writer", "estop"};
+  return bit >= 0 && bit < kSafetyFlagCount ? kNames[bit] : "?";
+}
+
+ControlCycle::ControlCycle(const DeployConfig& config, const common::RobotModel& robot,
+                           policy::PolicyRuntime* policy)
+    : safety_(config.safety),
+      posture_(config.posture),
+      limits_(robot.limits()),
+      stand_pose_(robot.Pose("stand")),
+      lie_down_pose_(robot.Pose("lie_down")),
+      policy_(policy) {}
+
+void ControlCycle::OnEnter(Mode mode, const CycleInputs& in) {
+  // Interpolation starts where the previous command left off when that one held torque (no jump
+  // in the target), else from the measured pose.
+  if (!HoldsTorque(entered_mode_) && in.state) start_pose_ = in.state->q;
+  if (HoldsTorque(entered_mode_)) start_pose_ = last_target_;
+  entered_mode_ = mode;
+  walk_exit_since_s_ = -1.0;
+  last_target_ = start_pose_;
+  if (mode == Mode::kWalk) policy_->Reset();
+}
+
+void ControlCycle::PostureCommand(const common::JointVector& pose, double duration_s, bool ramp_gains,
+                                  const CycleInputs& in, common::JointCommand* command, uint32_t* flags) {
+  const double s = (in.now_s - fsm_.entered_s()) / duration_s;
+  const double blend = Ease(s);
+  const double gain = ramp_gains ? std::min(1.0, std::max(0.0, s)) : 1.0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    double target = start_pose_[i] + (pose[i] - start_pose_[i]) * blend;
+    const double step = target - last_target_[i];
+    if (std::fabs(step) > safety_.max_target_step_rad) {
+      target = last_target_[i] + std::copysign(safety_.max_target_step_rad, step);
+      *flags |= kTargetRateLimited;
+    }
+    command->q[i] = target;
+    command->kp[i] = posture_.kp * gain;
+    command->kd[i] = posture_.kd;
+  }
+  if (s >= 1.0 && (*flags & kTargetRateLimited) == 0) fsm_.Finish(in.now_s);
+}
+
+void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, CycleRecord* record) noexcept {
+  uint32_t flags = 0;
+  record->time_s = in.now_s;
+  record->request = in.request;
+  record->request_accepted = true;
+  record->state_age_s = in.state_age_s;
+  record->state = in.state ? *in.state : common::RobotState{};
+  record->action.fill(0.0f);
+  record->observation_size = 0;
+  record->policy_status = policy::StepStatus::kOk;
+
+  // Inputs the rest of the cycle may trust.
+  const bool have_state = in.state != nullptr;
+  const bool fresh = have_state && in.state_age_s <= safety_.lowstate_timeout_s;
+  const bool finite = have_state && StateFinite(*in.state);
+  if (!have_state) flags |= kStateMissing;
+  if (have_state && !fresh) flags |= kStateStale;
+  if (have_state && !finite) flags |= kStateNonFinite;
+  if (in.other_writer) flags |= kOtherWriter;
+
+  // Requests.
+  if (in.request == Request::kDamp) {
+    flags |= kEstop;
+    fsm_.Fault(in.now_s);
+  } else if (in.request == Request::kStandUp && (!fresh || !finite || in.other_writer)) {
+    record->request_accepted = false;
+  } else if (in.request == Request::kStand && fsm_.mode() == Mode::kWalk) {
+    if (walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;  // zero command first, then Stand
+  } else {
+    record->request_accepted = fsm_.Apply(in.request, in.now_s);
+  }
+  if (!record->request_accepted) flags |= kRequestRefused;
+
+  // State faults stop any mode that holds torque.
+  if (HoldsTorque(fsm_.mode())) {
+    bool fault = !fresh || !finite || in.other_writer;
+    if (fresh && finite) {
+      if (std::fabs(in.state->imu_rpy[0]) > safety_.max_roll_rad ||
+          std::fabs(in.state->imu_rpy[1]) > safety_.max_pitch_rad) {
+        flags |= kTiltLimit;
+        fault = true;
+      }
+      bool over = false;
+      for (int i = 0; i < kNumJoints; ++i) over = over || std::fabs(in.state->tau_est[i]) > limits_[i].effort;
+      torque_over_cycles_ = over ? torque_over_cycles_ + 1 : 0;
+      if (torque_over_cycles_ >= safety_.torque_limit_cycles) {
+        flags |= kTorqueLimit;
+        fault = true;
+      }
+    }
+    if (fault) fsm_.Fault(in.now_s);
+  } else {
+    torque_over_cycles_ = 0;
+  }
+
+  if (fsm_.mode() == Mode::kWalk && walk_exit_since_s_ >= 0 && in.now_s - walk_exit_since_s_ >= posture_.walk_exit_s) {
+    fsm_.Apply(Request::kStand, in.now_s);
+  }
+  if (fsm_.mode() != entered_mode_) OnEnter(fsm_.mode(), in);
+
+  // The command for the mode.
+  command->dq.fill(0.0);
+  command->tau_ff.fill(0.0);
+  record->velocity = {};
+  switch (fsm_.mode()) {
+    case Mode::kPassive:
+    case Mode::kDamping:
+    case Mode::kCount:
+      command->q = have_state && finite ? in.state->q : start_pose_;
+      command->kp.fill(0.0);
+      command->kd.fill(fsm_.mode() == Mode::kDamping ? safety_.damping_kd : 0.0);
+      break;
+    case Mode::kStandUp:
+      PostureCommand(stand_pose_, posture_.stand_up_s, true, in, command, &flags);
+      break;
+    case Mode::kStand:
+      PostureCommand(stand_pose_, posture_.stand_s, false, in, command, &flags);
+      break;
+    case Mode::kLieDown:
+      PostureCommand(lie_down_pose_, posture_.lie_down_s, false, in, command, &flags);
+      break;
+    case Mode::kWalk: {
+      if (!in.velocity_fresh) flags |= kJoystickLost;
+      if (in.velocity_fresh && walk_exit_since_s_ < 0) record->velocity = in.velocity;
+      record->policy_status = policy_->Step(*in.state, record->velocity, command);
+      const std::vector<float>& observation = policy_->observation(0);
+      record->observation_size = std::min(kLoggedObservation, static_cast<int>(observation.size()));
+      std::copy_n(observation.begin(), record->observation_size, record->observation.begin());
+      if (record->policy_status == policy::StepStatus::kOk) {
+        record->action = policy_->last_action();
+      } else {
+        flags |= kPolicyNonFinite;
+        fsm_.Fault(in.now_s);
+        OnEnter(fsm_.mode(), in);
+        command->q = in.state->q;
+        command->dq.fill(0.0);
+        command->tau_ff.fill(0.0);
+        command->kp.fill(0.0);
+        command->kd.fill(safety_.damping_kd);
+      }
+      break;
+    }
+  }
+
+  // Position targets inside the joint limits, with margin.
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double lo = limits_[i].position_min + safety_.joint_limit_margin_rad;
+    const double hi = limits_[i].position_max - safety_.joint_limit_margin_rad;
+    if (command->kp[i] > 0.0 && (command->q[i] < lo || command->q[i] > hi)) {
+      command->q[i] = std::min(hi, std::max(lo, command->q[i]));
+      flags |= kJointClamped;
+    }
+  }
+  // Nothing non-finite ever reaches the wire: such a joint gets no stiffness.
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!std::isfinite(command->q[i])) {
+      command->q[i] = 0.0;
+      command->kp[i] = 0.0;
+    }
+  }
+  last_target_ = command->q;
+
+  for (int bit = 0; bit < kSafetyFlagCount; ++bit) {
+    if (flags & (1u << bit)) ++counters_[bit];
+  }
+  record->mode = fsm_.mode();
+  record->safety_flags = flags;
+  record->command = *command;
+}
+
+}  // namespace burrow::controller

@@ -1,0 +1,185 @@
+#include "controller/control_loop.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+namespace burrow::controller {
+namespace {
+
+std::int64_t MonotonicNs() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
+}
+
+void SleepUntil(std::int64_t deadline_ns) {
+  timespec t{};
+  t.tv_sec = deadline_ns / 1000000000LL;
+  t.tv_nsec = deadline_ns % 1000000000LL;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
+                         DdsRobot* robot_io, ControlSocket* socket, RunLog* log, const LoopOptions& options)
+    : config_(config),
+      cycle_(config, robot, policy),
+      robot_io_(robot_io),
+      socket_(socket),
+      log_(log),
+      options_(options),
+      period_s_(1.0 / policy->bundle().control_hz) {}
+
+bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_sequence,
+                               const std::atomic<bool>& stop, LoopSummary* summary) {
+  if (!options_.lockstep) {
+    const std::int64_t period_ns = static_cast<std::int64_t>(period_s_ * 1e9);
+    *deadline_ns += period_ns;
+    const std::int64_t now = MonotonicNs();
+    if (now > *deadline_ns + period_ns) {  // a whole period late: count it, skip ahead
+      const std::int64_t missed = (now - *deadline_ns) / period_ns;
+      summary->overruns += static_cast<std::uint64_t>(missed);
+      *deadline_ns += missed * period_ns;
+    }
+    SleepUntil(*deadline_ns);
+    return true;
+  }
+  // Lockstep: the next LowState is the clock. Poll with short sleeps; give up after 1 s of wall
+  // time so a dead simulator shows up as stale state (and Damping), not a hang.
+  const std::int64_t give_up = MonotonicNs() + 1000000000LL;
+  common::RobotState state;
+  std::int64_t receive_ns = 0;
+  std::uint64_t sequence = 0;
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (robot_io_->ReadState(&state, &receive_ns, &sequence) && sequence != *last_sequence) {
+      *last_sequence = sequence;
+      return true;
+    }
+    if (MonotonicNs() > give_up) return false;
+    SleepUntil(MonotonicNs() + 50000);
+  }
+  return false;
+}
+
+LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
+  LoopSummary summary;
+  // rt/lowcmd writer discovery takes Cyclone's locks: watch it from a side thread.
+  std::atomic<bool> monitor_stop{false};
+  std::thread monitor([&] {
+    while (!monitor_stop.load()) {
+      other_writer_.store(robot_io_->other_writers() > 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+
+  common::RobotState state;
+  common::JointCommand command;
+  TimedRecord record;
+  CycleInputs in;
+  StatusSnapshot status;
+  bool have_state = false;
+  std::uint64_t last_sequence = 0;
+  const std::int64_t start_ns = MonotonicNs();
+  std::int64_t deadline_ns = start_ns;
+  std::int64_t previous_start_ns = start_ns;
+  double stop_since_s = -1.0;
+  bool timed_out_last = false;
+
+  for (std::uint32_t index = 0;; ++index) {
+    const bool got_cycle = WaitForCycle(&deadline_ns, &last_sequence, stop, &summary);
+    const std::int64_t cycle_start_ns = MonotonicNs();
+
+    std::int64_t receive_ns = 0;
+    std::uint64_t sequence = 0;
+    have_state = robot_io_->ReadState(&state, &receive_ns, &sequence) || have_state;
+    if (options_.lockstep) {
+      // Simulated time: the tick of the state this cycle answers (a missing state keeps the clock
+      // running on the wall so staleness is still judged).
+      in.now_s = have_state && got_cycle && !timed_out_last ? state.tick * 1e-3 : in.now_s + period_s_;
+      in.state_age_s = got_cycle ? 0.0 : in.state_age_s + period_s_;
+      timed_out_last = !got_cycle;
+    } else {
+      in.now_s = static_cast<double>(cycle_start_ns - start_ns) * 1e-9;
+      in.state_age_s = have_state ? static_cast<double>(cycle_start_ns - receive_ns) * 1e-9 : 0.0;
+    }
+    in.state = have_state ? &state : nullptr;
+    in.other_writer = other_writer_.load(std::memory_order_relaxed);
+    in.request = socket_ ? socket_->PopRequest() : Request::kNone;
+    in.velocity = {};
+    in.velocity_fresh = false;
+    if (socket_) {
+      TimedVelocity v;
+      if (socket_->ReadVelocity(&v)) {
+        in.velocity = v.velocity;
+        in.velocity_fresh = static_cast<double>(cycle_start_ns - v.receive_ns) * 1e-9 <= config_.safety.joystick_timeout_s;
+      }
+    }
+
+    // Stopping: damp for shutdown_damping_s, then leave.
+    const bool duration_over = options_.duration_s > 0.0 && in.now_s >= options_.duration_s;
+    if ((stop.load(std::memory_order_relaxed) || duration_over) && stop_since_s < 0) stop_since_s = in.now_s;
+    if (stop_since_s >= 0) in.request = Request::kDamp;
+
+    cycle_.Step(in, &command, &record.cycle);
+    robot_io_->Publish(command, have_state ? state.tick : 0);
+
+    const std::int64_t end_ns = MonotonicNs();
+    record.index = index;
+    record.compute_us = static_cast<float>(end_ns - cycle_start_ns) * 1e-3f;
+    record.period_us = static_cast<float>(cycle_start_ns - previous_start_ns) * 1e-3f;
+    previous_start_ns = cycle_start_ns;
+    if (log_) log_->Push(record);
+
+    ++summary.cycles;
+    summary.compute.Add(record.compute_us);
+    if (index > 0) summary.jitter.Add(std::fabs(record.period_us - period_s_ * 1e6));
+    summary.state_age.Add(in.state_age_s * 1e6);
+    if (socket_) {
+      status.time_s = in.now_s;
+      status.mode = record.cycle.mode;
+      status.cycles = summary.cycles;
+      status.safety_flags = record.cycle.safety_flags;
+      if (record.cycle.safety_flags & ~static_cast<std::uint32_t>(kJoystickLost)) ++status.interventions;
+      status.state_age_s = in.state_age_s;
+      status.velocity = record.cycle.velocity;
+      status.compute_us_max = summary.compute.max_us();
+      status.overruns = summary.overruns;
+      socket_->PublishStatus(status);
+    }
+    if (stop_since_s >= 0 && in.now_s - stop_since_s >= options_.shutdown_damping_s) break;
+  }
+  monitor_stop.store(true);
+  monitor.join();
+  summary.safety_counters = cycle_.counters();
+  summary.final_mode = cycle_.mode();
+  return summary;
+}
+
+std::string FormatSummary(const LoopSummary& s) {
+  std::ostringstream out;
+  out << "cycles " << s.cycles << ", overruns " << s.overruns << ", final mode " << ToString(s.final_mode) << "\n";
+  const auto line = [&](const char* name, const TimingHistogram& h) {
+    out << "  " << name << ": median " << h.Quantile(0.5) << " us, p99 " << h.Quantile(0.99) << " us, max "
+        << h.max_us() << " us\n";
+  };
+  line("compute  ", s.compute);
+  line("jitter   ", s.jitter);
+  line("state age", s.state_age);
+  out << "  safety interventions:";
+  bool any = false;
+  for (int bit = 0; bit < kSafetyFlagCount; ++bit) {
+    if (s.safety_counters[bit] == 0) continue;
+    out << " " << SafetyFlagName(bit) << "=" << s.safety_counters[bit];
+    any = true;
+  }
+  out << (any ? "\n" : " none\n");
+  return out.str();
+}
+
+}  // namespace burrow::controller

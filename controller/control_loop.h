@@ -1,0 +1,75 @@
+#pragma once
+// ControlLoop: the 50 Hz real-time loop of burrow-controller.
+//
+// Each cycle: wait for the period (clock_nanosleep on an absolute CLOCK_MONOTONIC deadline; an
+// overrun is counted and the schedule skips ahead), read the latest robot state and operator
+// input, run ControlCycle, publish the command, hand the cycle record to the logger and the status
+// snapshot to the control socket. Nothing in a cycle allocates, locks or does I/O; the only
+// system calls are the clock, the sleep and the publisher's semaphore post.
+//
+// Lockstep (simulation only): instead of the clock, the loop waits for the next LowState (the
+// simulator publishes one per control period and advances only when the command for it arrived);
+// the loop clock is then the simulator's tick, so a run is deterministic.
+//
+// Stopping: when `stop` becomes true, the loop damps the joints for shutdown_damping_s (never an
+// abrupt loss of torque mid-walk, never a held stale target), then returns.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "common/robot_model.h"
+#include "controller/control_cycle.h"
+#include "controller/control_socket.h"
+#include "controller/dds_robot.h"
+#include "controller/deploy_config.h"
+#include "controller/realtime.h"
+#include "controller/run_log.h"
+#include "policy/policy_runtime.h"
+
+namespace burrow::controller {
+
+struct LoopOptions {
+  bool lockstep = false;
+  double duration_s = 0.0;           // > 0: stop by itself after this much loop time
+  double shutdown_damping_s = 1.0;   // Damping before returning
+};
+
+struct LoopSummary {
+  std::uint64_t cycles = 0;
+  std::uint64_t overruns = 0;
+  TimingHistogram compute;       // cycle compute time
+  TimingHistogram jitter;        // |period - nominal|
+  TimingHistogram state_age;     // age of the state used
+  std::array<std::uint64_t, kSafetyFlagCount> safety_counters{};
+  Mode final_mode = Mode::kPassive;
+};
+
+class ControlLoop {
+ public:
+  // All pointers must outlive the loop; `socket` and `log` may be null. Not real-time.
+  ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
+              DdsRobot* robot_io, ControlSocket* socket, RunLog* log, const LoopOptions& options);
+
+  // Runs on the calling thread until `stop` or the duration; returns the summary. Call
+  // ApplyRealtimeSettings on this thread first.
+  LoopSummary Run(const std::atomic<bool>& stop);
+
+ private:
+  bool WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_sequence, const std::atomic<bool>& stop,
+                    LoopSummary* summary);
+
+  DeployConfig config_;
+  ControlCycle cycle_;
+  DdsRobot* robot_io_;
+  ControlSocket* socket_;
+  RunLog* log_;
+  LoopOptions options_;
+  double period_s_;
+  std::atomic<bool> other_writer_{false};
+};
+
+// A printable multi-line summary (timing quantiles, safety interventions).
+std::string FormatSummary(const LoopSummary& summary);
+
+}  // namespace burrow::controller

@@ -1,0 +1,82 @@
+#pragma once
+// ControlSocket: the controller's local command interface for scripts, the evaluation harness and
+// burrow-ctl — a Unix datagram socket. Each datagram is one text command:
+//
+//   stand_up | walk | stand | lie_down | damp | passive     state machine requests
+//   velocity <vx> <vy> <wz>                                  velocity command (m/s, m/s, rad/s)
+//   status                                                   replies with one line of JSON
+//
+// Commands other than status are answered "ok" or "error: <why>". Velocity commands act like a
+// joystick: they are fresh for joystick_timeout_s after each datagram, so a script that stops
+// sending brings the robot to a zero command.
+//
+// Threads: a socket thread receives and parses; requests reach the loop through a lock-free ring,
+// velocities through a SeqLock, and the loop publishes a status snapshot the socket thread reads.
+// The loop side (PopRequest, ReadVelocity, PublishStatus) is real-time safe.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+#include "common/robot_state.h"
+#include "common/seqlock.h"
+#include "common/spsc_ring.h"
+#include "controller/state_machine.h"
+
+namespace burrow::controller {
+
+// What status replies with; filled by the loop.
+struct StatusSnapshot {
+  double time_s = 0.0;
+  Mode mode = Mode::kPassive;
+  std::uint64_t cycles = 0;
+  std::uint32_t safety_flags = 0;        // of the latest cycle
+  std::uint64_t interventions = 0;       // cycles with any safety flag raised but joystick_lost
+  double state_age_s = 0.0;
+  common::VelocityCommand velocity;      // given to the policy in the latest cycle
+  double compute_us_max = 0.0;
+  std::uint64_t overruns = 0;            // cycles that started late by more than a period
+};
+
+struct TimedVelocity {
+  common::VelocityCommand velocity;
+  std::int64_t receive_ns = 0;  // CLOCK_MONOTONIC
+};
+
+class ControlSocket {
+ public:
+  // Binds `path` (replacing a stale socket file) and starts the socket thread; throws
+  // std::runtime_error naming the path. Not real-time.
+  explicit ControlSocket(const std::string& path);
+  ~ControlSocket();
+  ControlSocket(const ControlSocket&) = delete;
+  ControlSocket& operator=(const ControlSocket&) = delete;
+
+  // Next queued request, or kNone. Loop side, real-time safe.
+  Request PopRequest();
+  // Latest velocity command; false if none was ever sent. Loop side, real-time safe.
+  bool ReadVelocity(TimedVelocity* out) const { return velocity_.Read(out) != 0; }
+  // Loop side, real-time safe.
+  void PublishStatus(const StatusSnapshot& status) { status_.Write(status); }
+
+  const std::string& path() const { return path_; }
+
+ private:
+  void SocketMain();
+  std::string Handle(const std::string& command);
+
+  std::string path_;
+  int fd_ = -1;
+  std::atomic<bool> stop_{false};
+  common::SpscRing<Request, 64> requests_;
+  common::SeqLock<TimedVelocity> velocity_;
+  common::SeqLock<StatusSnapshot> status_;
+  std::thread thread_;
+};
+
+// Sends one command to the socket at `path` and returns the reply; throws std::runtime_error
+// when nobody answers within `timeout_ms`. For burrow-ctl and tests.
+std::string SendControlCommand(const std::string& path, const std::string& command, int timeout_ms = 2000);
+
+}  // namespace burrow::controller

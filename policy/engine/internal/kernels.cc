@@ -1,0 +1,640 @@
+#include "policy/engine/internal/kernels.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace burrow::policy::engine::internal {
+namespace {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Stride = Eigen::OuterStride<>;
+using ConstRowView = Eigen::Map<const RowMatrix, Eigen::Unaligned, Stride>;
+using RowView = Eigen::Map<RowMatrix, Eigen::Unaligned, Stride>;
+using ArrayView = Eigen::Map<Eigen::ArrayXf>;
+using ConstArrayView = Eigen::Map<const Eigen::ArrayXf>;
+
+// Eigen's GEMM packs blocks of both operands into temporaries that live on the stack only below
+// EIGEN_STACK_ALLOCATION_LIMIT (128 KiB); bigger ones go to the heap. Splitting the product into
+// tiles whose packed blocks (tile x k floats) stay under 96 KiB means no run allocates.
+int64_t TileSize(int64_t k) {
+  return std::max<int64_t>(8, std::min<int64_t>(256, 24 * 1024 / std::max<int64_t>(k, 1)));
+}
+
+// C[m,n] = A[m,k] * B[k,n], all row-major with leading dimensions lda, (b's own) and ldc.
+void TiledProduct(const float* a, int64_t lda, const ConstRowView& b, float* c, int64_t ldc, int64_t m,
+                  int64_t k, int64_t n) {
+  const int64_t tile = TileSize(k);
+  for (int64_t i0 = 0; i0 < m; i0 += tile) {
+    const int64_t mi = std::min(tile, m - i0);
+    ConstRowView a_tile(a + i0 * lda, mi, k, Stride(lda));
+    for (int64_t j0 = 0; j0 < n; j0 += tile) {
+      const int64_t nj = std::min(tile, n - j0);
+      RowView c_tile(c + i0 * ldc + j0, mi, nj, Stride(ldc));
+      c_tile.noalias() = a_tile * b.middleCols(j0, nj);
+    }
+  }
+}
+
+using Panel = Eigen::Matrix<float, kPanelRows, 1>;
+using ConstPanelView = Eigen::Map<const Panel>;
+
+// One group of kGroup panels (kGroup*kPanelRows outputs) of y = W x: per column one broadcast of
+// x[q] and kGroup independent FMAs over contiguous weights, so the whole group is one sequential
+// stream. A wide layer (62400 x 128 in the depth encoder, 32 MB read once per run) then runs at
+// memory bandwidth, and each x load is shared by the group.
+template <int kGroup>
+void PanelGroupGemv(const float* w, int64_t k, const float* x, float* y, int64_t rows) {
+  static_assert(kGroup >= 1 && kGroup <= 4, "one to four panels");
+  // Named accumulators (not an array) so that they stay in registers.
+  Panel acc0 = Panel::Zero(), acc1 = Panel::Zero(), acc2 = Panel::Zero(), acc3 = Panel::Zero();
+  for (int64_t q = 0; q < k; ++q) {
+    const float xq = x[q];
+    const float* wq = w + q * kGroup * kPanelRows;
+    acc0.noalias() += ConstPanelView(wq) * xq;
+    if (kGroup > 1) acc1.noalias() += ConstPanelView(wq + kPanelRows) * xq;
+    if (kGroup > 2) acc2.noalias() += ConstPanelView(wq + 2 * kPanelRows) * xq;
+    if (kGroup > 3) acc3.noalias() += ConstPanelView(wq + 3 * kPanelRows) * xq;
+  }
+  const Panel* acc[4] = {&acc0, &acc1, &acc2, &acc3};
+  for (int g = 0; g < kGroup; ++g) {
+    const int64_t n = std::min<int64_t>(kPanelRows, rows - g * kPanelRows);
+    if (n > 0) std::copy(acc[g]->data(), acc[g]->data() + n, y + g * kPanelRows);
+  }
+}
+
+// y[n] = W x for W packed by PackPanels.
+void PackedGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) {
+  constexpr int kMaxGroup = static_cast<int>(kPanelGroup);
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  int64_t p = 0;
+  for (; p + kMaxGroup <= panels; p += kMaxGroup) {
+    PanelGroupGemv<kMaxGroup>(w + p * kPanelRows * k, k, x, y + p * kPanelRows, n - p * kPanelRows);
+  }
+  const float* wp = w + p * kPanelRows * k;
+  float* yp = y + p * kPanelRows;
+  const int64_t rest = n - p * kPanelRows;
+  switch (panels - p) {
+    case 3:
+      PanelGroupGemv<3>(wp, k, x, yp, rest);
+      break;
+    case 2:
+      PanelGroupGemv<2>(wp, k, x, yp, rest);
+      break;
+    case 1:
+      PanelGroupGemv<1>(wp, k, x, yp, rest);
+      break;
+    default:
+      break;
+  }
+}
+
+// Y[m,n] = A[m,k] * W^T, W packed by PackPanels; one pass over W per row of A.
+void PackedProduct(const float* a, const float* w, float* y, int64_t m, int64_t n, int64_t k) {
+  for (int64_t r = 0; r < m; ++r) PackedGemv(w, n, k, a + r * k, y + r * n);
+}
+
+void AddRowBias(const float* bias, float* y, int64_t rows, int64_t cols) {
+  for (int64_t r = 0; r < rows; ++r) {
+    ArrayView(y + r * cols, cols) += ConstArrayView(bias, cols);
+  }
+}
+
+void GemmStep(const Step& s, float* const* v) {
+  float* y = v[s.outputs[0]];
+  PackedProduct(v[s.inputs[0]], v[s.weight], y, s.m, s.n, s.k);
+  if (s.bias >= 0) AddRowBias(v[s.bias], y, s.m, s.n);
+  ApplyActivation(s.act, y, s.m * s.n);
+}
+
+void MatMulStep(const Step& s, float* const* v) {
+  const float* a = v[s.inputs[0]];
+  const float* b = v[s.inputs[1]];
+  float* y = v[s.outputs[0]];
+  for (size_t i = 0; i < s.a_offsets.size(); ++i) {
+    TiledProduct(a + s.a_offsets[i], s.k, ConstRowView(b + s.b_offsets[i], s.k, s.n, Stride(s.n)),
+                 y + static_cast<int64_t>(i) * s.m * s.n, s.n, s.m, s.k, s.n);
+  }
+  if (s.bias >= 0) AddRowBias(v[s.bias], y, static_cast<int64_t>(s.a_offsets.size()) * s.m, s.n);
+  ApplyActivation(s.act, y, static_cast<int64_t>(s.a_offsets.size()) * s.m * s.n);
+}
+
+bool IsPointwiseConv(const Window& w) {
+  return w.kernel_h == 1 && w.kernel_w == 1 && w.stride_h == 1 && w.stride_w == 1 && w.pad_top == 0 &&
+         w.pad_left == 0 && w.pad_bottom == 0 && w.pad_right == 0;
+}
+
+// Output positions o in [0, out) whose input index o*stride - pad + offset falls in [0, size).
+void ValidRange(int64_t out, int64_t stride, int64_t pad, int64_t offset, int64_t size, int64_t* lo,
+                int64_t* hi) {
+  const int64_t shift = pad - offset;  // o*stride >= shift and o*stride < size + shift
+  *lo = shift <= 0 ? 0 : (shift + stride - 1) / stride;
+  *hi = size + shift <= 0 ? 0 : std::min(out, (size + shift - 1) / stride + 1);
+  *lo = std::min(*lo, *hi);
+}
+
+// Unfolds the receptive fields of `channels` input planes into rows of col
+// [channels*kh*kw, out_h*out_w] (row-major), zero where the window hits padding.
+void Im2Col(const Window& w, const float* in, int64_t channels, float* col) {
+  const int64_t out_hw = w.out_height * w.out_width;
+  for (int64_t c = 0; c < channels; ++c) {
+    const float* plane = in + c * w.height * w.width;
+    for (int64_t ki = 0; ki < w.kernel_h; ++ki) {
+      for (int64_t kj = 0; kj < w.kernel_w; ++kj) {
+        float* row = col + ((c * w.kernel_h + ki) * w.kernel_w + kj) * out_hw;
+        int64_t x_lo = 0, x_hi = 0;
+        ValidRange(w.out_width, w.stride_w, w.pad_left, kj * w.dilation_w, w.width, &x_lo, &x_hi);
+        for (int64_t oy = 0; oy < w.out_height; ++oy) {
+          const int64_t iy = oy * w.stride_h - w.pad_top + ki * w.dilation_h;
+          float* dst = row + oy * w.out_width;
+          if (iy < 0 || iy >= w.height) {
+            std::fill(dst, dst + w.out_width, 0.0f);
+            continue;
+          }
+          std::fill(dst, dst + x_lo, 0.0f);
+          std::fill(dst + x_hi, dst + w.out_width, 0.0f);
+          const float* src = plane + iy * w.width - w.pad_left + kj * w.dilation_w;
+          if (w.stride_w == 1) {
+            std::copy(src + x_lo, src + x_hi, dst + x_lo);
+          } else {
+            for (int64_t ox = x_lo; ox < x_hi; ++ox) dst[ox] = src[ox * w.stride_w];
+          }
+        }
+      }
+    }
+  }
+}
+
+// Weights are packed [out_channels, channels/groups * kh * kw]: per group one GEMM
+// Y_g[M/g, out_hw] = W_g * col_g.
+void ConvStep(const Step& s, float* const* v) {
+  const Window& w = s.window;
+  const float* in = v[s.inputs[0]];
+  const float* weights = v[s.weight];
+  float* y = v[s.outputs[0]];
+  const int64_t cg = w.channels / w.groups;
+  const int64_t mg = w.out_channels / w.groups;
+  const int64_t patch = cg * w.kernel_h * w.kernel_w;
+  const int64_t out_hw = w.out_height * w.out_width;
+  const bool pointwise = IsPointwiseConv(w);
+  for (int64_t g = 0; g < w.groups; ++g) {
+    const float* group_in = in + g * cg * w.height * w.width;
+    const float* col = group_in;
+    if (!pointwise) {
+      Im2Col(w, group_in, cg, v[s.scratch]);
+      col = v[s.scratch];
+    }
+    TiledProduct(weights + g * mg * patch, patch, ConstRowView(col, patch, out_hw, Stride(out_hw)),
+                 y + g * mg * out_hw, out_hw, mg, patch, out_hw);
+  }
+  if (s.bias >= 0) {
+    const float* bias = v[s.bias];
+    for (int64_t c = 0; c < w.out_channels; ++c) ArrayView(y + c * out_hw, out_hw) += bias[c];
+  }
+  ApplyActivation(s.act, y, w.out_channels * out_hw);
+}
+
+// Max pooling whose windows all lie inside the input (no padding reached, dilation 1): the
+// common torch MaxPool2d(k) case, without per-tap bounds.
+bool PoolWindowsInside(const Window& w) {
+  return w.dilation_h == 1 && w.dilation_w == 1 && w.pad_top == 0 && w.pad_left == 0 &&
+         (w.out_height - 1) * w.stride_h + w.kernel_h <= w.height &&
+         (w.out_width - 1) * w.stride_w + w.kernel_w <= w.width;
+}
+
+void MaxPoolInside(const Window& w, const float* in, float* y) {
+  for (int64_t c = 0; c < w.channels; ++c) {
+    const float* plane = in + c * w.height * w.width;
+    for (int64_t oy = 0; oy < w.out_height; ++oy) {
+      float* out = y + (c * w.out_height + oy) * w.out_width;
+      const float* top = plane + oy * w.stride_h * w.width;
+      for (int64_t ox = 0; ox < w.out_width; ++ox) out[ox] = top[ox * w.stride_w];
+      for (int64_t ky = 0; ky < w.kernel_h; ++ky) {
+        const float* row = top + ky * w.width;
+        for (int64_t kx = (ky == 0 ? 1 : 0); kx < w.kernel_w; ++kx) {
+          for (int64_t ox = 0; ox < w.out_width; ++ox) out[ox] = std::max(out[ox], row[ox * w.stride_w + kx]);
+        }
+      }
+    }
+  }
+}
+
+template <bool max_pool>
+void PoolStep(const Step& s, float* const* v) {
+  const Window& w = s.window;
+  const float* in = v[s.inputs[0]];
+  float* y = v[s.outputs[0]];
+  if (max_pool && PoolWindowsInside(w)) {
+    MaxPoolInside(w, in, y);
+    return;
+  }
+  for (int64_t c = 0; c < w.channels; ++c) {
+    const float* plane = in + c * w.height * w.width;
+    for (int64_t oy = 0; oy < w.out_height; ++oy) {
+      const int64_t y0 = oy * w.stride_h - w.pad_top;
+      // Window taps inside the input, as a tap range (dilation keeps taps on a grid).
+      int64_t ky_lo = 0, ky_hi = w.kernel_h;
+      while (ky_lo < ky_hi && y0 + ky_lo * w.dilation_h < 0) ++ky_lo;
+      while (ky_hi > ky_lo && y0 + (ky_hi - 1) * w.dilation_h >= w.height) --ky_hi;
+      for (int64_t ox = 0; ox < w.out_width; ++ox) {
+        const int64_t x0 = ox * w.stride_w - w.pad_left;
+        int64_t kx_lo = 0, kx_hi = w.kernel_w;
+        while (kx_lo < kx_hi && x0 + kx_lo * w.dilation_w < 0) ++kx_lo;
+        while (kx_hi > kx_lo && x0 + (kx_hi - 1) * w.dilation_w >= w.width) --kx_hi;
+        float acc = max_pool ? -std::numeric_limits<float>::infinity() : 0.0f;
+        for (int64_t ky = ky_lo; ky < ky_hi; ++ky) {
+          const float* row = plane + (y0 + ky * w.dilation_h) * w.width + x0;
+          for (int64_t kx = kx_lo; kx < kx_hi; ++kx) {
+            const float x = row[kx * w.dilation_w];
+            if constexpr (max_pool) {
+              acc = std::max(acc, x);
+            } else {
+              acc += x;
+            }
+          }
+        }
+        if constexpr (!max_pool) {
+          int64_t count = (ky_hi - ky_lo) * (kx_hi - kx_lo);
+          if (w.count_include_pad) {
+            // Padded positions count, positions past the padding (ceil_mode) do not.
+            const int64_t h_end = std::min(y0 + w.kernel_h, w.height + w.pad_bottom);
+            const int64_t w_end = std::min(x0 + w.kernel_w, w.width + w.pad_right);
+            count = (h_end - y0) * (w_end - x0);
+          }
+          acc = count > 0 ? acc / static_cast<float>(count) : 0.0f;
+        }
+        y[(c * w.out_height + oy) * w.out_width + ox] = acc;
+      }
+    }
+  }
+}
+
+void GlobalAveragePoolStep(const Step& s, float* const* v) {
+  const int64_t plane = s.inner;
+  const float* in = v[s.inputs[0]];
+  float* y = v[s.outputs[0]];
+  for (int64_t c = 0; c < s.outer; ++c) {
+    y[c] = ConstArrayView(in + c * plane, plane).sum() / static_cast<float>(plane);
+  }
+}
+
+void ChannelAffineStep(const Step& s, float* const* v) {
+  const float* in = v[s.inputs[0]];
+  const float* scale = v[s.weight];
+  const float* shift = v[s.bias];
+  float* y = v[s.outputs[0]];
+  const int64_t channels = s.window.channels;
+  for (int64_t r = 0; r < s.outer; ++r) {
+    const int64_t c = r % channels;
+    ArrayView(y + r * s.inner, s.inner) = ConstArrayView(in + r * s.inner, s.inner) * scale[c] + shift[c];
+  }
+  ApplyActivation(s.act, y, s.outer * s.inner);
+}
+
+void ReduceStep(const Step& s, float* const* v) {
+  const float* in = v[s.inputs[0]];
+  float* y = v[s.outputs[0]];
+  const int rank = static_cast<int>(s.reduce_in_dims.size());
+  const int64_t out_count = s.m;
+  const float init = s.reduce == ReduceFn::kMax ? -std::numeric_limits<float>::infinity() : 0.0f;
+  std::fill(y, y + out_count, init);
+  int64_t in_strides[kMaxRank] = {};
+  int64_t stride = 1;
+  for (int i = rank - 1; i >= 0; --i) {
+    in_strides[i] = stride;
+    stride *= s.reduce_in_dims[i];
+  }
+  const int64_t* strides[2] = {in_strides, s.reduce_out_strides.data()};
+  int64_t offsets[2] = {0, 0};
+  const int64_t out_inner = rank ? s.reduce_out_strides[rank - 1] : 0;
+  const ReduceFn fn = s.reduce;
+  ForEachRow<2>(rank, s.reduce_in_dims.data(), strides, offsets, [&](const int64_t* off, int64_t n) {
+    const float* x = in + off[0];
+    float* o = y + off[1];
+    for (int64_t j = 0; j < n; ++j) {
+      float& acc = o[j * out_inner];
+      switch (fn) {
+        case ReduceFn::kMax:
+          acc = std::max(acc, x[j]);
+          break;
+        case ReduceFn::kL2:
+          acc += x[j] * x[j];
+          break;
+        default:
+          acc += x[j];
+          break;
+      }
+    }
+  });
+  if (fn == ReduceFn::kMean) {
+    ArrayView(y, out_count) /= static_cast<float>(s.reduce_count);
+  } else if (fn == ReduceFn::kL2) {
+    ArrayView(y, out_count) = ArrayView(y, out_count).sqrt();
+  }
+}
+
+void SoftmaxStep(const Step& s, float* const* v) {
+  const float* in = v[s.inputs[0]];
+  float* y = v[s.outputs[0]];
+  const int64_t n = s.n;
+  for (int64_t o = 0; o < s.outer; ++o) {
+    for (int64_t i = 0; i < s.inner; ++i) {
+      const float* x = in + o * n * s.inner + i;
+      float* out = y + o * n * s.inner + i;
+      float peak = -std::numeric_limits<float>::infinity();
+      for (int64_t j = 0; j < n; ++j) peak = std::max(peak, x[j * s.inner]);
+      float sum = 0.0f;
+      for (int64_t j = 0; j < n; ++j) {
+        out[j * s.inner] = std::exp(x[j * s.inner] - peak);
+        sum += out[j * s.inner];
+      }
+      for (int64_t j = 0; j < n; ++j) out[j * s.inner] /= sum;
+    }
+  }
+}
+
+void SigmoidInPlace(float* x, int64_t n) {
+  ArrayView v(x, n);
+  v = 1.0f / (1.0f + (-v).exp());
+}
+
+void TanhInPlace(float* x, int64_t n) {
+  ArrayView v(x, n);
+  v = v.tanh();
+}
+
+// ONNX GRU, gates z, r, h. W and R are packed per gate (PackGates) into blocks of
+// PackedFloats(H, I) and PackedFloats(H, H); bias is [Wb(3H), Rb(3H)].
+// Scratch: gx [3H], gh [3H], state [H], reset-scaled state [H]; batch rows run one after another.
+void GruStep(const Step& s, float* const* v) {
+  const int64_t hidden = s.hidden, gates = 3 * hidden;
+  float* gx = v[s.scratch];
+  float* gh = gx + gates;
+  float* h = gh + gates;
+  float* rh = h + hidden;
+  const float* w = v[s.weight];
+  const float* r = v[s.recurrence];
+  const float* wb = v[s.bias];
+  const float* rb = wb + gates;
+  const int64_t w_block = PackedFloats(hidden, s.input_size), r_block = PackedFloats(hidden, hidden);
+  float* y = s.outputs[0] >= 0 ? v[s.outputs[0]] : nullptr;
+  float* y_h = s.outputs.size() > 1 && s.outputs[1] >= 0 ? v[s.outputs[1]] : nullptr;
+  for (int64_t b = 0; b < s.batch; ++b) {
+    if (s.inputs[1] >= 0) {
+      std::memcpy(h, v[s.inputs[1]] + b * hidden, sizeof(float) * hidden);
+    } else {
+      std::fill(h, h + hidden, 0.0f);
+    }
+    for (int64_t t = 0; t < s.seq; ++t) {
+      const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
+      for (int g = 0; g < 3; ++g) PackedGemv(w + g * w_block, hidden, s.input_size, xt, gx + g * hidden);
+      ArrayView(gx, gates) += ConstArrayView(wb, gates);
+      // z and r see R h; the candidate's recurrent term depends on linear_before_reset.
+      for (int g = 0; g < (s.linear_before_reset ? 3 : 2); ++g)
+        PackedGemv(r + g * r_block, hidden, hidden, h, gh + g * hidden);
+      ArrayView(gx, 2 * hidden) += ConstArrayView(gh, 2 * hidden) + ConstArrayView(rb, 2 * hidden);
+      SigmoidInPlace(gx, 2 * hidden);
+      ArrayView z(gx, hidden), reset(gx + hidden, hidden), candidate(gx + 2 * hidden, hidden);
+      ArrayView state(h, hidden);
+      if (s.linear_before_reset) {
+        candidate +=
+            reset * (ConstArrayView(gh + 2 * hidden, hidden) + ConstArrayView(rb + 2 * hidden, hidden));
+      } else {
+        ArrayView(rh, hidden) = reset * state;
+        PackedGemv(r + 2 * r_block, hidden, hidden, rh, gh + 2 * hidden);
+        candidate += ConstArrayView(gh + 2 * hidden, hidden) + ConstArrayView(rb + 2 * hidden, hidden);
+      }
+      TanhInPlace(gx + 2 * hidden, hidden);
+      state = (1.0f - z) * candidate + z * state;
+      if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
+    }
+    if (y_h != nullptr) std::memcpy(y_h + b * hidden, h, sizeof(float) * hidden);
+  }
+}
+
+// ONNX LSTM, gates i, o, f, c, packed per gate like the GRU; bias [Wb(4H), Rb(4H)].
+// Scratch: gx [4H], gh [4H], h [H], c [H].
+void LstmStep(const Step& s, float* const* v) {
+  const int64_t hidden = s.hidden, gates = 4 * hidden;
+  float* gx = v[s.scratch];
+  float* gh = gx + gates;
+  float* h = gh + gates;
+  float* c = h + hidden;
+  const float* wb = v[s.bias];
+  const int64_t w_block = PackedFloats(hidden, s.input_size), r_block = PackedFloats(hidden, hidden);
+  float* y = s.outputs[0] >= 0 ? v[s.outputs[0]] : nullptr;
+  for (int64_t b = 0; b < s.batch; ++b) {
+    for (int state = 0; state < 2; ++state) {
+      float* dst = state == 0 ? h : c;
+      const int input = s.inputs[1 + state];
+      if (input >= 0) {
+        std::memcpy(dst, v[input] + b * hidden, sizeof(float) * hidden);
+      } else {
+        std::fill(dst, dst + hidden, 0.0f);
+      }
+    }
+    for (int64_t t = 0; t < s.seq; ++t) {
+      const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
+      for (int g = 0; g < 4; ++g) {
+        PackedGemv(v[s.weight] + g * w_block, hidden, s.input_size, xt, gx + g * hidden);
+        PackedGemv(v[s.recurrence] + g * r_block, hidden, hidden, h, gh + g * hidden);
+      }
+      ArrayView(gx, gates) +=
+          ConstArrayView(gh, gates) + ConstArrayView(wb, gates) + ConstArrayView(wb + gates, gates);
+      SigmoidInPlace(gx, 3 * hidden);
+      TanhInPlace(gx + 3 * hidden, hidden);
+      ArrayView in_gate(gx, hidden), out_gate(gx + hidden, hidden), forget_gate(gx + 2 * hidden, hidden);
+      ArrayView cell(gx + 3 * hidden, hidden), cs(c, hidden), hs(h, hidden);
+      cs = forget_gate * cs + in_gate * cell;
+      hs = out_gate * cs.tanh();
+      if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
+    }
+    for (int state = 0; state < 2; ++state) {
+      const size_t out = 1 + state;
+      if (s.outputs.size() > out && s.outputs[out] >= 0) {
+        std::memcpy(v[s.outputs[out]] + b * hidden, state == 0 ? h : c, sizeof(float) * hidden);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int64_t PackedFloats(int64_t n, int64_t k) { return (n + kPanelRows - 1) / kPanelRows * kPanelRows * k; }
+
+std::vector<float> PackPanels(const float* w, int64_t n, int64_t k) {
+  std::vector<float> packed(PackedFloats(n, k), 0.0f);
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  for (int64_t r = 0; r < n; ++r) {
+    const int64_t panel = r / kPanelRows;
+    const int64_t group_start = panel / kPanelGroup * kPanelGroup;
+    const int64_t group_size = std::min(kPanelGroup, panels - group_start);
+    float* group = packed.data() + group_start * kPanelRows * k;
+    const int64_t lane = (panel - group_start) * kPanelRows + r % kPanelRows;
+    for (int64_t q = 0; q < k; ++q) group[q * group_size * kPanelRows + lane] = w[r * k + q];
+  }
+  return packed;
+}
+
+std::vector<float> PackGates(const float* w, int gates, int64_t hidden, int64_t k) {
+  std::vector<float> packed;
+  for (int g = 0; g < gates; ++g) {
+    const std::vector<float> block = PackPanels(w + g * hidden * k, hidden, k);
+    packed.insert(packed.end(), block.begin(), block.end());
+  }
+  return packed;
+}
+
+void ApplyActivation(const Activation& act, float* data, int64_t n) {
+  ArrayView x(data, n);
+  const float alpha = act.alpha;
+  switch (act.fn) {
+    case UnaryFn::kIdentity:
+      break;
+    case UnaryFn::kRelu:
+      x = x.max(0.0f);
+      break;
+    // Written with min/max rather than select() so that Eigen vectorises them (exp included).
+    case UnaryFn::kLeakyRelu:
+      x = x.max(0.0f) + alpha * x.min(0.0f);
+      break;
+    case UnaryFn::kElu:
+      x = x.max(0.0f) + alpha * (x.min(0.0f).exp() - 1.0f);
+      break;
+    case UnaryFn::kSelu:
+      x = act.beta * (x.max(0.0f) + alpha * (x.min(0.0f).exp() - 1.0f));
+      break;
+    case UnaryFn::kTanh:
+      x = x.tanh();
+      break;
+    case UnaryFn::kSigmoid:
+      x = 1.0f / (1.0f + (-x).exp());
+      break;
+    case UnaryFn::kSoftplus:
+      // log(1 + e^x), exact for large x where e^x overflows.
+      for (int64_t i = 0; i < n; ++i) data[i] = data[i] > 20.0f ? data[i] : std::log1p(std::exp(data[i]));
+      break;
+    case UnaryFn::kClip:
+      x = x.max(alpha).min(act.beta);
+      break;
+    case UnaryFn::kExp:
+      x = x.exp();
+      break;
+    case UnaryFn::kSqrt:
+      x = x.sqrt();
+      break;
+    case UnaryFn::kNeg:
+      x = -x;
+      break;
+    case UnaryFn::kAbs:
+      x = x.abs();
+      break;
+    case UnaryFn::kPowScalar:
+      if (alpha == 2.0f) {
+        x = x.square();
+      } else if (alpha == 0.5f) {
+        x = x.sqrt();
+      } else {
+        for (int64_t i = 0; i < n; ++i) data[i] = std::pow(data[i], alpha);
+      }
+      break;
+    case UnaryFn::kCount:
+      break;
+  }
+}
+
+void ApplyBinary(BinaryFn fn, const Broadcast& b, const float* x, const float* y, float* out) {
+  switch (fn) {
+    case BinaryFn::kAdd:
+      RunBroadcast(b, x, y, out, [](float p, float q) { return p + q; });
+      break;
+    case BinaryFn::kSub:
+      RunBroadcast(b, x, y, out, [](float p, float q) { return p - q; });
+      break;
+    case BinaryFn::kMul:
+      RunBroadcast(b, x, y, out, [](float p, float q) { return p * q; });
+      break;
+    case BinaryFn::kDiv:
+      RunBroadcast(b, x, y, out, [](float p, float q) { return p / q; });
+      break;
+    case BinaryFn::kPow:
+      RunBroadcast(b, x, y, out, [](float p, float q) { return std::pow(p, q); });
+      break;
+    case BinaryFn::kCount:
+      break;
+  }
+}
+
+int64_t ScratchFloats(const Step& s) {
+  switch (s.op) {
+    case Op::kConv:
+      if (IsPointwiseConv(s.window)) return 0;
+      return s.window.channels / s.window.groups * s.window.kernel_h * s.window.kernel_w *
+             s.window.out_height * s.window.out_width;
+    case Op::kGru:
+      return 8 * s.hidden;
+    case Op::kLstm:
+      return 10 * s.hidden;
+    default:
+      return 0;
+  }
+}
+
+void Execute(const Step& s, float* const* v) {
+  switch (s.op) {
+    case Op::kGemm:
+      GemmStep(s, v);
+      break;
+    case Op::kMatMul:
+      MatMulStep(s, v);
+      break;
+    case Op::kBinary:
+      ApplyBinary(s.binary, s.broadcast, v[s.inputs[0]], v[s.inputs[1]], v[s.outputs[0]]);
+      ApplyActivation(s.act, v[s.outputs[0]], s.m);
+      break;
+    case Op::kUnary: {
+      const float* in = v[s.inputs[0]];
+      float* out = v[s.outputs[0]];
+      if (in != out) std::memcpy(out, in, sizeof(float) * s.m);
+      ApplyActivation(s.act, out, s.m);
+      break;
+    }
+    case Op::kConv:
+      ConvStep(s, v);
+      break;
+    case Op::kMaxPool:
+      PoolStep<true>(s, v);
+      break;
+    case Op::kAveragePool:
+      PoolStep<false>(s, v);
+      break;
+    case Op::kGlobalAveragePool:
+      GlobalAveragePoolStep(s, v);
+      break;
+    case Op::kChannelAffine:
+      ChannelAffineStep(s, v);
+      break;
+    case Op::kCopy:
+      if (s.fill) std::fill(v[s.outputs[0]], v[s.outputs[0]] + s.m, s.act.alpha);
+      for (const StridedCopy& c : s.copies) RunStridedCopy<float>(c, v[c.src], v[c.dst]);
+      break;
+    case Op::kReduce:
+      ReduceStep(s, v);
+      break;
+    case Op::kSoftmax:
+      SoftmaxStep(s, v);
+      break;
+    case Op::kGru:
+      GruStep(s, v);
+      break;
+    case Op::kLstm:
+      LstmStep(s, v);
+      break;
+    case Op::kCount:
+      break;
+  }
+}
+
+}  // namespace burrow::policy::engine::internal

@@ -1,0 +1,104 @@
+#pragma once
+// Kernels of the engine. Templates here are shared by the runtime (float) and by load-time
+// constant folding of shape arithmetic (int64); Execute() dispatches one step at run time.
+// Nothing here allocates, locks or does I/O.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "policy/engine/internal/program.h"
+
+namespace burrow::policy::engine::internal {
+
+// Walks an index space of `rank` dims (innermost last) keeping one running offset per operand.
+// body(offsets, inner_count) handles one innermost row.
+template <int kOperands, typename Body>
+void ForEachRow(int rank, const int64_t* shape, const int64_t* const* strides, int64_t* offsets, Body body) {
+  if (rank == 0) {
+    body(offsets, int64_t{1});
+    return;
+  }
+  const int last = rank - 1;
+  int64_t rows = 1;
+  for (int i = 0; i < last; ++i) rows *= shape[i];
+  if (rows == 0 || shape[last] == 0) return;
+  int64_t index[kMaxRank] = {};
+  for (int64_t row = 0; row < rows; ++row) {
+    body(offsets, shape[last]);
+    for (int d = last - 1; d >= 0; --d) {
+      ++index[d];
+      for (int o = 0; o < kOperands; ++o) offsets[o] += strides[o][d];
+      if (index[d] < shape[d]) break;
+      for (int o = 0; o < kOperands; ++o) offsets[o] -= strides[o][d] * shape[d];
+      index[d] = 0;
+    }
+  }
+}
+
+template <typename T>
+void RunStridedCopy(const StridedCopy& c, const T* src, T* dst) {
+  const int64_t* strides[2] = {c.src_strides, c.dst_strides};
+  int64_t offsets[2] = {c.src_offset, c.dst_offset};
+  const int last = c.rank - 1;
+  const int64_t ss = c.rank ? c.src_strides[last] : 0;
+  const int64_t ds = c.rank ? c.dst_strides[last] : 0;
+  ForEachRow<2>(c.rank, c.shape, strides, offsets, [&](const int64_t* off, int64_t n) {
+    const T* s = src + off[0];
+    T* d = dst + off[1];
+    if (ss == 1 && ds == 1) {
+      std::copy(s, s + n, d);
+    } else {
+      for (int64_t j = 0; j < n; ++j) d[j * ds] = s[j * ss];
+    }
+  });
+}
+
+template <typename T, typename F>
+void RunBroadcast(const Broadcast& b, const T* x, const T* y, T* out, F f) {
+  // The output is contiguous; its strides are implied by the shape.
+  int64_t out_strides[kMaxRank] = {};
+  int64_t stride = 1;
+  for (int i = b.rank - 1; i >= 0; --i) {
+    out_strides[i] = stride;
+    stride *= b.shape[i];
+  }
+  const int64_t* strides[3] = {b.a_strides, b.b_strides, out_strides};
+  int64_t offsets[3] = {0, 0, 0};
+  const int last = b.rank - 1;
+  const int64_t as = b.rank ? b.a_strides[last] : 0;
+  const int64_t bs = b.rank ? b.b_strides[last] : 0;
+  ForEachRow<3>(b.rank, b.shape, strides, offsets, [&](const int64_t* off, int64_t n) {
+    const T* xa = x + off[0];
+    const T* yb = y + off[1];
+    T* o = out + off[2];
+    for (int64_t j = 0; j < n; ++j) o[j] = f(xa[j * as], yb[j * bs]);
+  });
+}
+
+// Weights of Gemm/MatMul and recurrent layers are packed in panels of kPanelRows output rows
+// (zero rows pad the last), and panels in groups of up to kPanelGroup: a group of G panels holds,
+// column after column, the G*kPanelRows weights of its rows for that column.
+constexpr int64_t kPanelRows = 16;
+constexpr int64_t kPanelGroup = 4;
+
+// Floats of an n x k matrix once packed.
+int64_t PackedFloats(int64_t n, int64_t k);
+// Packs a row-major n x k matrix.
+std::vector<float> PackPanels(const float* w, int64_t n, int64_t k);
+// Packs `gates` stacked row-major [hidden, k] blocks one by one (each block PackedFloats(hidden, k)).
+std::vector<float> PackGates(const float* w, int gates, int64_t hidden, int64_t k);
+
+// Applies an activation in place over n floats.
+void ApplyActivation(const Activation& act, float* data, int64_t n);
+
+// Evaluates a binary op with broadcasting into a contiguous output.
+void ApplyBinary(BinaryFn fn, const Broadcast& b, const float* x, const float* y, float* out);
+
+// Runs one step; values[id] points at each value's data (constants and inputs are only read).
+void Execute(const Step& step, float* const* values);
+
+// Scratch floats a step needs in the arena (0 if none).
+int64_t ScratchFloats(const Step& step);
+
+}  // namespace burrow::policy::engine::internal

@@ -1,0 +1,71 @@
+#pragma once
+// burrow's inference engine, loading side.
+//
+// Memory model: Model::Load parses an ONNX file (as torch.onnx.export writes it, opsets 11-17),
+// fixes every shape for batch 1, folds constants and shape arithmetic, fuses bias and activation
+// into the producing Gemm/MatMul/Conv, folds BatchNormalization into Conv, pre-packs weights, and
+// plans one arena for all intermediate tensors by liveness. The Model is immutable afterwards; each
+// Session (session.h) owns one arena of arena_bytes() and runs the model with no allocation.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace burrow::policy::engine {
+
+namespace internal {
+struct Program;
+}
+
+// Any reason a model cannot be loaded: unreadable or corrupt file, unsupported op, attribute or
+// dtype, shape mismatch. The message names the node and op type where one is involved.
+class LoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TensorInfo {
+  std::string name;
+  std::vector<int64_t> shape;  // static, batch fixed to 1
+  int64_t size = 0;            // number of floats
+};
+
+class Model {
+ public:
+  // Loads and compiles an ONNX file; throws LoadError. Not real-time.
+  static Model Load(const std::string& path);
+  // Same, from the serialized bytes of an ONNX ModelProto; throws LoadError. Not real-time.
+  static Model FromBytes(const std::string& bytes);
+
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+  ~Model();
+
+  const std::vector<TensorInfo>& inputs() const { return inputs_; }
+  const std::vector<TensorInfo>& outputs() const { return outputs_; }
+  // Index into inputs()/outputs() for a name, or -1.
+  int InputIndex(const std::string& name) const;
+  int OutputIndex(const std::string& name) const;
+
+  int64_t arena_bytes() const;
+  int64_t opset() const;
+  int64_t macs() const;        // multiply-accumulates per run
+  int64_t parameters() const;  // float parameters after folding (before packing copies)
+  const std::map<std::string, int>& op_histogram() const;  // ONNX op type -> node count
+  const std::vector<std::string>& fusions() const;         // e.g. "Gemm+Elu at /actor/Gemm"
+  int step_count() const;                                  // kernels executed per run
+
+  const internal::Program& program() const { return *program_; }
+
+ private:
+  explicit Model(std::unique_ptr<internal::Program> program);
+
+  std::unique_ptr<internal::Program> program_;
+  std::vector<TensorInfo> inputs_;
+  std::vector<TensorInfo> outputs_;
+};
+
+}  // namespace burrow::policy::engine

@@ -1,0 +1,343 @@
+#include "sim_bridge/dds_bridge.h"
+
+#include <time.h>
+
+#include <cerrno>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "drivers/dds/state_conversion.h"
+
+namespace burrow::sim {
+namespace {
+
+namespace dds = drivers::dds;
+
+// Reliable, like Cyclone's default writer and so (notes go2_dds_interface.md §6) presumably the
+// robot's: it matches best-effort and reliable readers alike.
+constexpr dds::EndpointQos kRobotStreamWriterQos{true, 1};
+// Depth frames are ~200 kB: best effort, so a slow reader never throttles the simulator.
+constexpr dds::EndpointQos kDepthWriterQos{false, 1};
+// Lockstep polls the LowCmd reader this often (the controller polls rt/lowstate the same way).
+constexpr std::int64_t kPollNs = 50000;
+// Lockstep: repeats of the final, unanswered LowState (every republish period) before exiting.
+constexpr int kFinalRepeats = 4;
+// Real time: this far behind the wall clock, the sim stops catching up and re-bases its clock.
+constexpr std::int64_t kMaxLagNs = 100000000;
+
+std::int64_t MonotonicNs() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
+}
+
+void SleepUntil(std::int64_t deadline_ns) {
+  timespec t{};
+  t.tv_sec = deadline_ns / 1000000000LL;
+  t.tv_nsec = deadline_ns % 1000000000LL;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
+
+// Physics steps per period of `rate_hz`; throws unless the period is a whole number of steps.
+int StepsPer(double rate_hz, double timestep, const char* what) {
+  const double steps = 1.0 / (rate_hz * timestep);
+  const long rounded = std::lround(steps);
+  if (rate_hz <= 0.0 || rounded < 1 || std::fabs(steps - static_cast<double>(rounded)) > 1e-6) {
+    std::ostringstream message;
+    message << what << " " << rate_hz << " Hz is not a whole number of physics steps of " << timestep
+            << " s (the scenario's physics.timestep)";
+    throw std::invalid_argument(message.str());
+  }
+  return static_cast<int>(rounded);
+}
+
+// Where the base is, as the evaluation judges it.
+struct BasePlacement {
+  double height = 0.0;    // m above the ground (or the pipe's inner bottom) beneath it
+  double tilt = 0.0;      // rad between the base's z axis and world up
+  double progress = 0.0;  // m along +x from the pipe entrance (flat: from the spawn)
+};
+
+BasePlacement PlacementOf(const SimRobot& robot, const GroundTruth& truth) {
+  const auto& p = truth.base_position;
+  const auto& q = truth.base_quaternion;
+  const SceneMjcf& scene = robot.scene();
+  const PipeLayout& pipe = scene.pipe;
+  const bool over_pipe = scene.has_pipe && p[0] >= pipe.x_start && p[0] <= pipe.x_end;
+  BasePlacement placement;
+  placement.height = p[2] - (over_pipe ? pipe.axis_z - pipe.radius : 0.0);
+  // The world z component of the base's z axis is 1 - 2 (x² + y²).
+  placement.tilt = std::acos(std::max(-1.0, std::min(1.0, 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]))));
+  placement.progress = p[0] - (scene.has_pipe ? pipe.x_start : robot.scenario().robot.spawn_x);
+  return placement;
+}
+
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string FormatSummaryJson(const RunSummary& s) {
+  std::ostringstream out;
+  out << std::setprecision(9);
+  out << "{\"sim_time_s\":" << s.sim_time_s << ",\"wall_time_s\":" << s.wall_time_s
+      << ",\"startup_wait_s\":" << s.startup_wait_s << ",\"realtime_factor\":" << s.realtime_factor
+      << ",\"lowstate_published\":" << s.lowstate_published << ",\"depth_frames\":" << s.depth_frames
+      << ",\"lowcmd_received\":" << s.lowcmd_received << ",\"lowcmd_rejected\":" << s.lowcmd_rejected
+      << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures << ",\"lowcmd_invalid\":" << s.lowcmd_invalid
+      << ",\"lowcmd_out_of_bounds\":" << s.lowcmd_out_of_bounds << ",\"lowcmd_applied\":" << s.lowcmd_applied
+      << ",\"lowcmd_unmatched\":" << s.lowcmd_unmatched << ",\"realtime_overruns\":" << s.realtime_overruns
+      << ",\"collision_periods\":" << s.collision_periods << ",\"fell\":" << (s.fell ? "true" : "false")
+      << ",\"base_height_m\":" << s.base_height_m << ",\"tilt_rad\":" << s.tilt_rad
+      << ",\"progress_x_m\":" << s.progress_x_m << ",\"failure\":" << (s.failure.empty() ? "null" : JsonString(s.failure))
+      << "}";
+  return out.str();
+}
+
+DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, const BridgeOptions& options)
+    : robot_(robot),
+      options_(options),
+      steps_per_period_(StepsPer(options.control_hz, robot->scenario().timestep, "--control-hz")),
+      steps_per_state_(StepsPer(options.state_hz, robot->scenario().timestep, "--state-hz")),
+      remote_(robot->scenario().remote),
+      participant_(dds_config),
+      state_writer_(participant_, dds::kTopicLowState, kRobotStreamWriterQos),
+      command_reader_(participant_, dds::kTopicLowCmd),
+      truth_writer_(participant_, kTopicTruth, kRobotStreamWriterQos) {
+  if (options.lockstep_timeout_s <= 0.0 || options.republish_period_s <= 0.0) {
+    throw std::invalid_argument("lockstep timeout and republish period must be positive");
+  }
+  if (remote_.active()) {
+    remote_writer_ = std::make_unique<dds::Writer<dds::WirelessController>>(
+        participant_, dds::kTopicWirelessController, kRobotStreamWriterQos);
+  }
+  if (robot->camera()) depth_writer_ = std::make_unique<dds::Writer<DepthImageMsg>>(participant_, kTopicDepth, kDepthWriterQos);
+}
+
+DdsBridge::~DdsBridge() = default;
+
+RunSummary DdsBridge::Run(const std::atomic<bool>& stop) {
+  RunSummary summary = options_.mode == SimMode::kLockstep ? RunLockstep(stop) : RunRealtime(stop);
+  Finish(&summary);
+  return summary;
+}
+
+bool DdsBridge::TakeCommand(const std::uint32_t* tick, RunSummary* summary) {
+  dds::Stamped<dds::LowCmd> sample;
+  if (!command_reader_.ReadLatest(&sample) || sample.sequence == last_command_sequence_) return false;
+  last_command_sequence_ = sample.sequence;
+  if (tick != nullptr && sample.msg.reserve != *tick) {
+    ++summary->lowcmd_unmatched;
+    return false;
+  }
+  dds::ToJointCommand(sample.msg, &command_.target, &command_.mode);
+  // A command beyond the scenario's bounds is counted by SimRobot and leaves the previous one in force.
+  if (robot_->SetCommand(command_)) ++summary->lowcmd_applied;
+  return true;
+}
+
+void DdsBridge::PublishState(RunSummary* summary) {
+  robot_->ReadState(&state_);
+  if (remote_.active()) EncodeWirelessRemote(remote_.At(robot_->data()->time), low_state_.wireless_remote);
+  dds::ToLowState(state_, &low_state_);  // last: the CRC covers the remote bytes too
+  RepublishState(summary);
+}
+
+void DdsBridge::RepublishState(RunSummary* summary) {
+  if (state_writer_.Write(low_state_)) ++summary->lowstate_published;
+}
+
+void DdsBridge::RepublishAll(RunSummary* summary) {
+  truth_writer_.Write(truth_msg_);
+  if (remote_writer_) remote_writer_->Write(remote_msg_);
+  if (frame_is_current_) depth_writer_->Write(depth_msg_);
+  RepublishState(summary);
+}
+
+void DdsBridge::PublishPeriodic() {
+  const GroundTruth truth = robot_->ReadTruth();
+  const BasePlacement placement = PlacementOf(*robot_, truth);
+  if (placement.height >= kFallHeight && placement.tilt < kFallTilt) {
+    was_up_ = true;
+  } else if (was_up_) {
+    fell_ = true;
+  }
+  if (truth.body_contacts > 0) ++collision_periods_;
+
+  GroundTruthMsg& msg = truth_msg_;
+  msg = GroundTruthMsg{};
+  msg.time = truth.time;
+  msg.tick = static_cast<std::uint32_t>(std::llround(truth.time * 1000.0));
+  for (int k = 0; k < 3; ++k) {
+    msg.position[k] = truth.base_position[k];
+    msg.linear_velocity[k] = truth.base_linear_velocity[k];
+    msg.angular_velocity[k] = truth.base_angular_velocity[k];
+  }
+  for (int k = 0; k < 4; ++k) msg.quaternion[k] = truth.base_quaternion[k];
+  msg.progress_x = placement.progress;
+  msg.height_above_ground = placement.height;
+  msg.tilt = placement.tilt;
+  msg.body_contacts = static_cast<std::uint32_t>(truth.body_contacts);
+  msg.collision_periods = static_cast<std::uint32_t>(collision_periods_);
+  msg.fell = fell_;
+  msg.failed = robot_->failed();
+  truth_writer_.Write(msg);
+  if (remote_writer_) {
+    ToWirelessController(remote_.At(truth.time), &remote_msg_);
+    remote_writer_->Write(remote_msg_);
+  }
+}
+
+void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
+  frame_is_current_ = false;
+  if (!depth_writer_ || !robot_->depth_due()) return;
+  const double time = robot_->data()->time;
+  const DepthCamera& camera = robot_->RenderDepth();
+  const DepthIntrinsics& k = camera.intrinsics();
+  DepthImageMsg& msg = depth_msg_;
+  msg = DepthImageMsg{};
+  msg.stamp_ns = static_cast<std::uint64_t>(std::llround(time * 1e9));
+  msg.seq = ++depth_sequence_;
+  msg.width = static_cast<std::uint32_t>(k.width);
+  msg.height = static_cast<std::uint32_t>(k.height);
+  msg.fx = k.fx;
+  msg.fy = k.fy;
+  msg.cx = k.cx;
+  msg.cy = k.cy;
+  msg.depth_unit = 0.001;  // DepthCamera renders millimetres
+  msg.min_range = camera.options().min_range;
+  msg.max_range = camera.options().max_range;
+  std::strncpy(msg.encoding, kDepthEncoding, sizeof(msg.encoding) - 1);
+  // The frame is serialised straight from the camera's buffer; Cyclone only reads it.
+  const auto& depth = camera.depth_mm();
+  msg.data._buffer = const_cast<std::uint16_t*>(depth.data());
+  msg.data._length = msg.data._maximum = static_cast<std::uint32_t>(depth.size());
+  msg.data._release = false;
+  if (depth_writer_->Write(msg)) ++summary->depth_frames;
+  frame_is_current_ = true;
+}
+
+DdsBridge::Wait DdsBridge::AwaitAnswer(std::uint32_t tick, const std::atomic<bool>& stop, bool first,
+                                       RunSummary* summary) {
+  const std::int64_t start = MonotonicNs();
+  const std::int64_t republish_ns = static_cast<std::int64_t>(options_.republish_period_s * 1e9);
+  // Before the first answer the controller may still be starting: wait as long as it takes.
+  const std::int64_t give_up = first ? std::numeric_limits<std::int64_t>::max()
+                                     : start + static_cast<std::int64_t>(options_.lockstep_timeout_s * 1e9);
+  std::int64_t next_republish = start + republish_ns;
+  for (;;) {
+    if (TakeCommand(&tick, summary)) return Wait::kAnswered;
+    if (stop.load(std::memory_order_relaxed)) return Wait::kStopped;
+    const std::int64_t now = MonotonicNs();
+    if (now >= give_up) return Wait::kTimedOut;
+    if (now >= next_republish) {
+      RepublishAll(summary);
+      next_republish = now + republish_ns;
+    }
+    SleepUntil(now + kPollNs);
+  }
+}
+
+RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
+  RunSummary summary;
+  const std::int64_t start = MonotonicNs();
+  std::int64_t first_answer = 0;
+  for (;;) {
+    // Remote and depth before the LowState, so both are there when the controller wakes on it.
+    PublishPeriodic();
+    PublishDepthIfDue(&summary);
+    PublishState(&summary);
+    const double time = robot_->data()->time;
+    if (robot_->failed() || (options_.duration_s > 0.0 && time >= options_.duration_s - 1e-9)) break;
+    const Wait wait = AwaitAnswer(state_.tick, stop, first_answer == 0, &summary);
+    if (wait == Wait::kStopped) break;
+    if (wait == Wait::kTimedOut) {
+      std::ostringstream message;
+      message << "lockstep: no LowCmd with reserve = " << state_.tick << " (the tick of the last LowState) within "
+              << options_.lockstep_timeout_s << " s; is the controller running with --lockstep?";
+      summary.failure = message.str();
+      break;
+    }
+    if (first_answer == 0) {
+      first_answer = MonotonicNs();
+      summary.startup_wait_s = static_cast<double>(first_answer - start) * 1e-9;
+    }
+    robot_->Step(steps_per_period_);
+  }
+  if (first_answer != 0) summary.wall_time_s = static_cast<double>(MonotonicNs() - first_answer) * 1e-9;
+  if (summary.failure.empty() && !stop.load(std::memory_order_relaxed)) {
+    // The last instant is never answered, so nothing would repeat it if it were lost (it can be,
+    // when the process exits right after writing): repeat it a few times before leaving.
+    for (int repeat = 0; repeat < kFinalRepeats; ++repeat) {
+      SleepUntil(MonotonicNs() + static_cast<std::int64_t>(options_.republish_period_s * 1e9));
+      RepublishAll(&summary);
+    }
+  }
+  return summary;
+}
+
+RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
+  RunSummary summary;
+  const std::int64_t step_ns = std::llround(robot_->scenario().timestep * 1e9);
+  const std::int64_t start = MonotonicNs();
+  std::int64_t origin = start;
+  PublishPeriodic();
+  PublishDepthIfDue(&summary);
+  PublishState(&summary);
+  for (std::int64_t step = 1; !stop.load(std::memory_order_relaxed); ++step) {
+    if (options_.duration_s > 0.0 && robot_->data()->time >= options_.duration_s - 1e-9) break;
+    TakeCommand(nullptr, &summary);
+    if (robot_->Step(1) == StepStatus::kFailed) break;
+    if (step % steps_per_period_ == 0) PublishPeriodic();
+    PublishDepthIfDue(&summary);
+    if (step % steps_per_state_ == 0) PublishState(&summary);
+    const std::int64_t deadline = origin + step * step_ns;
+    const std::int64_t now = MonotonicNs();
+    if (now > deadline + kMaxLagNs) {
+      ++summary.realtime_overruns;
+      origin = now - step * step_ns;
+    } else {
+      SleepUntil(deadline);
+    }
+  }
+  summary.wall_time_s = static_cast<double>(MonotonicNs() - start) * 1e-9;
+  return summary;
+}
+
+void DdsBridge::Finish(RunSummary* summary) const {
+  summary->sim_time_s = robot_->data()->time;
+  if (summary->wall_time_s > 0.0) summary->realtime_factor = summary->sim_time_s / summary->wall_time_s;
+  const dds::ReaderCounters counters = command_reader_.counters();
+  summary->lowcmd_received = counters.received;
+  summary->lowcmd_crc_failures = counters.crc_failures;
+  summary->lowcmd_invalid = counters.invalid;
+  summary->lowcmd_out_of_bounds = robot_->commands_rejected();
+  summary->lowcmd_rejected = counters.crc_failures + counters.invalid + robot_->commands_rejected();
+  summary->collision_periods = collision_periods_;
+  summary->fell = fell_;
+  const BasePlacement placement = PlacementOf(*robot_, robot_->ReadTruth());
+  summary->base_height_m = placement.height;
+  summary->tilt_rad = placement.tilt;
+  summary->progress_x_m = placement.progress;
+  if (summary->failure.empty() && robot_->failed()) summary->failure = robot_->failure();
+}
+
+}  // namespace burrow::sim

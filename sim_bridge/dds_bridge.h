@@ -1,0 +1,140 @@
+#pragma once
+// DdsBridge: SimRobot on the Go2's own DDS interface — the process a controller cannot tell from
+// the robot at the wire (rt/lowstate with CRC, rt/lowcmd with CRC checked, rt/wirelesscontroller),
+// plus burrow-sim's own topics (sim_messages.h: depth frames, ground truth).
+//
+// Two ways to advance time (docs/sim.md, "Lockstep protocol"):
+//  - lockstep: publish LowState (tick = simulated ms), wait for a LowCmd whose `reserve` equals that
+//    tick (repeating the LowState every republish_period_s of wall time meanwhile, since samples sent
+//    during discovery can be lost — and with it the ground truth, remote and a depth frame of the same
+//    instant; LowCmds answering another tick are counted and ignored), apply it,
+//    step one control period, repeat. As fast as both sides allow, and bit-for-bit deterministic for
+//    a seed and a command sequence, since nothing depends on the wall clock.
+//  - real time: physics paced on the steady clock by absolute deadlines, LowState at state_hz, the
+//    newest valid LowCmd applied before each physics step (no reserve matching), as on the robot.
+// In both, a LowCmd with a bad CRC or header, or a non-finite field, never reaches the motors and is
+// counted (drivers/dds/latest_reader.h); SimRobot rejects and counts absurd gains.
+//
+// Threads: Run() drives SimRobot and writes every topic on the calling thread, between physics
+// steps: it is the robot's side, and a publisher thread would add a hop to every lockstep period.
+// Cyclone's receive thread fills the LowCmd reader. Everything is created by the constructor
+// (configure: may throw drivers::dds::DdsError or std::invalid_argument); Run() does not allocate
+// per step except inside Cyclone's writes.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "drivers/dds/latest_reader.h"
+#include "drivers/dds/messages.h"
+#include "drivers/dds/participant.h"
+#include "sim_bridge/remote.h"
+#include "sim_bridge/sim_messages.h"
+#include "sim_bridge/sim_robot.h"
+
+namespace burrow::sim {
+
+enum class SimMode { kLockstep, kRealtime };
+
+struct BridgeOptions {
+  SimMode mode = SimMode::kLockstep;
+  double duration_s = 0.0;           // simulated s; 0: until stopped
+  double control_hz = 50.0;          // lockstep period; truth and remote rate in both modes
+  double state_hz = 500.0;           // real time: LowState rate
+  double lockstep_timeout_s = 10.0;  // wall s without the awaited LowCmd (after the first) -> failure
+  double republish_period_s = 0.05;  // lockstep: wall s between repeats of an unanswered LowState
+};
+
+// Robot "fell" thresholds: base lower than this above the ground beneath it, or tilted further.
+inline constexpr double kFallHeight = 0.15;  // m; the Go2 stands at ~0.32 m and lies at ~0.06 m
+inline constexpr double kFallTilt = 1.0;     // rad (57 deg) between the base z axis and world up
+
+// What the run did; printed as one JSON line by FormatSummaryJson.
+struct RunSummary {
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;          // lockstep: from the first applied LowCmd; real time: whole run
+  double startup_wait_s = 0.0;       // lockstep: wall s until the first LowCmd answered tick 0
+  double realtime_factor = 0.0;      // sim_time_s / wall_time_s
+  std::uint64_t lowstate_published = 0;  // including lockstep repeats
+  std::uint64_t depth_frames = 0;
+  std::uint64_t lowcmd_received = 0;       // samples taken from rt/lowcmd
+  std::uint64_t lowcmd_rejected = 0;       // crc + invalid + out of bounds
+  std::uint64_t lowcmd_crc_failures = 0;   // bad CRC: ignored
+  std::uint64_t lowcmd_invalid = 0;        // bad header, non-finite or impossible values: ignored
+  std::uint64_t lowcmd_out_of_bounds = 0;  // gains/feedforward beyond the scenario's bounds: ignored
+  std::uint64_t lowcmd_applied = 0;
+  std::uint64_t lowcmd_unmatched = 0;      // lockstep: valid, but answering another tick
+  std::uint64_t realtime_overruns = 0;     // real time: fell > 0.1 s behind the wall clock, re-based
+  std::uint64_t collision_periods = 0;     // control periods with non-foot contacts
+  bool fell = false;
+  double base_height_m = 0.0;  // final, above the ground beneath the base
+  double tilt_rad = 0.0;       // final
+  double progress_x_m = 0.0;   // final, along +x from the pipe entrance (flat: from the spawn)
+  std::string failure;         // empty: none
+};
+
+// The summary as one line of JSON (no trailing newline).
+std::string FormatSummaryJson(const RunSummary& summary);
+
+class DdsBridge {
+ public:
+  // Joins the domain and creates the endpoints. Throws DdsError (interface, Cyclone) or
+  // std::invalid_argument (a control or state rate that is not a whole number of physics steps).
+  DdsBridge(SimRobot* robot, const drivers::dds::ParticipantConfig& dds, const BridgeOptions& options);
+  DdsBridge(const DdsBridge&) = delete;
+  DdsBridge& operator=(const DdsBridge&) = delete;
+  ~DdsBridge();
+
+  // Runs until duration_s of simulated time, `stop`, an episode failure or (lockstep) a controller
+  // that stops answering. Call once.
+  RunSummary Run(const std::atomic<bool>& stop);
+
+ private:
+  enum class Wait { kAnswered, kStopped, kTimedOut };
+
+  RunSummary RunLockstep(const std::atomic<bool>& stop);
+  RunSummary RunRealtime(const std::atomic<bool>& stop);
+  // Waits for the LowCmd answering `tick` and applies it; repeats the LowState meanwhile.
+  Wait AwaitAnswer(std::uint32_t tick, const std::atomic<bool>& stop, bool first, RunSummary* summary);
+  // Applies the newest LowCmd if it has not been seen yet and answers `tick` (any tick if null).
+  // Returns whether it was applied.
+  bool TakeCommand(const std::uint32_t* tick, RunSummary* summary);
+  void PublishState(RunSummary* summary);
+  void RepublishState(RunSummary* summary);
+  // Lockstep, while waiting: the LowState and everything published with it at this instant.
+  void RepublishAll(RunSummary* summary);
+  // Truth, remote and fall check: once per control period.
+  void PublishPeriodic();
+  void PublishDepthIfDue(RunSummary* summary);
+  void Finish(RunSummary* summary) const;
+
+  SimRobot* robot_;
+  BridgeOptions options_;
+  int steps_per_period_ = 0;
+  int steps_per_state_ = 0;
+  RemoteScript remote_;
+
+  drivers::dds::Participant participant_;
+  drivers::dds::Writer<drivers::dds::LowState> state_writer_;
+  drivers::dds::LatestReader<drivers::dds::LowCmd> command_reader_;
+  drivers::dds::Writer<GroundTruthMsg> truth_writer_;
+  std::unique_ptr<drivers::dds::Writer<drivers::dds::WirelessController>> remote_writer_;  // with a script
+  std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                       // with a camera
+
+  // The last message of each topic (a depth frame points into the camera's buffer).
+  drivers::dds::LowState low_state_{};
+  GroundTruthMsg truth_msg_{};
+  drivers::dds::WirelessController remote_msg_{};
+  DepthImageMsg depth_msg_{};
+  bool frame_is_current_ = false;  // depth_msg_ was rendered at the current simulated time
+  common::RobotState state_{};
+  MotorCommand command_{};
+  std::uint64_t last_command_sequence_ = 0;
+  std::uint32_t depth_sequence_ = 0;
+  bool was_up_ = false;
+  bool fell_ = false;
+  std::uint64_t collision_periods_ = 0;
+};
+
+}  // namespace burrow::sim

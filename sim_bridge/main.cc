@@ -1,0 +1,83 @@
+// burrow-sim: the MuJoCo fake Go2 on the robot's DDS interface (docs/sim.md).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "common/yaml_reader.h"
+#include "drivers/dds/participant.h"
+#include "sim_bridge/dds_bridge.h"
+#include "sim_bridge/scenario.h"
+#include "sim_bridge/sim_robot.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace sim = burrow::sim;
+  CLI::App app{
+      "burrow-sim: a MuJoCo Go2 in a scenario world (flat floor, pipe) that speaks the robot's DDS interface: "
+      "rt/lowstate (CRC) out, rt/lowcmd (CRC checked) in, a scripted remote on rt/wirelesscontroller, plus "
+      "burrow/sim/depth (simulated D435) and burrow/sim/truth (ground truth, for evaluation only). On exit it "
+      "prints one line of JSON (sim_time_s, wall_time_s, realtime_factor, depth_frames, lowcmd_received, "
+      "lowcmd_rejected, fell, failure, ...). Exit code 0, or 2 if the episode failed; 1 for a start-up error."};
+  std::string scenario_path;
+  std::string mode = "lockstep";
+  std::uint32_t domain = 1;
+  std::string interface_name = "lo";
+  double duration_s = 0.0;
+  std::int64_t seed = -1;
+  sim::BridgeOptions options;
+  app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/flat.yaml, pipe.yaml)")->required();
+  app.add_option("--mode", mode,
+                 "lockstep: advance one control period per LowCmd whose reserve is the last LowState's tick "
+                 "(deterministic, as fast as possible); realtime: wall-clock paced, newest LowCmd applied")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--interface", interface_name, "network interface (or its IPv4 address) for DDS");
+  app.add_option("--duration", duration_s, "stop after this many simulated seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "override the scenario's seed (obstacles, camera noise, pushes)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--control-hz", options.control_hz,
+                 "lockstep period (one LowCmd each); ground truth and remote rate")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--state-hz", options.state_hz, "realtime: rt/lowstate rate")->check(CLI::PositiveNumber);
+  app.add_option("--lockstep-timeout", options.lockstep_timeout_s,
+                 "lockstep: fail if the controller leaves a LowState unanswered this many wall seconds "
+                 "(after its first answer)")
+      ->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  options.mode = mode == "realtime" ? sim::SimMode::kRealtime : sim::SimMode::kLockstep;
+  options.duration_s = duration_s;
+
+  std::unique_ptr<sim::SimRobot> robot;
+  std::unique_ptr<sim::DdsBridge> bridge;
+  try {
+    sim::Scenario scenario = sim::Scenario::FromFile(scenario_path);
+    if (seed >= 0) scenario.seed = static_cast<std::uint64_t>(seed);
+    robot = std::make_unique<sim::SimRobot>(scenario);
+    burrow::drivers::dds::ParticipantConfig dds;
+    dds.domain_id = domain;
+    dds.network_interface = interface_name;
+    bridge = std::make_unique<sim::DdsBridge>(robot.get(), dds, options);
+  } catch (const std::exception& e) {  // ConfigError, DdsError, invalid_argument: all one line
+    std::fprintf(stderr, "burrow-sim: %s\n", e.what());
+    return 1;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  const sim::RunSummary summary = bridge->Run(g_stop);
+  bridge.reset();  // leave the DDS domain before printing, so the line is the last thing we do
+  if (!summary.failure.empty()) std::fprintf(stderr, "burrow-sim: %s\n", summary.failure.c_str());
+  std::printf("%s\n", sim::FormatSummaryJson(summary).c_str());
+  return summary.failure.empty() ? 0 : 2;
+}

@@ -1,0 +1,205 @@
+#include "sim_bridge/scenario.h"
+
+#include <cstdint>
+#include <utility>
+
+#include "common/yaml_reader.h"
+#include "drivers/input/gamepad.h"
+
+namespace burrow::sim {
+namespace {
+
+using common::YamlReader;
+
+// A [min, max] pair from a two-element list within [lo, hi]; min <= max.
+void ReadRange(const YamlReader& yaml, const std::string& key, double lo, double hi, double* min,
+               double* max) {
+  if (!yaml.Has(key)) return;
+  const auto values = yaml.GetList<double>(key, 2);
+  if (values[0] > values[1] || values[0] < lo || values[1] > hi) {
+    yaml.Fail(key,
+              "expected [min, max] with " + std::to_string(lo) + " <= min <= max <= " + std::to_string(hi));
+  }
+  *min = values[0];
+  *max = values[1];
+}
+
+RobotOptions ReadRobot(const YamlReader& yaml) {
+  RobotOptions robot;
+  robot.description_path = yaml.ResolvePath(yaml.Get<std::string>("description"));
+  robot.spawn_pose = yaml.Get<std::string>("spawn_pose", robot.spawn_pose);
+  robot.spawn_x = yaml.GetInRange("spawn_x", -100.0, 100.0, robot.spawn_x);
+  robot.spawn_clearance = yaml.GetInRange("spawn_clearance", 0.0, 1.0, robot.spawn_clearance);
+  if (yaml.Has("joints")) {
+    const auto joints = yaml.Child("joints");
+    robot.joints.armature = joints.GetInRange("armature", 0.0, 1.0, robot.joints.armature);
+    robot.joints.damping = joints.GetInRange("damping", 0.0, 100.0, robot.joints.damping);
+    robot.joints.frictionloss = joints.GetInRange("frictionloss", 0.0, 10.0, robot.joints.frictionloss);
+    joints.RejectUnknownKeys();
+  }
+  if (yaml.Has("motors")) {
+    const auto motors = yaml.Child("motors");
+    robot.motors.torque_limit = motors.GetInRange("torque_limit", 0.0, 1000.0, robot.motors.torque_limit);
+    robot.motors.max_kp = motors.GetInRange("max_kp", 0.0, 1e4, robot.motors.max_kp);
+    robot.motors.max_kd = motors.GetInRange("max_kd", 0.0, 1e3, robot.motors.max_kd);
+    robot.motors.max_feedforward =
+        motors.GetInRange("max_feedforward", 0.0, 1000.0, robot.motors.max_feedforward);
+    robot.motors.velocity_limit =
+        motors.GetInRange("velocity_limit", 0.0, 1000.0, robot.motors.velocity_limit);
+    motors.RejectUnknownKeys();
+  }
+  yaml.RejectUnknownKeys();
+  return robot;
+}
+
+ObstacleOptions ReadObstacles(const YamlReader& yaml) {
+  ObstacleOptions obstacles;
+  obstacles.count = yaml.GetInRange("count", 0, 4, obstacles.count);
+  ReadRange(yaml, "height", 0.01, 2.0, &obstacles.height_min, &obstacles.height_max);
+  ReadRange(yaml, "length", 0.01, 5.0, &obstacles.length_min, &obstacles.length_max);
+  obstacles.width = yaml.GetInRange("width", 0.01, 1.0, obstacles.width);
+  yaml.RejectUnknownKeys();
+  return obstacles;
+}
+
+PipeOptions ReadPipe(const YamlReader& yaml) {
+  PipeOptions pipe;
+  pipe.radius = yaml.GetInRange("radius", 0.05, 5.0);
+  pipe.length = yaml.GetInRange("length", 0.5, 100.0, pipe.length);
+  pipe.platform_length = yaml.GetInRange("platform_length", 0.5, 20.0, pipe.platform_length);
+  pipe.platform_width = yaml.GetInRange("platform_width", 0.5, 20.0, pipe.platform_width);
+  pipe.entrance_height = yaml.GetInRange("entrance_height", 0.0, 1.0, pipe.entrance_height);
+  pipe.wall_thickness = yaml.GetInRange("wall_thickness", 0.005, 1.0, pipe.wall_thickness);
+  pipe.max_chord_error = yaml.GetInRange("max_chord_error", 1e-4, 0.05, pipe.max_chord_error);
+  pipe.friction_static = yaml.GetInRange("friction_static", 0.0, 5.0, pipe.friction_static);
+  pipe.friction_dynamic = yaml.GetInRange("friction_dynamic", 0.0, 5.0, pipe.friction_dynamic);
+  if (pipe.friction_dynamic > pipe.friction_static) {
+    yaml.Fail("friction_dynamic",
+              "must not exceed friction_static (" + std::to_string(pipe.friction_static) + ")");
+  }
+  pipe.platform_friction = yaml.GetInRange("platform_friction", 0.0, 5.0, pipe.platform_friction);
+  pipe.body_floor_contact = yaml.Get<bool>("body_floor_contact", pipe.body_floor_contact);
+  const auto walls = yaml.Get<std::string>("wall_collision", "staves");
+  if (walls == "staves") {
+    pipe.wall_collision = PipeOptions::WallCollision::kStaves;
+  } else if (walls == "duct") {
+    pipe.wall_collision = PipeOptions::WallCollision::kDuct;
+  } else {
+    yaml.Fail("wall_collision", "expected 'staves' or 'duct', got '" + walls + "'");
+  }
+  if (yaml.Has("obstacles")) pipe.obstacles = ReadObstacles(yaml.Child("obstacles"));
+  if (pipe.obstacles.count > 0 && pipe.obstacles.height_max >= 2.0 * pipe.radius) {
+    yaml.Fail("obstacles.height", "obstacles up to " + std::to_string(pipe.obstacles.height_max) +
+                                      " m are taller than the pipe (diameter " +
+                                      std::to_string(2.0 * pipe.radius) + " m)");
+  }
+  if (pipe.obstacles.count > 0 && pipe.obstacles.length_max >= pipe.length) {
+    yaml.Fail("obstacles.length", "obstacles must be shorter than the pipe");
+  }
+  yaml.RejectUnknownKeys();
+  return pipe;
+}
+
+CameraOptions ReadCamera(const YamlReader& yaml) {
+  CameraOptions camera;
+  camera.enabled = yaml.Get<bool>("enabled", camera.enabled);
+  camera.width = yaml.GetInRange("width", 1, 4096, camera.width);
+  camera.height = yaml.GetInRange("height", 1, 4096, camera.height);
+  camera.hfov_deg = yaml.GetInRange("hfov_deg", 1.0, 170.0, camera.hfov_deg);
+  camera.vfov_deg = yaml.GetInRange("vfov_deg", 1.0, 170.0, camera.vfov_deg);
+  camera.rate_hz = yaml.GetInRange("rate_hz", 0.1, 1000.0, camera.rate_hz);
+  camera.min_range = yaml.GetInRange("min_range", 0.0, 10.0, camera.min_range);
+  camera.max_range = yaml.GetInRange("max_range", 0.01, 65.0, camera.max_range);
+  if (camera.max_range <= camera.min_range) {
+    yaml.Fail("max_range", "must be greater than min_range");
+  }
+  camera.noise_per_m2 = yaml.GetInRange("noise_per_m2", 0.0, 1.0, camera.noise_per_m2);
+  yaml.RejectUnknownKeys();
+  return camera;
+}
+
+// Scenario names of the Go2 remote's buttons.
+const std::pair<const char*, std::uint16_t> kButtonNames[] = {
+    {"r1", drivers::input::kButtonR1},       {"l1", drivers::input::kButtonL1},
+    {"start", drivers::input::kButtonStart}, {"select", drivers::input::kButtonSelect},
+    {"r2", drivers::input::kButtonR2},       {"l2", drivers::input::kButtonL2},
+    {"f1", drivers::input::kButtonF1},       {"f2", drivers::input::kButtonF2},
+    {"a", drivers::input::kButtonA},         {"b", drivers::input::kButtonB},
+    {"x", drivers::input::kButtonX},         {"y", drivers::input::kButtonY},
+    {"up", drivers::input::kButtonUp},       {"right", drivers::input::kButtonRight},
+    {"down", drivers::input::kButtonDown},   {"left", drivers::input::kButtonLeft}};
+
+std::vector<RemoteKeyframe> ReadRemote(const YamlReader& yaml) {
+  std::vector<RemoteKeyframe> script;
+  for (const YamlReader& entry : yaml.ChildList("remote")) {
+    RemoteKeyframe frame;
+    frame.time = entry.GetInRange("t", 0.0, 1e6);
+    if (!script.empty() && frame.time <= script.back().time) {
+      entry.Fail("t", "keyframe times must increase (previous " + std::to_string(script.back().time) + " s)");
+    }
+    frame.lx = entry.GetInRange("lx", -1.0f, 1.0f, 0.0f);
+    frame.ly = entry.GetInRange("ly", -1.0f, 1.0f, 0.0f);
+    frame.rx = entry.GetInRange("rx", -1.0f, 1.0f, 0.0f);
+    frame.ry = entry.GetInRange("ry", -1.0f, 1.0f, 0.0f);
+    if (entry.Has("buttons")) {
+      for (const std::string& name : entry.GetList<std::string>("buttons")) {
+        std::uint16_t bit = 0;
+        std::string known;
+        for (const auto& [button, mask] : kButtonNames) {
+          if (name == button) bit = mask;
+          known += std::string(known.empty() ? "" : ", ") + button;
+        }
+        if (bit == 0) entry.Fail("buttons", "unknown button '" + name + "' (known: " + known + ")");
+        frame.buttons = static_cast<std::uint16_t>(frame.buttons | bit);
+      }
+    }
+    entry.RejectUnknownKeys();
+    script.push_back(frame);
+  }
+  return script;
+}
+
+Scenario Read(const YamlReader& yaml) {
+  Scenario scenario;
+  scenario.source = yaml.file();
+  scenario.seed = static_cast<std::uint64_t>(
+      yaml.GetInRange<std::int64_t>("seed", 0, INT64_MAX, static_cast<std::int64_t>(0)));
+  if (yaml.Has("physics")) {
+    const auto physics = yaml.Child("physics");
+    scenario.timestep = physics.GetInRange("timestep", 1e-4, 0.01, scenario.timestep);
+    physics.RejectUnknownKeys();
+  }
+  scenario.robot = ReadRobot(yaml.Child("robot"));
+  if (yaml.Has("pushes")) {
+    const auto pushes = yaml.Child("pushes");
+    scenario.pushes.interval_s = pushes.GetInRange("interval_s", 0.0, 1e6, 0.0);
+    scenario.pushes.max_velocity = pushes.GetInRange("max_velocity", 0.0, 10.0, scenario.pushes.max_velocity);
+    pushes.RejectUnknownKeys();
+  }
+  const auto world = yaml.Child("world");
+  const auto type = world.Get<std::string>("type");
+  if (type == "flat") {
+    scenario.world = WorldType::kFlat;
+    scenario.flat.friction = world.GetInRange("friction", 0.0, 5.0, scenario.flat.friction);
+    world.RejectUnknownKeys();
+  } else if (type == "pipe") {
+    scenario.world = WorldType::kPipe;
+    scenario.pipe = ReadPipe(world);
+  } else {
+    world.Fail("type", "expected 'flat' or 'pipe', got '" + type + "'");
+  }
+  if (yaml.Has("camera")) scenario.camera = ReadCamera(yaml.Child("camera"));
+  if (yaml.Has("remote")) scenario.remote = ReadRemote(yaml);
+  yaml.RejectUnknownKeys();
+  return scenario;
+}
+
+}  // namespace
+
+Scenario Scenario::FromFile(const std::string& path) { return Read(YamlReader::FromFile(path)); }
+
+Scenario Scenario::FromString(const std::string& text, const std::string& name) {
+  return Read(YamlReader::FromString(text, name));
+}
+
+}  // namespace burrow::sim

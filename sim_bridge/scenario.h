@@ -1,0 +1,129 @@
+#pragma once
+// Scenario: everything that determines one simulated episode — physics step, robot dynamics
+// options, the world (flat floor or pipe), the simulated D435 — read from a scenario YAML
+// (config/scenarios/*.yaml, keys documented in docs/sim.md). Together with `seed` it fixes the
+// episode completely: the same file and seed give the same world and the same trajectory.
+//
+// Loading is strict (common::YamlReader): unknown keys, out-of-range values and inconsistent
+// geometry (obstacles taller than the pipe) are ConfigErrors naming the file and key path. Load time
+// only.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace burrow::sim {
+
+// Passive joint properties given to every one of the 12 hinges.
+struct JointDynamics {
+  double armature = 0.01;     // kg·m², reflected rotor inertia (menagerie go2.xml)
+  double damping = 0.0;       // N·m·s/rad; 0 matches Isaac Lab training (menagerie uses 2)
+  double frictionloss = 0.0;  // N·m; 0 matches training (menagerie uses 0.2)
+};
+
+// What the simulated motor drivers accept and deliver.
+struct MotorOptions {
+  double torque_limit = 23.5;     // N·m, |tau| bound; the URDF effort limit applies too, if lower
+  double max_kp = 500.0;          // N·m/rad; a LowCmd with a larger kp is rejected
+  double max_kd = 50.0;           // N·m·s/rad; likewise
+  double max_feedforward = 50.0;  // N·m, bound on |tau_ff| of an accepted command
+  // rad/s; > 0 adds the DC-motor torque-speed envelope the walking policies were trained with
+  // (Isaac Lab DCMotor, 30 rad/s for the Go2 per the sim2sim notes): the torque available in the
+  // direction of motion falls linearly from torque_limit at rest to 0 at this speed.
+  double velocity_limit = 0.0;
+};
+
+struct RobotOptions {
+  std::string description_path;      // robot YAML (common::RobotModel::FromConfig), resolved
+  std::string spawn_pose = "stand";  // a RobotModel pose name
+  double spawn_x = 0.0;              // m along +x from the platform centre (0: the paper's spawn)
+  double spawn_clearance = 0.0;      // m between the lowest robot point and the ground at spawn
+  JointDynamics joints;
+  MotorOptions motors;
+};
+
+// Random pushes on the base as in legged_gym training: every interval the base's horizontal
+// velocity is replaced by a uniform random value in [-max_velocity, max_velocity] per axis.
+struct PushOptions {
+  double interval_s = 0.0;    // s between pushes; 0 disables them
+  double max_velocity = 1.0;  // m/s
+};
+
+enum class WorldType { kFlat, kPipe };
+
+struct ObstacleOptions {
+  int count = 0;                              // 0..4
+  double height_min = 0.1, height_max = 0.3;  // m, how far the box stands in from the wall
+  double length_min = 0.2, length_max = 0.5;  // m, along the pipe axis
+  double width = 0.1;                         // m, around the circumference
+};
+
+// The seed paper's pipe sub-terrain: an entry platform centred on the origin, then a straight pipe
+// along +x whose inner bottom is raised `entrance_height` above the platform.
+struct PipeOptions {
+  double radius = 0.4;             // m, inner radius
+  double length = 16.0;            // m (18 m sub-terrain minus the 2 m platform)
+  double platform_length = 2.0;    // m along x
+  double platform_width = 4.0;     // m along y
+  double entrance_height = 0.1;    // m, inner bottom above the platform top
+  double wall_thickness = 0.1;     // m; thinner staves let the soft feet tunnel through
+  double max_chord_error = 0.002;  // m, bound on polygon-to-circle deviation; sets the stave count
+  double friction_static = 0.2;
+  double friction_dynamic = 0.1;  // kept for the record: MuJoCo has one sliding coefficient
+  double platform_friction = 0.8;
+  bool body_floor_contact = false;  // trunk/hips/thighs also collide with the floor staves
+  // What trunk/hips/thighs collide with above the floor staves: the exact staves, or a box duct
+  // (two walls at |y| = r and a roof at the crown; looser than the circle near +-45 deg, cheaper).
+  enum class WallCollision { kStaves, kDuct } wall_collision = WallCollision::kStaves;
+  ObstacleOptions obstacles;
+};
+
+struct FlatOptions {
+  double friction = 0.8;
+};
+
+// Simulated RealSense D435 depth stream.
+struct CameraOptions {
+  bool enabled = true;
+  int width = 424;            // px
+  int height = 240;           // px
+  double hfov_deg = 87.0;     // horizontal field of view
+  double vfov_deg = 58.0;     // vertical field of view
+  double rate_hz = 10.0;      // frames per simulated second
+  double min_range = 0.11;    // m; nearer pixels read 0, as on the camera
+  double max_range = 10.0;    // m; farther pixels (and misses) read 0
+  double noise_per_m2 = 0.0;  // depth noise stddev = noise_per_m2 * z², m (stereo error ~ z²)
+};
+
+// One step of the simulated Go2 remote's script: from `time` until the next keyframe the sticks
+// and buttons read these values (Go2 remote conventions, drivers/input/gamepad.h).
+struct RemoteKeyframe {
+  double time = 0.0;         // s of simulated time
+  float lx = 0.0f;           // left stick, right positive, [-1, 1]
+  float ly = 0.0f;           // left stick, up positive
+  float rx = 0.0f;           // right stick, right positive
+  float ry = 0.0f;           // right stick, up positive
+  std::uint16_t buttons = 0; // drivers::input::Button bits held down
+};
+
+struct Scenario {
+  std::string source;       // file the scenario was read from (or the name given to FromString)
+  std::uint64_t seed = 0;   // drives every random choice (obstacles, camera noise)
+  double timestep = 0.002;  // s, physics step; the PD law runs every step
+  RobotOptions robot;
+  PushOptions pushes;
+  WorldType world = WorldType::kFlat;
+  FlatOptions flat;
+  PipeOptions pipe;
+  CameraOptions camera;
+  // The remote's script, keyframe times strictly increasing; empty: no remote (burrow-sim then
+  // publishes no rt/wirelesscontroller and LowState's wireless_remote reads zero, a remote that is off).
+  std::vector<RemoteKeyframe> remote;
+
+  // Reads and validates a scenario file; relative paths in it are resolved against its directory.
+  static Scenario FromFile(const std::string& path);
+  // The same from text; `name` stands in for the file path in messages and for resolving paths.
+  static Scenario FromString(const std::string& text, const std::string& name);
+};
+
+}  // namespace burrow::sim

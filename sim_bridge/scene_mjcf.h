@@ -1,0 +1,67 @@
+#pragma once
+// Scene MJCF: one complete MuJoCo model — physics options, the world the scenario asks for and the
+// robot from robot_mjcf.h — generated as text and fully determined by the scenario and its seed.
+//
+// Worlds (all world geoms have priority 2, condim 6 and the foot's solimp, so the scenario's
+// friction is what the feet get: MuJoCo takes the contact parameters of the higher-priority geom,
+// and the robot's feet have priority 1):
+//   flat: an infinite plane.
+//   pipe: a box platform (top at z = 0) centred on the spawn point, then a pipe along +x built from
+//         box staves whose inner faces are tangent to radius r, inner bottom raised by
+//         entrance_height; no plane anywhere under the pipe. Collision is split by bitmask
+//         (measured in the project's pipe representation notes: 2.5x faster walking, identical
+//         foot contacts): floor staves (within 45 deg of the bottom) touch only the feet
+//         (kContactFoot), the other staves only trunk/head/hips/thighs (kContactBody); obstacles
+//         touch everything. With wall_collision "duct" the upper staves are replaced by three
+//         boxes (walls at |y| = r, roof at the crown) for trunk/head/hips/thighs, the notes'
+//         fastest correct representation for centred walking. The staves are in kGroupPipeCollision and
+//         invisible to the camera; two exact cylinders in kGroupPipeDepth (inner and outer wall surface,
+//         colliding with nothing) are what the depth rays see (DepthCamera treats their caps as openings).
+
+#include <string>
+#include <vector>
+
+#include "common/robot_model.h"
+#include "sim_bridge/scenario.h"
+
+namespace burrow::sim {
+
+// Names of the depth-only pipe cylinders.
+inline constexpr const char* kPipeDepthInnerGeom = "pipe_depth_inner";
+inline constexpr const char* kPipeDepthOuterGeom = "pipe_depth_outer";
+
+// One box standing on the inner pipe wall.
+struct Obstacle {
+  double x;       // m, centre along the pipe axis (world x)
+  double angle;   // rad around the axis, 0 at the bottom, positive toward +y
+  double height;  // m it stands in from the wall (radially)
+  double length;  // m along the axis
+  double width;   // m around the circumference
+};
+
+// Where the pipe is, for tests, depth-group selection and ground truth.
+struct PipeLayout {
+  double radius = 0.0;        // m, inner radius
+  double axis_z = 0.0;        // m, axis height (the axis is at y = 0)
+  double x_start = 0.0;       // m, entrance plane
+  double x_end = 0.0;         // m, exit plane
+  int stave_count = 0;        // staves around the circumference
+  int floor_stave_count = 0;  // of which touch the feet
+  std::vector<Obstacle> obstacles;
+};
+
+struct SceneMjcf {
+  std::string xml;
+  bool has_pipe = false;
+  PipeLayout pipe;  // valid when has_pipe
+};
+
+// Smallest multiple of 8 staves whose polygon (inner faces tangent to `radius`) deviates from the
+// circle by at most `max_chord_error` at its corners. Multiples of 8 put a face at the bottom and
+// faces centred at +-45 deg, where floor and wall staves meet.
+int StaveCount(double radius, double max_chord_error);
+
+// Builds the scene. Throws common::ConfigError (from the robot generation). Load time only.
+SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& robot);
+
+}  // namespace burrow::sim

@@ -1,0 +1,331 @@
+#include "sim_bridge/sim_robot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <vector>
+
+#include "common/yaml_reader.h"
+#include "sim_bridge/robot_mjcf.h"
+
+namespace burrow::sim {
+namespace {
+
+// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT in the working
+// directory; that would be I/O inside the loop. Warnings are still counted in mjData::warning,
+// which is what SimRobot checks.
+void IgnoreMujocoWarning(const char* /*message*/) {}
+
+// Largest extent of a geom along the unit world direction `dir`, measured from its centre.
+double GeomReach(const mjModel* m, const mjData* d, int geom, const double dir[3]) {
+  const mjtNum* r = d->geom_xmat + 9 * geom;
+  const mjtNum* size = m->geom_size + 3 * geom;
+  double local[3];  // dir in the geom frame
+  for (int c = 0; c < 3; ++c) local[c] = r[c] * dir[0] + r[3 + c] * dir[1] + r[6 + c] * dir[2];
+  switch (m->geom_type[geom]) {
+    case mjGEOM_SPHERE:
+      return size[0];
+    case mjGEOM_BOX:
+      return std::fabs(local[0]) * size[0] + std::fabs(local[1]) * size[1] + std::fabs(local[2]) * size[2];
+    case mjGEOM_CYLINDER:
+      return std::fabs(local[2]) * size[1] + size[0] * std::sqrt(std::max(0.0, 1.0 - local[2] * local[2]));
+    case mjGEOM_CAPSULE:
+      return std::fabs(local[2]) * size[1] + size[0];
+    default:
+      return m->geom_rbound[geom];
+  }
+}
+
+// Extent [min, max] of the robot's geoms along a world direction.
+void RobotExtent(const mjModel* m, const mjData* d, const double dir[3], double* min, double* max) {
+  *min = std::numeric_limits<double>::infinity();
+  *max = -std::numeric_limits<double>::infinity();
+  const double back[3] = {-dir[0], -dir[1], -dir[2]};
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == 0) continue;  // world geoms
+    const mjtNum* p = d->geom_xpos + 3 * g;
+    const double centre = p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2];
+    *min = std::min(*min, centre - GeomReach(m, d, g, back));
+    *max = std::max(*max, centre + GeomReach(m, d, g, dir));
+  }
+}
+
+int RequireId(const mjModel* m, mjtObj type, const char* name, const std::string& source) {
+  const int id = mj_name2id(m, type, name);
+  if (id < 0) {
+    throw common::ConfigError(source + ": generated model lacks '" + std::string(name) + "'");
+  }
+  return id;
+}
+
+bool Finite(double value) { return std::isfinite(value); }
+
+}  // namespace
+
+SimRobot::SimRobot(const Scenario& scenario)
+    : scenario_(scenario),
+      robot_(common::RobotModel::FromConfig(scenario.robot.description_path)),
+      scene_(GenerateSceneMjcf(scenario, robot_)),
+      model_(internal::CompileMjcf(scene_.xml, scenario.source)),
+      push_random_(scenario.seed, internal::RandomStream::kPushes) {
+  static std::once_flag install_warning_handler;
+  std::call_once(install_warning_handler, [] { mju_user_warning = IgnoreMujocoWarning; });
+  const mjModel* m = model_.get();
+  data_.reset(mj_makeData(m));
+
+  // Joint order of the compiled model, mapped to SDK order by name.
+  std::vector<std::string> model_joints;
+  std::vector<int> model_qpos, model_dof;
+  for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_type[j] != mjJNT_HINGE) continue;
+    model_joints.emplace_back(mj_id2name(m, mjOBJ_JOINT, j));
+    model_qpos.push_back(m->jnt_qposadr[j]);
+    model_dof.push_back(m->jnt_dofadr[j]);
+  }
+  const auto model_to_sdk = common::JointOrder::Between(model_joints, robot_.joint_names(), scenario.source);
+  model_to_sdk.Apply(model_qpos.data(), qpos_address_.data());
+  model_to_sdk.Apply(model_dof.data(), dof_address_.data());
+  for (int i = 0; i < kNumJoints; ++i) {
+    // Actuators are generated in SDK order; check rather than assume.
+    const int joint = m->actuator_trnid[2 * i];
+    if (m->jnt_qposadr[joint] != qpos_address_[i]) {
+      throw common::ConfigError(scenario.source + ": actuator " + std::to_string(i) +
+                                " does not drive SDK joint " + robot_.joint_names()[i]);
+    }
+    torque_limits_[i] = std::min(robot_.limits()[i].effort, scenario.robot.motors.torque_limit);
+  }
+  spawn_pose_ = robot_.Pose(scenario.robot.spawn_pose);
+
+  base_body_ = RequireId(m, mjOBJ_BODY, kBaseBody, scenario.source);
+  camera_site_ = RequireId(m, mjOBJ_SITE, kCameraSite, scenario.source);
+  sensor_quat_ = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, "imu_quat", scenario.source)];
+  sensor_gyro_ = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, "imu_gyro", scenario.source)];
+  sensor_acc_ = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, "imu_acc", scenario.source)];
+  for (int f = 0; f < kNumFeet; ++f) {
+    const std::string name = std::string(kFootLinks[f]) + "_touch";
+    sensor_touch_[f] = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, name.c_str(), scenario.source)];
+    foot_geoms_[f] = RequireId(m, mjOBJ_GEOM, kFootLinks[f], scenario.source);
+  }
+
+  if (scene_.has_pipe) CheckFitsPipe();
+  if (scenario.camera.enabled) {
+    PipeDepthGeoms pipe;
+    if (scene_.has_pipe) {
+      pipe.inner_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthInnerGeom, scenario.source);
+      pipe.outer_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthOuterGeom, scenario.source);
+      pipe.x_start = scene_.pipe.x_start;
+      pipe.x_end = scene_.pipe.x_end;
+      pipe.axis_z = scene_.pipe.axis_z;
+      pipe.radius = scene_.pipe.radius;
+    }
+    // World geoms and the pipe's depth cylinders; never the robot or the collision staves.
+    std::array<mjtByte, mjNGROUP> groups{};
+    groups[kGroupWorldVisible] = 1;
+    groups[kGroupPipeDepth] = 1;
+    camera_ = std::make_unique<DepthCamera>(m, camera_site_, groups, scenario.camera, scenario.seed, pipe);
+  }
+  Reset();
+}
+
+void SimRobot::CheckFitsPipe() const {
+  // A necessary condition: in at least one of its named poses the robot's cross-section (y-z
+  // bounding box) is no wider and no higher than the pipe's diameter.
+  mjData* d = data_.get();
+  const double y_axis[3] = {0, 1, 0};
+  const double z_axis[3] = {0, 0, 1};
+  double needed = std::numeric_limits<double>::infinity();
+  std::string compact_pose;
+  double width = 0.0, height = 0.0;
+  for (const auto& name : robot_.PoseNames()) {
+    mj_resetData(model_.get(), d);
+    const auto& pose = robot_.Pose(name);
+    for (int i = 0; i < kNumJoints; ++i) d->qpos[qpos_address_[i]] = pose[i];
+    mj_kinematics(model_.get(), d);
+    double y_min, y_max, z_min, z_max;
+    RobotExtent(model_.get(), d, y_axis, &y_min, &y_max);
+    RobotExtent(model_.get(), d, z_axis, &z_min, &z_max);
+    const double radius = 0.5 * std::max(y_max - y_min, z_max - z_min);
+    if (radius < needed) {
+      needed = radius;
+      compact_pose = name;
+      width = y_max - y_min;
+      height = z_max - z_min;
+    }
+  }
+  if (scenario_.pipe.radius < needed) {
+    throw common::ConfigError(scenario_.source + ": world.radius: " + std::to_string(scenario_.pipe.radius) +
+                              " m is too small for the robot: even in its most compact pose ('" +
+                              compact_pose + "') it is " + std::to_string(width) + " m wide and " +
+                              std::to_string(height) + " m high, so the radius must be at least " +
+                              std::to_string(needed) + " m");
+  }
+}
+
+void SimRobot::SpawnAtRest() {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  mj_resetData(m, d);
+  const int free_qpos = m->jnt_qposadr[m->body_jntadr[base_body_]];
+  d->qpos[free_qpos + 0] = scenario_.robot.spawn_x;
+  d->qpos[free_qpos + 1] = 0.0;
+  d->qpos[free_qpos + 2] = 0.0;
+  d->qpos[free_qpos + 3] = 1.0;  // identity quaternion, facing +x
+  for (int i = 0; i < kNumJoints; ++i) d->qpos[qpos_address_[i]] = spawn_pose_[i];
+  mj_kinematics(m, d);
+  const double z_axis[3] = {0, 0, 1};
+  double z_min, z_max;
+  RobotExtent(m, d, z_axis, &z_min, &z_max);
+  // The floor plane and the platform top are at z = 0, the pipe's inner bottom above that.
+  const auto& pipe = scene_.pipe;
+  const bool in_pipe =
+      scene_.has_pipe && scenario_.robot.spawn_x >= pipe.x_start && scenario_.robot.spawn_x <= pipe.x_end;
+  const double ground = in_pipe ? pipe.axis_z - pipe.radius : 0.0;
+  d->qpos[free_qpos + 2] = ground + scenario_.robot.spawn_clearance - z_min;
+  mj_forward(m, d);
+}
+
+void SimRobot::Reset() {
+  SpawnAtRest();
+  command_ = MotorCommand{};
+  applied_tau_ = JointVector{};
+  failure_ = nullptr;
+  commands_accepted_ = 0;
+  commands_rejected_ = 0;
+  next_depth_time_ = 0.0;
+  if (camera_) camera_->RestartNoise();
+  push_random_ = internal::SeededRandom(scenario_.seed, internal::RandomStream::kPushes);
+  next_push_time_ = scenario_.pushes.interval_s;
+  pushes_applied_ = 0;
+}
+
+bool SimRobot::SetCommand(const MotorCommand& command) {
+  const auto& bounds = scenario_.robot.motors;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (command.mode[i] == 0) continue;  // an off motor's fields are ignored, as on the robot
+    const common::JointCommand& t = command.target;
+    const bool valid = Finite(t.q[i]) && Finite(t.dq[i]) && Finite(t.kp[i]) && Finite(t.kd[i]) &&
+                       Finite(t.tau_ff[i]) && t.kp[i] >= 0.0 && t.kp[i] <= bounds.max_kp && t.kd[i] >= 0.0 &&
+                       t.kd[i] <= bounds.max_kd && std::fabs(t.tau_ff[i]) <= bounds.max_feedforward;
+    if (!valid) {
+      ++commands_rejected_;
+      return false;
+    }
+  }
+  command_ = command;
+  ++commands_accepted_;
+  return true;
+}
+
+void SimRobot::ApplyMotorLaw() {
+  const mjData* d = data_.get();
+  for (int i = 0; i < kNumJoints; ++i) {
+    double tau = 0.0;
+    if (command_.mode[i] != 0) {
+      const double q = d->qpos[qpos_address_[i]];
+      const double dq = d->qvel[dof_address_[i]];
+      const common::JointCommand& t = command_.target;
+      tau = t.kp[i] * (t.q[i] - q) + t.kd[i] * (t.dq[i] - dq) + t.tau_ff[i];
+      double low = -torque_limits_[i], high = torque_limits_[i];
+      const double speed_limit = scenario_.robot.motors.velocity_limit;
+      if (speed_limit > 0.0) {
+        // Torque-speed envelope: lines through (0 rad/s, +-limit) and (+-speed_limit, 0).
+        high = std::clamp(torque_limits_[i] * (1.0 - dq / speed_limit), 0.0, torque_limits_[i]);
+        low = std::clamp(torque_limits_[i] * (-1.0 - dq / speed_limit), -torque_limits_[i], 0.0);
+      }
+      tau = std::clamp(tau, low, high);
+    }
+    applied_tau_[i] = tau;
+    data_->ctrl[i] = tau;  // actuator i drives SDK motor i, gear 1
+  }
+}
+
+void SimRobot::CheckWarnings() {
+  const mjWarningStat* w = data_->warning;
+  if (w[mjWARN_BADQACC].number > 0)
+    failure_ = "MuJoCo instability: bad qacc";
+  else if (w[mjWARN_BADQVEL].number > 0)
+    failure_ = "MuJoCo instability: bad qvel";
+  else if (w[mjWARN_BADQPOS].number > 0)
+    failure_ = "MuJoCo instability: bad qpos";
+  else if (w[mjWARN_CONTACTFULL].number > 0)
+    failure_ = "MuJoCo contact buffer full";
+  else if (w[mjWARN_CNSTRFULL].number > 0)
+    failure_ = "MuJoCo constraint buffer full";
+}
+
+void SimRobot::PushIfDue() {
+  if (scenario_.pushes.interval_s <= 0.0 || data_->time < next_push_time_) return;
+  const int free_dof = model_->jnt_dofadr[model_->body_jntadr[base_body_]];
+  const double max = scenario_.pushes.max_velocity;
+  data_->qvel[free_dof + 0] = push_random_.Uniform(-max, max);
+  data_->qvel[free_dof + 1] = push_random_.Uniform(-max, max);
+  next_push_time_ += scenario_.pushes.interval_s;
+  ++pushes_applied_;
+}
+
+StepStatus SimRobot::Step(int physics_steps) {
+  for (int s = 0; s < physics_steps && !failed(); ++s) {
+    PushIfDue();
+    ApplyMotorLaw();
+    mj_step(model_.get(), data_.get());
+    CheckWarnings();
+  }
+  return failed() ? StepStatus::kFailed : StepStatus::kOk;
+}
+
+void SimRobot::ReadState(RobotState* state) const {
+  const mjData* d = data_.get();
+  const mjtNum* sensors = d->sensordata;
+  for (int k = 0; k < 4; ++k) state->imu_quaternion[k] = sensors[sensor_quat_ + k];
+  for (int k = 0; k < 3; ++k) {
+    state->imu_gyroscope[k] = sensors[sensor_gyro_ + k];
+    state->imu_accelerometer[k] = sensors[sensor_acc_ + k];
+  }
+  const double w = state->imu_quaternion[0], x = state->imu_quaternion[1], y = state->imu_quaternion[2],
+               z = state->imu_quaternion[3];
+  state->imu_rpy[0] = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
+  state->imu_rpy[1] = std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0));
+  state->imu_rpy[2] = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+  for (int i = 0; i < kNumJoints; ++i) {
+    state->q[i] = d->qpos[qpos_address_[i]];
+    state->dq[i] = d->qvel[dof_address_[i]];
+    state->ddq[i] = d->qacc[dof_address_[i]];
+    state->tau_est[i] = applied_tau_[i];
+  }
+  for (int f = 0; f < kNumFeet; ++f) state->foot_force[f] = sensors[sensor_touch_[f]];
+  state->tick = static_cast<std::uint32_t>(std::llround(d->time * 1000.0));
+}
+
+GroundTruth SimRobot::ReadTruth() const {
+  const mjData* d = data_.get();
+  GroundTruth truth;
+  truth.time = d->time;
+  for (int k = 0; k < 3; ++k) truth.base_position[k] = d->xpos[3 * base_body_ + k];
+  for (int k = 0; k < 4; ++k) truth.base_quaternion[k] = d->xquat[4 * base_body_ + k];
+  // Free-joint qvel[0:3] is the world-frame linear velocity of the base origin.
+  const int free_dof = model_->jnt_dofadr[model_->body_jntadr[base_body_]];
+  // Free-joint qvel[3:6] is the base's angular velocity in its own frame.
+  for (int k = 0; k < 3; ++k) {
+    truth.base_linear_velocity[k] = d->qvel[free_dof + k];
+    truth.base_angular_velocity[k] = d->qvel[free_dof + 3 + k];
+  }
+  for (int c = 0; c < d->ncon; ++c) {
+    const int geoms[2] = {d->contact[c].geom1, d->contact[c].geom2};
+    const bool world[2] = {model_->geom_bodyid[geoms[0]] == 0, model_->geom_bodyid[geoms[1]] == 0};
+    if (world[0] == world[1]) continue;  // self-collision (world geoms never collide)
+    const int robot_geom = world[0] ? geoms[1] : geoms[0];
+    bool foot = false;
+    for (const int foot_geom : foot_geoms_) foot = foot || robot_geom == foot_geom;
+    if (!foot) ++truth.body_contacts;
+  }
+  return truth;
+}
+
+const DepthCamera& SimRobot::RenderDepth() {
+  camera_->Render(data_.get());
+  next_depth_time_ = data_->time + 1.0 / scenario_.camera.rate_hz;
+  return *camera_;
+}
+
+}  // namespace burrow::sim

@@ -1,0 +1,148 @@
+#pragma once
+// SimRobot: the simulated Go2 — one MuJoCo model generated from the scenario (robot from the URDF,
+// world from the seed), its state, the motor drivers and the head D435 — with the same contract
+// as the real robot's low-level interface: SetCommand() takes per-motor targets in SDK order (what
+// a LowCmd carries), ReadState() fills what a LowState carries. It is meant to be wrapped by a DDS
+// front end; tests and benchmarks use it directly.
+//
+// Motors: every physics step each enabled motor applies
+//   tau = kp * (q_des - q) + kd * (dq_des - dq) + tau_ff,  clamped to +-min(URDF effort, torque_limit)
+// (and, with motors.velocity_limit, to the torque-speed envelope) from the latest accepted command (the Go2
+// motor controller's law, evaluated at physics rate). mode 0 motors apply no torque. A command with a
+// non-finite value or gains outside the scenario's bounds is rejected as a whole and counted; the previous
+// command stays in force.
+//
+// Pushes: with scenario.pushes, the base's horizontal velocity is reset to a seeded random value
+// at a fixed interval, as in training.
+//
+// Failure: MuJoCo's instability warnings (bad qpos/qvel/qacc, contact or constraint buffers full)
+// mark the episode failed; a failed SimRobot no longer advances until Reset().
+//
+// Memory model: everything is allocated in the constructor. SetCommand, Step, ReadState,
+// ReadTruth and RenderDepth do not allocate, lock or do I/O; one thread drives one SimRobot.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/robot_model.h"
+#include "common/robot_state.h"
+#include "sim_bridge/depth_camera.h"
+#include "sim_bridge/internal/mujoco_model.h"
+#include "sim_bridge/internal/seeded_random.h"
+#include "sim_bridge/scenario.h"
+#include "sim_bridge/scene_mjcf.h"
+
+namespace burrow::sim {
+
+using common::JointVector;
+using common::kNumJoints;
+
+using common::kNumFeet;
+using common::RobotState;  // what a LowState carries, in SDK order (tick: ms of simulated time)
+
+// Per-motor targets in SDK order, as a LowCmd carries them (drivers/dds/state_conversion.h
+// ToJointCommand fills both parts from a LowCmd).
+struct MotorCommand {
+  std::array<std::uint8_t, kNumJoints> mode{};  // 0: off (no torque); otherwise PD + feedforward
+  common::JointCommand target;                  // q, dq, kp, kd, tau_ff
+};
+
+// What only the simulator knows; for evaluation, never for the controller.
+struct GroundTruth {
+  double time = 0.0;                             // s of simulated time
+  std::array<double, 3> base_position{};         // m, world
+  std::array<double, 4> base_quaternion{};       // w, x, y, z, world
+  std::array<double, 3> base_linear_velocity{};  // m/s, world
+  std::array<double, 3> base_angular_velocity{}; // rad/s, base frame
+  int body_contacts = 0;  // contacts between the world and robot geoms other than the feet
+};
+
+enum class StepStatus { kOk, kFailed };
+
+class SimRobot {
+ public:
+  // Builds and compiles the scene, checks that the robot fits the pipe and spawns it. Throws
+  // common::ConfigError naming the scenario (or URDF) file and key. Load time only.
+  explicit SimRobot(const Scenario& scenario);
+  SimRobot(const SimRobot&) = delete;
+  SimRobot& operator=(const SimRobot&) = delete;
+
+  // Back to the spawn state: time 0, spawn pose, all motors off, failure and counters cleared.
+  // Does not allocate.
+  void Reset();
+
+  // Takes a command for the following physics steps; false if rejected (and counted).
+  // Real-time safe.
+  bool SetCommand(const MotorCommand& command);
+
+  // Advances `physics_steps` steps of scenario.timestep, running the motor law before each.
+  // Returns kFailed (and stops early) once the episode has failed. Real-time safe.
+  StepStatus Step(int physics_steps = 1);
+
+  // Real-time safe.
+  void ReadState(RobotState* state) const;
+  GroundTruth ReadTruth() const;
+
+  // Renders the head camera at the current state (the camera must be enabled) and schedules the
+  // next frame 1 / rate_hz later. Real-time safe.
+  const DepthCamera& RenderDepth();
+  // Whether simulated time has reached the next frame of the camera's rate.
+  bool depth_due() const { return camera_ && data_->time >= next_depth_time_; }
+  // nullptr when the scenario disables the camera.
+  const DepthCamera* camera() const { return camera_.get(); }
+
+  bool failed() const { return failure_ != nullptr; }
+  // Why the episode failed (a static string), or nullptr.
+  const char* failure() const { return failure_; }
+  std::uint64_t commands_accepted() const { return commands_accepted_; }
+  std::uint64_t commands_rejected() const { return commands_rejected_; }
+  std::uint64_t pushes_applied() const { return pushes_applied_; }
+  // Per-motor torque bound in SDK order, N·m.
+  const JointVector& torque_limits() const { return torque_limits_; }
+
+  const Scenario& scenario() const { return scenario_; }
+  const common::RobotModel& robot() const { return robot_; }
+  const SceneMjcf& scene() const { return scene_; }
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
+
+ private:
+  void ApplyMotorLaw();
+  void PushIfDue();
+  void CheckWarnings();
+  void SpawnAtRest();
+  void CheckFitsPipe() const;
+
+  const Scenario scenario_;
+  const common::RobotModel robot_;
+  const SceneMjcf scene_;
+  internal::ModelPtr model_;
+  internal::DataPtr data_;
+
+  // Addresses of the 12 motors' joints in SDK order (mapped by joint name).
+  std::array<int, kNumJoints> qpos_address_{};
+  std::array<int, kNumJoints> dof_address_{};
+  JointVector torque_limits_{};
+  JointVector spawn_pose_{};
+  int base_body_ = -1;
+  int camera_site_ = -1;
+  int sensor_quat_ = -1, sensor_gyro_ = -1, sensor_acc_ = -1;  // sensordata addresses
+  std::array<int, kNumFeet> sensor_touch_{};
+  std::array<int, kNumFeet> foot_geoms_{};
+
+  MotorCommand command_{};
+  JointVector applied_tau_{};
+  const char* failure_ = nullptr;
+  std::uint64_t commands_accepted_ = 0;
+  std::uint64_t commands_rejected_ = 0;
+  internal::SeededRandom push_random_;
+  double next_push_time_ = 0.0;
+  std::uint64_t pushes_applied_ = 0;
+
+  std::unique_ptr<DepthCamera> camera_;
+  double next_depth_time_ = 0.0;
+};
+
+}  // namespace burrow::sim

@@ -1,0 +1,85 @@
+#pragma once
+// Test/bench helpers: a DDS domain id unique to this process, and the dds_loopback_peer child.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace burrow::drivers::dds::testing {
+
+// Domain ids 0 and 1 are the robot's and unitree_mujoco's; parallel ctest runs get distinct ids
+// from their pids (Cyclone's default port mapping allows ids up to 232).
+inline std::uint32_t UniqueDomain(std::uint32_t salt) {
+  return 10 + (static_cast<std::uint32_t>(getpid()) * 31u + salt * 7u) % 200u;
+}
+
+// Runs `program args...` with `extra_env` added; its stdout (and stderr if `with_stderr`) is
+// captured.
+class PeerProcess {
+ public:
+  PeerProcess(const std::string& program, const std::vector<std::string>& args,
+              const std::vector<std::string>& extra_env = {}, bool with_stderr = false) {
+    int fds[2];
+    if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    if (with_stderr) posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    std::vector<std::string> argv_text{program};
+    argv_text.insert(argv_text.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_text) argv.push_back(&a[0]);
+    argv.push_back(nullptr);
+    std::vector<std::string> env_text(extra_env);
+    for (char** e = environ; *e != nullptr; ++e) env_text.emplace_back(*e);
+    std::vector<char*> envp;
+    for (auto& e : env_text) envp.push_back(&e[0]);
+    envp.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    close(fds[1]);
+    if (rc != 0) {
+      close(fds[0]);
+      throw std::runtime_error("cannot start " + program);
+    }
+    out_fd_ = fds[0];
+  }
+  PeerProcess(const PeerProcess&) = delete;
+  PeerProcess& operator=(const PeerProcess&) = delete;
+  ~PeerProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (out_fd_ >= 0) close(out_fd_);
+  }
+
+  // Waits for exit; returns the exit code (-1 if killed by a signal) and fills `output`.
+  int Wait(std::string* output) {
+    char buffer[4096];
+    ssize_t n;
+    while ((n = read(out_fd_, buffer, sizeof(buffer))) > 0) output->append(buffer, static_cast<std::size_t>(n));
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+};
+
+inline std::string PeerPath() { return BURROW_BINARY_DIR "/tests/dds_loopback_peer"; }
+
+}  // namespace burrow::drivers::dds::testing

@@ -1,0 +1,127 @@
+// Running: binding by name, results, determinism, and no heap allocation per run.
+
+#include "policy/engine/session.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "tests/policy/engine/test_models.h"
+#include "tools/burrow_infer/allocation_counter.h"
+
+namespace burrow::policy::engine {
+namespace {
+
+struct Buffers {
+  std::vector<std::vector<float>> inputs, outputs;
+};
+
+// Binds seeded inputs and zeroed outputs for every tensor of the model.
+Buffers BindAll(const Model& model, Session& session) {
+  Buffers b;
+  float value = 0.1f;
+  for (const TensorInfo& info : model.inputs()) {
+    std::vector<float> data(info.size);
+    for (float& f : data) {
+      value = std::fmod(value * 7.3f + 0.37f, 2.0f) - 1.0f;
+      f = value;
+    }
+    b.inputs.push_back(std::move(data));
+  }
+  for (const TensorInfo& info : model.outputs()) b.outputs.emplace_back(info.size, 0.0f);
+  for (size_t i = 0; i < b.inputs.size(); ++i)
+    session.BindInput(model.inputs()[i].name, {b.inputs[i].data(), b.inputs[i].size()});
+  for (size_t i = 0; i < b.outputs.size(); ++i)
+    session.BindOutput(model.outputs()[i].name, {b.outputs[i].data(), b.outputs[i].size()});
+  return b;
+}
+
+TEST(Session, ComputesGemmWithFusedRelu) {
+  const Model model = Model::FromBytes(test_models::TinyGemmReluModel());
+  Session session(model);
+  const float x[4] = {1.0f, 2.0f, 3.0f, 4.0f};
+  float y[3] = {-9.0f, -9.0f, -9.0f};
+  session.BindInput("x", {x, 4});
+  session.BindOutput("y", {y, 3});
+  ASSERT_EQ(session.Run(), RunStatus::kOk);
+  EXPECT_FLOAT_EQ(y[0], 1.5f);  // x0 + 0.5
+  EXPECT_FLOAT_EQ(y[1], 4.5f);  // x1 + x2 - 0.5
+  EXPECT_FLOAT_EQ(y[2], 0.0f);  // relu(-10 + 0.25)
+}
+
+TEST(Session, RunWithoutBindingsReportsWhatIsMissing) {
+  const Model model = Model::FromBytes(test_models::TinyGemmReluModel());
+  Session session(model);
+  EXPECT_EQ(session.Run(), RunStatus::kUnboundInput);
+  const float x[4] = {};
+  session.BindInput("x", {x, 4});
+  EXPECT_EQ(session.Run(), RunStatus::kUnboundOutput);
+}
+
+TEST(Session, BindingRejectsUnknownNamesAndWrongSizes) {
+  const Model model = Model::FromBytes(test_models::TinyGemmReluModel());
+  Session session(model);
+  float buffer[8] = {};
+  try {
+    session.BindInput("obs", {buffer, 4});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'obs'"), std::string::npos) << e.what();
+  }
+  try {
+    session.BindOutput("y", {buffer, 8});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("output 'y' needs 3 floats, got 8"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Session, KitchenSinkModelRunsAndKeepsStateOutputsFinite) {
+  const Model model = Model::FromBytes(test_models::KitchenSinkModel());
+  Session session(model);
+  Buffers b = BindAll(model, session);
+  ASSERT_EQ(session.Run(), RunStatus::kOk);
+  for (const auto& out : b.outputs) {
+    for (float f : out) ASSERT_TRUE(std::isfinite(f));
+  }
+  // tanh output within (-1, 1) and not all zero: the head really ran.
+  float sum_abs = 0.0f;
+  for (float f : b.outputs[0]) {
+    EXPECT_LT(std::fabs(f), 1.0f);
+    sum_abs += std::fabs(f);
+  }
+  EXPECT_GT(sum_abs, 0.0f);
+}
+
+TEST(Session, RepeatedRunsAreBitIdenticalAcrossRunsAndSessions) {
+  const Model model = Model::FromBytes(test_models::KitchenSinkModel());
+  Session first(model);
+  Buffers a = BindAll(model, first);
+  ASSERT_EQ(first.Run(), RunStatus::kOk);
+  const auto reference = a.outputs;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(first.Run(), RunStatus::kOk);
+    EXPECT_EQ(a.outputs, reference);
+  }
+  Session second(model);
+  Buffers b = BindAll(model, second);
+  ASSERT_EQ(second.Run(), RunStatus::kOk);
+  EXPECT_EQ(b.outputs, reference);
+}
+
+TEST(Session, RunDoesNotAllocate) {
+  const Model model = Model::FromBytes(test_models::KitchenSinkModel());
+  Session session(model);
+  Buffers b = BindAll(model, session);
+  ASSERT_EQ(session.Run(), RunStatus::kOk);  // warm-up outside the window
+  // The counter itself must see allocations, or a zero below would prove nothing.
+  ASSERT_TRUE(AllocationCounterWorks());
+  const long allocations = CountAllocations([&] {
+    for (int i = 0; i < 100; ++i) session.Run();
+  });
+  EXPECT_EQ(allocations, 0);
+}
+
+}  // namespace
+}  // namespace burrow::policy::engine

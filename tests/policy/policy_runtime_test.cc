@@ -1,0 +1,270 @@
+#include "policy/policy_runtime.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/yaml_reader.h"
+#include "tests/support/allocation_counter.h"
+
+namespace burrow::policy {
+namespace {
+
+const std::string kSource = BURROW_SOURCE_DIR;
+const std::string kFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fixtures";
+const std::string kRobotLab = kSource + "/config/policies/go2_robot_lab";
+
+const common::RobotModel& Robot() {
+  static const common::RobotModel robot = common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
+  return robot;
+}
+
+PolicyRuntime LoadRuntime(const std::string& dir) { return PolicyRuntime(LoadPolicyBundle(dir, Robot()), Robot()); }
+
+// A bundle around one of the probe graphs: `observations` and `stage` are YAML blocks.
+std::string WriteProbeBundle(const std::string& observations, const std::string& stage) {
+  const std::string dir = ::testing::TempDir() + "/runtime_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  mkdir(dir.c_str(), 0755);
+  std::ofstream(dir + "/policy.yaml") << "name: probe\ncontrol_hz: 50\n"
+                                         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
+                                         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
+                                         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
+                                         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
+                                         "kp: 20\nkd: 0.5\n"
+                                         "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
+                                      << "observations:\n"
+                                      << observations << "stages:\n  - name: actor\n"
+                                      << stage;
+  return dir;
+}
+
+common::RobotState Standing() {
+  common::RobotState state;
+  for (int i = 0; i < common::kNumJoints; ++i) state.q[i] = i % 3 == 0 ? 0.0 : (i % 3 == 1 ? 0.8 : -1.5);
+  return state;
+}
+
+// Observation: 12 joint positions (q - default) then the constants 7, 8, 9; history of 4.
+std::string HistoryObservation(const std::string& history) {
+  return "  - name: policy\n    history: " + history +
+         "\n    terms:\n      - {type: joint_pos}\n      - {type: constant, values: [7, 8, 9]}\n";
+}
+const std::string kSliceStage60 = "    model: " + kFixtures + "/slice_probe_60.onnx\n    inputs: {obs: observation.policy}\n";
+
+// Steps with q = default + (k + 1) * 0.01 on every joint at step k; frame k's joint_pos is (k + 1) * 0.01.
+void StepWithRisingPose(PolicyRuntime& runtime, int steps) {
+  common::JointCommand command;
+  for (int k = 0; k < steps; ++k) {
+    common::RobotState state = Standing();
+    for (double& q : state.q) q += (k + 1) * 0.01;
+    ASSERT_EQ(runtime.Step(state, {}, &command), StepStatus::kOk);
+  }
+}
+
+TEST(PolicyRuntimeTest, HistoryNewestFirstByFrameStartsFromZeros) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, order: newest_first, init: zeros}"), kSliceStage60)));
+  StepWithRisingPose(runtime, 2);
+  const std::vector<float>& obs = runtime.observation(0);
+  ASSERT_EQ(obs.size(), 60u);
+  EXPECT_NEAR(obs[0], 0.02f, 1e-6);   // newest frame: step 2
+  EXPECT_FLOAT_EQ(obs[12], 7.0f);     // its constants
+  EXPECT_NEAR(obs[15], 0.01f, 1e-6);  // then step 1
+  EXPECT_FLOAT_EQ(obs[30], 0.0f);     // older frames are the zero initial history
+  EXPECT_FLOAT_EQ(obs[42], 0.0f);
+}
+
+TEST(PolicyRuntimeTest, HistoryOldestFirstRollsOver) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, order: oldest_first, init: zeros}"), kSliceStage60)));
+  StepWithRisingPose(runtime, 6);  // frames 3..6 remain
+  const std::vector<float>& obs = runtime.observation(0);
+  for (int p = 0; p < 4; ++p) EXPECT_NEAR(obs[p * 15], 0.01f * (3 + p), 1e-6) << "position " << p;
+}
+
+TEST(PolicyRuntimeTest, HistoryFirstFrameInitFillsEverySlot) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, init: first_frame}"), kSliceStage60)));
+  StepWithRisingPose(runtime, 1);
+  const std::vector<float>& obs = runtime.observation(0);
+  for (int p = 0; p < 4; ++p) EXPECT_NEAR(obs[p * 15 + 3], 0.01f, 1e-6) << "position " << p;
+}
+
+TEST(PolicyRuntimeTest, HistoryByTermKeepsEachTermContiguous) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
+  StepWithRisingPose(runtime, 4);
+  const std::vector<float>& obs = runtime.observation(0);
+  // joint_pos history first (4 x 12, newest first), then the constants' history (4 x 3).
+  for (int p = 0; p < 4; ++p) EXPECT_NEAR(obs[p * 12], 0.01f * (4 - p), 1e-6) << "position " << p;
+  for (int p = 0; p < 4; ++p) EXPECT_FLOAT_EQ(obs[48 + p * 3 + 2], 9.0f) << "position " << p;
+}
+
+TEST(PolicyRuntimeTest, ResetClearsHistory) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, init: zeros}"), kSliceStage60)));
+  StepWithRisingPose(runtime, 3);
+  runtime.Reset();
+  StepWithRisingPose(runtime, 1);
+  const std::vector<float>& obs = runtime.observation(0);
+  EXPECT_NEAR(obs[0], 0.01f, 1e-6);
+  EXPECT_FLOAT_EQ(obs[15], 0.0f);
+}
+
+const std::string kRecurrentObservation = "  - name: policy\n    terms:\n      - {type: joint_pos}\n";
+
+TEST(PolicyRuntimeTest, RecurrentStateIsCarriedAndZeroedOnReset) {
+  PolicyRuntime runtime(LoadRuntime(WriteProbeBundle(
+      kRecurrentObservation, "    model: " + kFixtures +
+                                 "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n"
+                                 "    recurrent: [{input: h_in, output: h_out}]\n")));
+  common::RobotState state = Standing();
+  for (double& q : state.q) q += 0.1;
+  common::JointCommand command;
+  for (int k = 1; k <= 3; ++k) {
+    ASSERT_EQ(runtime.Step(state, {}, &command), StepStatus::kOk);
+    EXPECT_NEAR(runtime.last_action()[0], 0.1f * k, 1e-5) << "step " << k;  // h accumulates
+  }
+  runtime.Reset();
+  ASSERT_EQ(runtime.Step(state, {}, &command), StepStatus::kOk);
+  EXPECT_NEAR(runtime.last_action()[0], 0.1f, 1e-5);
+}
+
+TEST(PolicyRuntimeTest, UnboundRecurrentInputIsALoadError) {
+  const std::string dir = WriteProbeBundle(
+      kRecurrentObservation, "    model: " + kFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
+  try {
+    LoadRuntime(dir);
+    FAIL() << "expected a ConfigError";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("graph input 'h_in' is not bound"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PolicyRuntimeTest, ObservationSizeDisagreeingWithGraphIsALoadError) {
+  const std::string dir = WriteProbeBundle(
+      HistoryObservation("{length: 1}"),
+      "    model: " + kFixtures + "/slice_probe_45.onnx\n    inputs: {obs: observation.policy}\n");
+  try {
+    LoadRuntime(dir);
+    FAIL() << "expected a ConfigError";
+  } catch (const common::ConfigError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("policy.yaml"), std::string::npos) << message;
+    EXPECT_NE(message.find("observation 'policy' has 15 values but graph input 'obs'"), std::string::npos) << message;
+    EXPECT_NE(message.find("expects 45"), std::string::npos) << message;
+  }
+}
+
+TEST(PolicyRuntimeTest, NonFiniteStateIsReportedAndCommandUntouched) {
+  PolicyRuntime runtime(LoadRuntime(kRobotLab));
+  common::RobotState state = Standing();
+  state.imu_gyroscope[1] = std::numeric_limits<double>::quiet_NaN();
+  common::JointCommand command;
+  command.q.fill(42.0);
+  EXPECT_EQ(runtime.Step(state, {}, &command), StepStatus::kNonFiniteObservation);
+  EXPECT_DOUBLE_EQ(command.q[0], 42.0);
+}
+
+TEST(PolicyRuntimeTest, NonFiniteActionIsReported) {
+  const std::string observation =
+      "  - name: policy\n    terms:\n      - {type: base_ang_vel}\n      - {type: projected_gravity}\n"
+      "      - {type: command}\n      - {type: joint_pos}\n      - {type: joint_vel}\n      - {type: last_action}\n";
+  PolicyRuntime runtime(LoadRuntime(WriteProbeBundle(
+      observation, "    model: " + kFixtures + "/nan_probe.onnx\n    inputs: {obs: observation.policy}\n")));
+  common::JointCommand command;
+  command.q.fill(42.0);
+  EXPECT_EQ(runtime.Step(Standing(), {}, &command), StepStatus::kNonFiniteAction);
+  EXPECT_DOUBLE_EQ(command.q[0], 42.0);
+}
+
+// The go2_robot_lab bundle against an independent Python implementation of its documented recipe
+// (tests/policy/make_runtime_fixtures.py), step by step over 40 pseudo-random states.
+TEST(PolicyRuntimeTest, RobotLabMatchesPythonRecipe) {
+  std::ifstream in(kFixtures + "/robot_lab_sequence.txt");
+  ASSERT_TRUE(in) << "fixture missing: " << kFixtures << "/robot_lab_sequence.txt";
+  int steps = 0;
+  in >> steps;
+  ASSERT_GT(steps, 0);
+  PolicyRuntime runtime(LoadRuntime(kRobotLab));
+  const auto read = [&](auto& values) {
+    for (auto& v : values) in >> v;
+  };
+  for (int k = 0; k < steps; ++k) {
+    common::RobotState state;
+    std::array<double, 3> cmd{};
+    std::array<float, 45> expected_obs{};
+    common::JointVector expected_target{};
+    read(state.imu_quaternion);
+    read(state.imu_gyroscope);
+    read(state.q);
+    read(state.dq);
+    read(cmd);
+    read(expected_obs);
+    read(expected_target);
+    ASSERT_TRUE(in) << "fixture truncated at step " << k;
+    common::JointCommand command;
+    ASSERT_EQ(runtime.Step(state, {cmd[0], cmd[1], cmd[2]}, &command), StepStatus::kOk);
+    const std::vector<float>& obs = runtime.observation(0);
+    for (int i = 0; i < 45; ++i) EXPECT_NEAR(obs[i], expected_obs[i], 1e-5) << "step " << k << " obs " << i;
+    for (int i = 0; i < common::kNumJoints; ++i) {
+      EXPECT_NEAR(command.q[i], expected_target[i], 1e-4) << "step " << k << " joint " << i;
+      EXPECT_DOUBLE_EQ(command.kp[i], 20.0);
+      EXPECT_DOUBLE_EQ(command.kd[i], 0.5);
+    }
+  }
+}
+
+// rl_sar's golden vectors for robot_lab, end to end through Step for the upright states.
+TEST(PolicyRuntimeTest, RobotLabReproducesGoldenVectors) {
+  const std::string golden = kSource + "/../shared/reference/pretrained_policies/rl_sar/golden_vectors.json";
+  std::ifstream in(golden);
+  if (!in) GTEST_SKIP() << "reference data not found: " << golden << " (the shared/ folder is absent)";
+  const nlohmann::json cases = nlohmann::json::parse(in)["cases"];
+  PolicyRuntime runtime(LoadRuntime(kRobotLab));
+  const PolicyBundle& b = runtime.bundle();
+  int checked = 0;
+  for (const auto& c : cases) {
+    const std::string name = c["name"];
+    if (c["policy"] != "policy/go2/robot_lab/policy.pt" || name.rfind("upright_zero_state", 0) != 0) continue;
+    const std::vector<double> input = c["input"];
+    const std::vector<double> output = c["output"];
+    runtime.Reset();
+    common::JointCommand command;
+    ASSERT_EQ(runtime.Step(Standing(), {input[6], input[7], input[8]}, &command), StepStatus::kOk);
+    for (int i = 0; i < 45; ++i) EXPECT_NEAR(runtime.observation(0)[i], input[i], 1e-6) << name << " obs " << i;
+    for (int i = 0; i < common::kNumJoints; ++i) {
+      EXPECT_NEAR(runtime.last_action()[i], output[i], 1e-4) << name << " action " << i;
+      EXPECT_NEAR(command.q[i], b.default_pose[i] + b.action.scale[i] * output[i], 1e-4) << name << " joint " << i;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2) << "expected the two upright robot_lab cases in " << golden;
+}
+
+TEST(PolicyRuntimeTest, StepAndResetDoNotAllocate) {
+  PolicyRuntime runtime(LoadRuntime(
+      WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
+  PolicyRuntime robot_lab(LoadRuntime(kRobotLab));
+  common::JointCommand command;
+  common::RobotState state = Standing();
+  testing::AllocationCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    state.q[0] = 0.001 * k;
+    runtime.Step(state, {0.5, 0.0, 0.1}, &command);
+    robot_lab.Step(state, {0.5, 0.0, 0.1}, &command);
+    if (k == 50) runtime.Reset();
+  }
+  EXPECT_EQ(counter.count(), 0);
+}
+
+}  // namespace
+}  // namespace burrow::policy

@@ -1,0 +1,13 @@
+# sim_bridge tests: real MuJoCo models generated from the project's URDF and scenario files.
+# Each test process compiles its models once (~10-50 ms); sim_robot_test simulates tens of seconds
+# of physics, so it is `integration`.
+burrow_add_test(sim_scenario_test SOURCES scenario_test.cc LIBS burrow_sim)
+burrow_add_test(sim_robot_mjcf_test SOURCES robot_mjcf_test.cc LIBS burrow_sim)
+burrow_add_test(sim_scene_mjcf_test SOURCES scene_mjcf_test.cc LIBS burrow_sim)
+burrow_add_test(sim_depth_camera_test SOURCES depth_camera_test.cc LIBS burrow_sim)
+burrow_add_test(sim_robot_test SOURCES sim_robot_test.cc LIBS burrow_sim LABELS integration)
+burrow_add_test(sim_remote_test SOURCES remote_test.cc LIBS burrow_sim burrow_drivers_input)
+# burrow-sim as a process over Cyclone DDS on loopback; the test plays the controller.
+burrow_add_test(sim_dds_bridge_test SOURCES dds_bridge_test.cc LIBS burrow_sim burrow_drivers_input
+  LABELS integration TIMEOUT 300)
+add_dependencies(sim_dds_bridge_test burrow-sim)

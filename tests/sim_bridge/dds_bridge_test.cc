@@ -1,0 +1,501 @@
+// burrow-sim as a process, over real Cyclone DDS on loopback: the test plays the controller.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/robot_model.h"
+#include "drivers/dds/crc.h"
+#include "drivers/dds/latest_reader.h"
+#include "drivers/dds/low_cmd.h"
+#include "drivers/dds/participant.h"
+#include "drivers/dds/state_conversion.h"
+#include "drivers/input/go2_remote.h"
+#include "sim_bridge/dds_bridge.h"
+#include "sim_bridge/sim_messages.h"
+#include "sim_bridge/sim_robot.h"
+#include "shipped_scenarios.h"
+#include "tests/drivers/dds/peer_process.h"
+
+namespace burrow::sim {
+namespace {
+
+namespace dds = drivers::dds;
+using dds::testing::PeerProcess;
+using dds::testing::UniqueDomain;
+
+const std::string kSimPath = BURROW_BINARY_DIR "/bin/burrow-sim";
+constexpr double kStartupTimeoutS = 30.0;  // process start, model compile, DDS discovery
+
+// The last line of burrow-sim's stdout.
+std::string LastLine(const std::string& output) {
+  std::string text = output;
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  const auto newline = text.rfind('\n');
+  return newline == std::string::npos ? text : text.substr(newline + 1);
+}
+
+// The raw text of a JSON field ("12.5", "true", "null", "\"...\""), or "" if absent.
+std::string JsonField(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\":";
+  const auto pos = json.find(tag);
+  if (pos == std::string::npos) return "";
+  const auto start = pos + tag.size();
+  std::size_t end = start;
+  if (json[start] == '"') {
+    end = json.find('"', start + 1) + 1;
+  } else {
+    while (end < json.size() && json[end] != ',' && json[end] != '}') ++end;
+  }
+  return json.substr(start, end - start);
+}
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const std::string field = JsonField(json, key);
+  EXPECT_FALSE(field.empty()) << key << " missing from " << json;
+  return field.empty() ? std::nan("") : std::strtod(field.c_str(), nullptr);
+}
+
+std::uint64_t Fnv1a(const std::uint8_t* bytes, std::size_t size, std::uint64_t hash) {
+  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * 1099511628211ull;
+  return hash;
+}
+
+// Reads every sample of one of burrow-sim's own topics (their types have no CheckSample, so no
+// LatestReader): Cyclone keeps the newest `depth`, Take() hands them over.
+template <typename Msg>
+class TopicSamples {
+ public:
+  TopicSamples(const dds::Participant& participant, const char* topic, std::int32_t depth)
+      : topic_(participant.CreateTopic(topic, dds::MessageTraits<Msg>::descriptor())),
+        reader_(participant.CreateReader(topic_, dds::EndpointQos{false, depth}, nullptr)) {}
+
+  void Take(const std::function<void(const Msg&)>& visit) {
+    void* samples[16] = {};
+    dds_sample_info_t infos[16];
+    dds_return_t n;
+    while ((n = dds_take(reader_.get(), samples, infos, 16, 16)) > 0) {
+      for (int i = 0; i < n; ++i) {
+        if (infos[i].valid_data) visit(*static_cast<const Msg*>(samples[i]));
+      }
+      dds_return_loan(reader_.get(), samples, n);
+    }
+  }
+  bool matched() const {
+    dds_subscription_matched_status_t status{};
+    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK && status.current_count > 0;
+  }
+
+ private:
+  dds::Entity topic_;
+  dds::Entity reader_;
+};
+
+// The controller's side of the wire.
+class TestController {
+ public:
+  explicit TestController(std::uint32_t domain)
+      : participant_(dds::ParticipantConfig{domain, "lo"}),
+        states_(participant_, dds::kTopicLowState),
+        writer_(participant_),
+        truth_(participant_, kTopicTruth, 1),
+        depth_(participant_, kTopicDepth, 16) {}
+
+  // The next LowState newer than the last one returned; false after `timeout_s`.
+  bool NextState(dds::LowState* out, double timeout_s = kStartupTimeoutS) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    dds::Stamped<dds::LowState> sample;
+    while (std::chrono::steady_clock::now() < give_up) {
+      if (states_.ReadLatest(&sample) && sample.sequence != last_sequence_) {
+        last_sequence_ = sample.sequence;
+        *out = sample.msg;
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    return false;
+  }
+  // True if a LowState newer than the last one returned arrives within `seconds`.
+  bool StateArrivesWithin(double seconds) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    dds::Stamped<dds::LowState> sample;
+    return states_.ReadLatest(&sample) && sample.sequence != last_sequence_;
+  }
+
+  // Publishes `command` answering `tick` (lockstep: reserve = tick, CRC over it).
+  void Answer(const common::JointCommand& command, std::uint32_t tick, bool corrupt_crc = false) {
+    builder_.Clear();
+    ASSERT_EQ(dds::SetTargets(command, &builder_), dds::TargetStatus::kOk);
+    dds::LowCmd message = builder_.Build();
+    message.reserve = tick;
+    message.crc = dds::LowCmdCrc(message) ^ (corrupt_crc ? 1u : 0u);
+    ASSERT_TRUE(writer_.Write(message));
+  }
+
+  // Waits until burrow-sim's truth and depth writers are matched, so nothing published from now on
+  // is lost to discovery.
+  void AwaitSimTopics() {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(kStartupTimeoutS);
+    while (!(truth_.matched() && depth_.matched()) && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(truth_.matched() && depth_.matched());
+  }
+
+  dds::ReaderCounters state_counters() const { return states_.counters(); }
+  TopicSamples<GroundTruthMsg>& truth() { return truth_; }
+  TopicSamples<DepthImageMsg>& depth() { return depth_; }
+  const dds::Participant& participant() const { return participant_; }
+
+ private:
+  dds::Participant participant_;
+  dds::LatestReader<dds::LowState> states_;
+  dds::LowCmdWriter writer_;
+  dds::LowCmdBuilder builder_;
+  TopicSamples<GroundTruthMsg> truth_;
+  TopicSamples<DepthImageMsg> depth_;
+  std::uint64_t last_sequence_ = 0;
+};
+
+const common::RobotModel& Go2() {
+  static const common::RobotModel model =
+      common::RobotModel::FromConfig(BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml");
+  return model;
+}
+
+// The stand pose under a stiff joint PD (Unitree's stand-up examples use kp 60-80, kd 4-5), with
+// an optional offset on the thighs.
+common::JointCommand StandCommand(double thigh_offset = 0.0) {
+  common::JointCommand command;
+  const auto& stand = Go2().Pose("stand");
+  for (int i = 0; i < common::kNumJoints; ++i) {
+    command.q[i] = stand[i] + (i % 3 == 1 ? thigh_offset : 0.0);
+    command.kp[i] = 60.0;
+    command.kd[i] = 5.0;
+  }
+  return command;
+}
+
+struct LockstepRun {
+  std::vector<std::uint32_t> ticks;  // of every LowState answered or seen last
+  std::uint64_t state_hash = 14695981039346656037ull;  // FNV-1a over the LowState C images
+  std::string json;
+  int exit_code = -1;
+};
+
+// Runs burrow-sim in lockstep for `duration_s` and answers every LowState with command(tick).
+// `before_answer` may do something first (send a bad command, check the state).
+LockstepRun RunLockstep(const std::string& scenario, std::uint32_t domain, double duration_s,
+                        const std::vector<std::string>& extra_args,
+                        const std::function<common::JointCommand(std::uint32_t tick)>& command,
+                        const std::function<void(TestController&, const dds::LowState&)>& before_answer = {}) {
+  TestController controller(domain);
+  std::vector<std::string> args{"--scenario", scenario,   "--mode", "lockstep", "--domain", std::to_string(domain),
+                                "--duration", std::to_string(duration_s)};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  PeerProcess sim(kSimPath, args);
+  LockstepRun run;
+  const auto last_tick = static_cast<std::uint32_t>(std::lround(duration_s * 1000.0));
+  dds::LowState state;
+  while (controller.NextState(&state)) {
+    run.ticks.push_back(state.tick);
+    std::uint8_t image[dds::kLowStateImageSize];
+    dds::PackLowStateImage(state, image);
+    run.state_hash = Fnv1a(image, sizeof(image), run.state_hash);
+    if (state.tick >= last_tick) break;
+    if (before_answer) before_answer(controller, state);
+    controller.Answer(command(state.tick), state.tick);
+  }
+  EXPECT_EQ(state.tick, last_tick) << "the last LowState did not arrive";
+  std::string output;
+  run.exit_code = sim.Wait(&output);
+  run.json = LastLine(output);
+  return run;
+}
+
+std::vector<std::uint32_t> EveryPeriod(std::uint32_t last_tick, std::uint32_t period_ms) {
+  std::vector<std::uint32_t> ticks;
+  for (std::uint32_t t = 0; t <= last_tick; t += period_ms) ticks.push_back(t);
+  return ticks;
+}
+
+// A scenario file in the build tree (robot description by absolute path).
+std::string WriteScenario(const std::string& name, const std::string& body) {
+  const std::string path = std::string(BURROW_BINARY_DIR) + "/tests/" + name + "_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "robot:\n  description: " BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml\n" << body;
+  return path;
+}
+
+TEST(BurrowSim, RealtimePublishesLowStateWithValidCrcAtTheStateRate) {
+  const std::uint32_t domain = UniqueDomain(1);
+  TestController controller(domain);
+  PeerProcess sim(kSimPath, {"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--mode", "realtime",
+                             "--domain", std::to_string(domain), "--duration", "3"});
+  dds::LowState state;
+  ASSERT_TRUE(controller.NextState(&state));
+  const std::uint32_t first_tick = state.tick;
+  const std::uint64_t first_accepted = controller.state_counters().accepted;
+  std::uint32_t last_tick = first_tick;
+  while (last_tick < 3000 && controller.NextState(&state, 5.0)) {
+    EXPECT_EQ(state.crc, dds::LowStateCrc(state));
+    EXPECT_EQ(state.tick % 2, 0u) << "500 Hz: one LowState every 2 ms of simulated time";
+    last_tick = state.tick;
+  }
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  const std::string json = LastLine(output);
+  const dds::ReaderCounters counters = controller.state_counters();
+  EXPECT_EQ(counters.crc_failures, 0u);
+  EXPECT_EQ(counters.invalid, 0u);
+  // Every 2 ms tick of the window we watched arrived (loopback may lose a few).
+  const double expected = (last_tick - first_tick) / 2.0 + 1.0;
+  EXPECT_GE(static_cast<double>(counters.accepted - first_accepted + 1), 0.9 * expected);
+  EXPECT_GT(last_tick - first_tick, 2000u);
+  EXPECT_EQ(JsonNumber(json, "lowstate_published"), 1501.0);  // t = 0, 2 ms, ..., 3 s
+  EXPECT_EQ(JsonNumber(json, "sim_time_s"), 3.0);
+  std::printf("realtime: %s\n", json.c_str());
+}
+
+TEST(BurrowSim, LockstepAdvancesExactlyOnePeriodPerMatchingCommand) {
+  int mismatched_sent = 0;
+  const LockstepRun run = RunLockstep(
+      testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(2), 0.5, {},
+      [](std::uint32_t) { return StandCommand(); },
+      [&](TestController& controller, const dds::LowState& state) {
+        if (state.tick != 100) return;
+        // A command answering another tick must not advance the simulator.
+        controller.Answer(StandCommand(), state.tick + 1);
+        ++mismatched_sent;
+        EXPECT_FALSE(controller.StateArrivesWithin(0.2));
+      });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(run.ticks, EveryPeriod(500, 20));
+  EXPECT_EQ(mismatched_sent, 1);
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_unmatched"), 1.0);
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_applied"), 25.0);
+  EXPECT_EQ(JsonNumber(run.json, "sim_time_s"), 0.5);
+  std::printf("lockstep flat: %s\n", run.json.c_str());
+}
+
+TEST(BurrowSim, ControlRateSetsTheLockstepPeriod) {
+  const LockstepRun run = RunLockstep(testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(3), 0.2,
+                                      {"--control-hz", "100"}, [](std::uint32_t) { return StandCommand(); });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(run.ticks, EveryPeriod(200, 10));
+}
+
+TEST(BurrowSim, CrcCorruptedLowCmdIsIgnoredAndCounted) {
+  const LockstepRun run = RunLockstep(
+      testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(4), 0.2, {},
+      [](std::uint32_t) { return StandCommand(); },
+      [](TestController& controller, const dds::LowState& state) {
+        if (state.tick != 60) return;
+        controller.Answer(StandCommand(), state.tick, /*corrupt_crc=*/true);
+        EXPECT_FALSE(controller.StateArrivesWithin(0.2)) << "a bad-CRC LowCmd advanced the simulator";
+      });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(run.ticks, EveryPeriod(200, 20));
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_crc_failures"), 1.0);
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_rejected"), 1.0);
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_applied"), 10.0);
+  EXPECT_GE(JsonNumber(run.json, "lowcmd_received"), 11.0);
+}
+
+TEST(BurrowSim, LockstepIsDeterministicForASeedAndACommandSequence) {
+  // A time-varying command so the trajectory is not a fixed point.
+  const auto sway = [](double amplitude) {
+    return [amplitude](std::uint32_t tick) { return StandCommand(amplitude * std::sin(tick * 0.01)); };
+  };
+  const std::string pipe = testing::ShippedScenarioPath("pipe.yaml");
+  const LockstepRun first = RunLockstep(pipe, UniqueDomain(5), 1.0, {"--seed", "3"}, sway(0.2));
+  const LockstepRun second = RunLockstep(pipe, UniqueDomain(6), 1.0, {"--seed", "3"}, sway(0.2));
+  const LockstepRun other = RunLockstep(pipe, UniqueDomain(7), 1.0, {"--seed", "3"}, sway(0.25));
+  ASSERT_EQ(first.ticks, EveryPeriod(1000, 20));
+  ASSERT_EQ(second.ticks, first.ticks);
+  EXPECT_EQ(first.state_hash, second.state_hash);
+  EXPECT_NE(first.state_hash, other.state_hash);
+  std::printf("lockstep pipe: %s\n", first.json.c_str());
+}
+
+TEST(BurrowSim, SummaryLineHasEveryFieldWithPlausibleValues) {
+  const LockstepRun run = RunLockstep(testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(8), 0.5, {},
+                                      [](std::uint32_t) { return StandCommand(); });
+  ASSERT_EQ(run.exit_code, 0) << run.json;
+  ASSERT_EQ(run.json.front(), '{');
+  ASSERT_EQ(run.json.back(), '}');
+  const double sim = JsonNumber(run.json, "sim_time_s");
+  const double wall = JsonNumber(run.json, "wall_time_s");
+  EXPECT_EQ(sim, 0.5);
+  EXPECT_GT(wall, 0.0);
+  EXPECT_NEAR(JsonNumber(run.json, "realtime_factor"), sim / wall, 1e-6 * sim / wall);
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames"), 6.0);  // 10 Hz: t = 0, 0.1, ..., 0.5 s
+  EXPECT_GE(JsonNumber(run.json, "lowcmd_received"), 25.0);
+  EXPECT_EQ(JsonNumber(run.json, "lowcmd_rejected"), 0.0);
+  EXPECT_GE(JsonNumber(run.json, "lowstate_published"), 26.0);
+  EXPECT_EQ(JsonField(run.json, "fell"), "false");
+  EXPECT_EQ(JsonField(run.json, "failure"), "null");
+  EXPECT_GT(JsonNumber(run.json, "base_height_m"), 0.28);
+  EXPECT_LT(JsonNumber(run.json, "tilt_rad"), 0.05);
+}
+
+TEST(BurrowSim, BadScenarioExitsOneNamingFileAndKey) {
+  const std::string path = WriteScenario("bad_scenario", "world:\n  type: flat\n  frictoin: 0.5\n");
+  PeerProcess sim(kSimPath, {"--scenario", path, "--domain", std::to_string(UniqueDomain(9))}, {},
+                  /*with_stderr=*/true);
+  std::string output;
+  EXPECT_EQ(sim.Wait(&output), 1);
+  EXPECT_NE(output.find(path), std::string::npos) << output;
+  EXPECT_NE(output.find("world.frictoin"), std::string::npos) << output;
+  std::remove(path.c_str());
+}
+
+TEST(BurrowSim, StandPoseCommandOverDdsKeepsTheRobotUp) {
+  const std::uint32_t domain = UniqueDomain(10);
+  TestController controller(domain);
+  PeerProcess sim(kSimPath, {"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--domain",
+                             std::to_string(domain), "--duration", "5"});
+  dds::LowState state;
+  GroundTruthMsg truth{};
+  double min_height = 1e9;
+  while (controller.NextState(&state)) {
+    controller.truth().Take([&](const GroundTruthMsg& t) {
+      truth = t;
+      min_height = std::min(min_height, t.height_above_ground);
+    });
+    if (state.tick >= 5000) break;
+    controller.Answer(StandCommand(), state.tick);
+  }
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  controller.truth().Take([&](const GroundTruthMsg& t) { truth = t; });
+  EXPECT_EQ(truth.tick, 5000u);
+  // Published stand height 0.30-0.36 m (see SimRobot's stand test); never sagging below 0.28.
+  EXPECT_GT(truth.height_above_ground, 0.30);
+  EXPECT_LT(truth.height_above_ground, 0.36);
+  EXPECT_GT(min_height, 0.28);
+  EXPECT_LT(truth.tilt, 0.02);
+  EXPECT_FALSE(truth.fell);
+  EXPECT_EQ(truth.body_contacts, 0u);
+  EXPECT_EQ(JsonField(LastLine(output), "fell"), "false");
+}
+
+TEST(BurrowSim, WithoutTorqueTheRobotFallsAndTheSummarySaysSo) {
+  common::JointCommand limp;  // kp = kd = 0: the motors hold nothing
+  const LockstepRun run = RunLockstep(testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(11), 2.0, {},
+                                      [&](std::uint32_t) { return limp; });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(JsonField(run.json, "fell"), "true");
+  EXPECT_LT(JsonNumber(run.json, "base_height_m"), kFallHeight);
+  EXPECT_GT(JsonNumber(run.json, "collision_periods"), 0.0);
+}
+
+TEST(BurrowSim, ScriptedRemoteReachesLowStateAndWirelessController) {
+  const std::string path = WriteScenario("remote_scenario",
+                                         "world:\n  type: flat\ncamera:\n  enabled: false\nremote:\n"
+                                         "  - {t: 0.1, ly: 0.5, buttons: [start]}\n"
+                                         "  - {t: 0.3, lx: -0.25, rx: 1.0, ry: -1.0, buttons: [l2, a]}\n");
+  const std::uint32_t domain = UniqueDomain(12);
+  TestController controller(domain);
+  dds::LatestReader<dds::WirelessController> remote(controller.participant(), dds::kTopicWirelessController);
+  PeerProcess sim(kSimPath, {"--scenario", path, "--domain", std::to_string(domain), "--duration", "0.5"});
+  dds::LowState state;
+  int checked = 0;
+  while (controller.NextState(&state)) {
+    drivers::input::GamepadState pad;
+    ASSERT_TRUE(drivers::input::DecodeWirelessRemote(state.wireless_remote, &pad));
+    if (state.tick < 100) {
+      EXPECT_EQ(pad.ly, 0.0f) << state.tick;
+      EXPECT_EQ(pad.buttons, 0u) << state.tick;
+    } else if (state.tick < 300) {
+      EXPECT_EQ(pad.ly, 0.5f) << state.tick;
+      EXPECT_EQ(pad.buttons, drivers::input::kButtonStart) << state.tick;
+    } else {
+      EXPECT_EQ(pad.ly, 0.0f) << state.tick;
+      EXPECT_EQ(pad.lx, -0.25f) << state.tick;
+      EXPECT_EQ(pad.rx, 1.0f) << state.tick;
+      EXPECT_EQ(pad.ry, -1.0f) << state.tick;
+      EXPECT_EQ(pad.buttons, drivers::input::kButtonL2 | drivers::input::kButtonA) << state.tick;
+    }
+    ++checked;
+    if (state.tick >= 500) break;
+    controller.Answer(StandCommand(), state.tick);
+  }
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  EXPECT_EQ(checked, 26);
+  // rt/wirelesscontroller's last sample is the script at t = 0.5 s.
+  dds::Stamped<dds::WirelessController> last;
+  ASSERT_TRUE(remote.ReadLatest(&last));
+  drivers::input::GamepadState pad;
+  ASSERT_TRUE(drivers::input::DecodeWirelessController(last.msg, &pad));
+  EXPECT_EQ(pad.lx, -0.25f);
+  EXPECT_EQ(pad.buttons, drivers::input::kButtonL2 | drivers::input::kButtonA);
+  EXPECT_EQ(remote.counters().crc_failures + remote.counters().invalid, 0u);
+  std::remove(path.c_str());
+}
+
+TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
+  const std::string scenario = testing::ShippedScenarioPath("pipe.yaml");
+  const std::uint32_t domain = UniqueDomain(13);
+  // The frame at t = 0 (spawn, before any command) rendered in this process.
+  SimRobot local(testing::PipeScenario());
+  const std::vector<std::uint16_t> expected = local.RenderDepth().depth_mm();
+  const DepthIntrinsics& k = local.camera()->intrinsics();
+
+  TestController controller(domain);
+  PeerProcess sim(kSimPath, {"--scenario", scenario, "--domain", std::to_string(domain), "--duration", "0.3"});
+  std::vector<DepthImageMsg> frames;
+  std::vector<std::vector<std::uint16_t>> data;
+  const auto collect = [&](const DepthImageMsg& frame) {
+    for (const auto& seen : frames)
+      if (seen.seq == frame.seq) return;  // lockstep repeats an unanswered instant
+    frames.push_back(frame);
+    data.emplace_back(frame.data._buffer, frame.data._buffer + frame.data._length);
+  };
+  dds::LowState state;
+  bool first = true;
+  while (controller.NextState(&state)) {
+    if (first) {
+      // The t = 0 frame may have gone out before discovery; it is repeated (every 50 ms) until
+      // tick 0 is answered.
+      controller.AwaitSimTopics();
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    first = false;
+    // Lockstep publishes a frame before the LowState of the same instant; give it a moment to land.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    controller.depth().Take(collect);
+    if (state.tick >= 300) break;
+    controller.Answer(StandCommand(), state.tick);
+  }
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  controller.depth().Take(collect);
+  ASSERT_EQ(frames.size(), 4u);  // t = 0, 0.1, 0.2, 0.3 s
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(frames[i].seq, i + 1);
+    EXPECT_EQ(frames[i].stamp_ns, i * 100000000ull);
+    EXPECT_EQ(frames[i].width, static_cast<std::uint32_t>(k.width));
+    EXPECT_EQ(frames[i].height, static_cast<std::uint32_t>(k.height));
+    EXPECT_DOUBLE_EQ(frames[i].fx, k.fx);
+    EXPECT_DOUBLE_EQ(frames[i].fy, k.fy);
+    EXPECT_DOUBLE_EQ(frames[i].cx, k.cx);
+    EXPECT_DOUBLE_EQ(frames[i].cy, k.cy);
+    EXPECT_EQ(frames[i].depth_unit, 0.001);
+    EXPECT_STREQ(frames[i].encoding, "z16");
+    EXPECT_EQ(data[i].size(), static_cast<std::size_t>(k.width * k.height));
+  }
+  EXPECT_EQ(data[0], expected);  // bit-identical to the in-process render of the same instant
+  EXPECT_EQ(JsonNumber(LastLine(output), "depth_frames"), 4.0);
+}
+
+}  // namespace
+}  // namespace burrow::sim

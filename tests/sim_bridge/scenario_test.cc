@@ -1,0 +1,122 @@
+#include "sim_bridge/scenario.h"
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/yaml_reader.h"
+#include "shipped_scenarios.h"
+
+namespace burrow::sim {
+namespace {
+
+using common::ConfigError;
+
+// A scenario written beside the shipped ones, so its relative robot path resolves.
+const std::string kInlineName = testing::ShippedScenarioPath("inline_test.yaml");
+
+std::string PipeText(const std::string& world_extra) {
+  return "seed: 3\n"
+         "robot: {description: ../robots/go2/robot.yaml}\n"
+         "world:\n"
+         "  type: pipe\n"
+         "  radius: 0.3\n" +
+         world_extra;
+}
+
+// The message of the ConfigError `load` throws; fails the test if it throws nothing.
+template <typename Load>
+std::string ErrorOf(Load load) {
+  try {
+    load();
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  ADD_FAILURE() << "no ConfigError";
+  return "";
+}
+
+TEST(Scenario, ShippedPipeScenarioHasThePaperParameters) {
+  const Scenario scenario = testing::PipeScenario();
+  EXPECT_EQ(scenario.world, WorldType::kPipe);
+  EXPECT_EQ(scenario.seed, 7u);
+  EXPECT_DOUBLE_EQ(scenario.pipe.radius, 0.4);
+  EXPECT_DOUBLE_EQ(scenario.pipe.entrance_height, 0.1);
+  EXPECT_DOUBLE_EQ(scenario.pipe.friction_static, 0.2);
+  EXPECT_EQ(scenario.pipe.obstacles.count, 4);
+  EXPECT_DOUBLE_EQ(scenario.pipe.obstacles.height_max, 0.3);
+  EXPECT_NE(scenario.robot.description_path.find("config/scenarios/../robots/go2/robot.yaml"),
+            std::string::npos);
+}
+
+TEST(Scenario, ShippedFlatScenarioUsesTrainingJointDynamics) {
+  const Scenario scenario = testing::FlatScenario();
+  EXPECT_EQ(scenario.world, WorldType::kFlat);
+  EXPECT_DOUBLE_EQ(scenario.robot.joints.damping, 0.0);
+  EXPECT_DOUBLE_EQ(scenario.robot.motors.torque_limit, 23.5);
+  EXPECT_DOUBLE_EQ(scenario.timestep, 0.002);
+}
+
+TEST(Scenario, UnknownKeyIsAnErrorNamingFileAndKey) {
+  const std::string message =
+      ErrorOf([] { Scenario::FromString(PipeText("  frictoin_static: 0.3\n"), kInlineName); });
+  EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
+  EXPECT_NE(message.find("world.frictoin_static"), std::string::npos) << message;
+}
+
+TEST(Scenario, ObstacleTallerThanThePipeIsAnError) {
+  const std::string message = ErrorOf(
+      [] { Scenario::FromString(PipeText("  obstacles: {count: 2, height: [0.2, 0.65]}\n"), kInlineName); });
+  EXPECT_NE(message.find("world.obstacles.height"), std::string::npos) << message;
+  EXPECT_NE(message.find("taller than the pipe"), std::string::npos) << message;
+}
+
+TEST(Scenario, TooManyObstaclesIsAnError) {
+  const std::string message =
+      ErrorOf([] { Scenario::FromString(PipeText("  obstacles: {count: 5}\n"), kInlineName); });
+  EXPECT_NE(message.find("world.obstacles.count"), std::string::npos) << message;
+}
+
+TEST(Scenario, InvertedRangeIsAnError) {
+  const std::string message = ErrorOf(
+      [] { Scenario::FromString(PipeText("  obstacles: {count: 1, length: [0.5, 0.2]}\n"), kInlineName); });
+  EXPECT_NE(message.find("world.obstacles.length"), std::string::npos) << message;
+}
+
+TEST(Scenario, DynamicFrictionAboveStaticIsAnError) {
+  const std::string message = ErrorOf([] {
+    Scenario::FromString(PipeText("  friction_static: 0.2\n  friction_dynamic: 0.3\n"), kInlineName);
+  });
+  EXPECT_NE(message.find("world.friction_dynamic"), std::string::npos) << message;
+}
+
+TEST(Scenario, PushesAndTheTorqueSpeedEnvelopeAreRead) {
+  const Scenario scenario = Scenario::FromString(
+      "robot: {description: x.yaml, motors: {velocity_limit: 30}}\n"
+      "pushes: {interval_s: 15, max_velocity: 1.0}\n"
+      "world: {type: flat}\n",
+      kInlineName);
+  EXPECT_DOUBLE_EQ(scenario.robot.motors.velocity_limit, 30.0);
+  EXPECT_DOUBLE_EQ(scenario.pushes.interval_s, 15.0);
+  EXPECT_DOUBLE_EQ(scenario.pushes.max_velocity, 1.0);
+  EXPECT_DOUBLE_EQ(testing::FlatScenario().pushes.interval_s, 0.0);  // off unless asked for
+}
+
+TEST(Scenario, UnknownWorldTypeIsAnError) {
+  const std::string message = ErrorOf(
+      [] { Scenario::FromString("robot: {description: x.yaml}\nworld: {type: maze}\n", kInlineName); });
+  EXPECT_NE(message.find("world.type"), std::string::npos) << message;
+}
+
+TEST(Scenario, CameraMaxRangeMustExceedMinRange) {
+  const std::string message = ErrorOf([] {
+    Scenario::FromString(
+        "robot: {description: x.yaml}\nworld: {type: flat}\n"
+        "camera: {min_range: 0.5, max_range: 0.4}\n",
+        kInlineName);
+  });
+  EXPECT_NE(message.find("camera.max_range"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace burrow::sim

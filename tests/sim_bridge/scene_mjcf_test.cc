@@ -1,0 +1,169 @@
+#include "sim_bridge/scene_mjcf.h"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/yaml_reader.h"
+#include "shipped_scenarios.h"
+#include "sim_bridge/robot_mjcf.h"
+#include "sim_bridge/sim_robot.h"
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Distance from `from` along the unit `direction` to the nearest geom of one group, -1 for none.
+double RayInGroup(const SimRobot& robot, const double from[3], const double direction[3], int group) {
+  mjtByte groups[mjNGROUP] = {};
+  groups[group] = 1;
+  int geom = -1;
+  return mj_ray(robot.model(), robot.data(), from, direction, groups, 1, -1, &geom);
+}
+
+// Unit direction from the pipe axis toward `angle` (0 = bottom, positive toward +y).
+void Radial(double angle, double direction[3]) {
+  direction[0] = 0.0;
+  direction[1] = std::sin(angle);
+  direction[2] = -std::cos(angle);
+}
+
+TEST(StaveCount, KeepsTheChordErrorWithinTheBoundWithAsFewStavesAsPossible) {
+  for (double radius = 0.15; radius <= 0.6 + 1e-9; radius += 0.05) {
+    const int n = StaveCount(radius, 0.002);
+    EXPECT_EQ(n % 8, 0);
+    EXPECT_LE(radius / std::cos(kPi / n) - radius, 0.002) << radius;
+    if (n > 8) {
+      EXPECT_GT(radius / std::cos(kPi / (n - 8)) - radius, 0.002) << radius;
+    }
+  }
+  EXPECT_EQ(StaveCount(0.4, 0.002), 32);  // the notes' 32-stave pipe at r 0.4 (1.9 mm)
+}
+
+class PipeWorld : public ::testing::Test {
+ protected:
+  PipeWorld() : robot_(PipeScenarioWithoutCamera()) {}
+  static Scenario PipeScenarioWithoutCamera() {
+    Scenario scenario = testing::PipeScenario();
+    scenario.camera.enabled = false;
+    return scenario;
+  }
+  SimRobot robot_;
+};
+
+TEST_F(PipeWorld, RaysFromTheAxisHitTheStavesWithin2MmOfTheRadius) {
+  const auto& pipe = robot_.scene().pipe;
+  ASSERT_TRUE(robot_.scene().has_pipe);
+  for (double x : {pipe.x_start + 0.3, (pipe.x_start + pipe.x_end) / 2, pipe.x_end - 0.3}) {
+    for (int k = 0; k < 360; k += 5) {
+      double direction[3];
+      Radial(k * kPi / 180, direction);
+      const double from[3] = {x, 0.0, pipe.axis_z};
+      const double distance = RayInGroup(robot_, from, direction, kGroupPipeCollision);
+      EXPECT_GE(distance, pipe.radius - 1e-9) << "x " << x << " angle " << k;
+      EXPECT_LE(distance, pipe.radius + 0.002) << "x " << x << " angle " << k;
+    }
+  }
+}
+
+TEST_F(PipeWorld, DepthCylinderIsTheExactCircle) {
+  const auto& pipe = robot_.scene().pipe;
+  for (int k = 0; k < 360; k += 7) {
+    double direction[3];
+    Radial(k * kPi / 180, direction);
+    const double from[3] = {(pipe.x_start + pipe.x_end) / 2, 0.0, pipe.axis_z};
+    EXPECT_NEAR(RayInGroup(robot_, from, direction, kGroupPipeDepth), pipe.radius, 1e-9) << k;
+  }
+}
+
+TEST_F(PipeWorld, InnerBottomIsRaisedByTheEntranceHeight) {
+  const auto& pipe = robot_.scene().pipe;
+  EXPECT_DOUBLE_EQ(pipe.axis_z - pipe.radius, 0.1);
+  EXPECT_DOUBLE_EQ(pipe.x_start, 1.0);  // platform 2 m long, centred on the spawn point
+  EXPECT_DOUBLE_EQ(pipe.x_end - pipe.x_start, 16.0);
+}
+
+TEST_F(PipeWorld, ObstaclesStandWhereTheLayoutPutsThem) {
+  const auto& pipe = robot_.scene().pipe;
+  ASSERT_EQ(pipe.obstacles.size(), 4u);
+  for (const auto& obstacle : pipe.obstacles) {
+    EXPECT_GE(obstacle.height, 0.1);
+    EXPECT_LE(obstacle.height, 0.3);
+    EXPECT_GE(obstacle.length, 0.2);
+    EXPECT_LE(obstacle.length, 0.5);
+    EXPECT_GE(obstacle.x - obstacle.length / 2, pipe.x_start);
+    EXPECT_LE(obstacle.x + obstacle.length / 2, pipe.x_end);
+    double direction[3];
+    Radial(obstacle.angle, direction);
+    const double from[3] = {obstacle.x, 0.0, pipe.axis_z};
+    EXPECT_NEAR(RayInGroup(robot_, from, direction, kGroupWorldVisible), pipe.radius - obstacle.height, 1e-9);
+  }
+}
+
+TEST_F(PipeWorld, FloorStavesTouchOnlyTheFeetAndWallStavesOnlyTheBody) {
+  const mjModel* m = robot_.model();
+  const int n = robot_.scene().pipe.stave_count;
+  int floor = 0;
+  for (int k = 0; k < n; ++k) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, ("stave" + std::to_string(k)).c_str());
+    ASSERT_GE(g, 0);
+    EXPECT_EQ(m->geom_contype[g], 0);
+    EXPECT_EQ(m->geom_priority[g], 2);  // wins the friction mix against the feet (priority 1)
+    EXPECT_DOUBLE_EQ(m->geom_friction[3 * g], 0.2);
+    if (m->geom_conaffinity[g] == kContactFoot) {
+      ++floor;
+    } else {
+      EXPECT_EQ(m->geom_conaffinity[g], kContactBody) << k;
+    }
+  }
+  EXPECT_EQ(floor, robot_.scene().pipe.floor_stave_count);
+  EXPECT_EQ(floor, 9);  // +-45 deg of a 32-gon
+}
+
+TEST(PipeLayout, DuctWallsAndRoofAreAtTheRadius) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.pipe.wall_collision = PipeOptions::WallCollision::kDuct;
+  scenario.camera.enabled = false;
+  const SimRobot robot(scenario);
+  const auto& pipe = robot.scene().pipe;
+  const double from[3] = {(pipe.x_start + pipe.x_end) / 2, 0.0, pipe.axis_z};
+  for (double angle : {kPi / 2, kPi, -kPi / 2}) {  // +y wall, roof, -y wall
+    double direction[3];
+    Radial(angle, direction);
+    EXPECT_NEAR(RayInGroup(robot, from, direction, kGroupPipeCollision), pipe.radius, 1e-9) << angle;
+  }
+  // The floor keeps its staves; the duct replaces only the upper ones.
+  EXPECT_GE(mj_name2id(robot.model(), mjOBJ_GEOM, "stave0"), 0);
+  EXPECT_LT(mj_name2id(robot.model(), mjOBJ_GEOM, ("stave" + std::to_string(pipe.stave_count / 2)).c_str()),
+            0);
+}
+
+TEST(PipeLayout, SameSeedSameWorldOtherSeedOtherObstacles) {
+  const auto robot = common::RobotModel::FromConfig(testing::PipeScenario().robot.description_path);
+  Scenario scenario = testing::PipeScenario();
+  const SceneMjcf first = GenerateSceneMjcf(scenario, robot);
+  EXPECT_EQ(GenerateSceneMjcf(scenario, robot).xml, first.xml);
+  scenario.seed += 1;
+  const SceneMjcf other = GenerateSceneMjcf(scenario, robot);
+  EXPECT_NE(other.xml, first.xml);
+  EXPECT_NE(other.pipe.obstacles[0].x, first.pipe.obstacles[0].x);
+}
+
+TEST(PipeLayout, RadiusTooSmallForTheRobotIsAnError) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.pipe.radius = 0.12;
+  scenario.pipe.obstacles.count = 0;
+  try {
+    SimRobot robot(scenario);
+    FAIL() << "no ConfigError";
+  } catch (const common::ConfigError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(scenario.source), std::string::npos) << message;
+    EXPECT_NE(message.find("world.radius"), std::string::npos) << message;
+  }
+}
+
+}  // namespace
+}  // namespace burrow::sim

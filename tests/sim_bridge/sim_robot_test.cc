@@ -1,0 +1,318 @@
+#include "sim_bridge/sim_robot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "shipped_scenarios.h"
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kGravity = 9.81;
+
+// The stand pose held by a stiff joint PD (the Unitree stand-up examples use kp 60-80, kd 4-5).
+MotorCommand StandCommand(const SimRobot& robot) {
+  MotorCommand command;
+  const auto& stand = robot.robot().Pose("stand");
+  for (int i = 0; i < kNumJoints; ++i) {
+    command.mode[i] = 1;
+    command.target.q[i] = stand[i];
+    command.target.kp[i] = 60.0;
+    command.target.kd[i] = 5.0;
+  }
+  return command;
+}
+
+int StepsFor(const SimRobot& robot, double seconds) {
+  return static_cast<int>(std::lround(seconds / robot.scenario().timestep));
+}
+
+TEST(SimRobot, StandsTenSecondsUnderAConstantStandPoseCommand) {
+  SimRobot robot(testing::FlatScenario());
+  const double spawn_height = robot.ReadTruth().base_position[2];
+  ASSERT_TRUE(robot.SetCommand(StandCommand(robot)));
+  RobotState state;
+  for (int second = 0; second < 10; ++second) {
+    ASSERT_EQ(robot.Step(StepsFor(robot, 1.0)), StepStatus::kOk) << robot.failure();
+    robot.ReadState(&state);
+    const double z = robot.ReadTruth().base_position[2];
+    // Spawned with the feet just touching; the menagerie soft foot contact sinks up to ~3 cm
+    // (sim2sim baseline notes), and the stand pose must not sag further.
+    EXPECT_LT(z, spawn_height) << second;
+    EXPECT_GT(z, spawn_height - 0.035) << second;
+    EXPECT_LT(std::fabs(state.imu_rpy[0]), 0.02) << second;
+    EXPECT_LT(std::fabs(state.imu_rpy[1]), 0.02) << second;
+  }
+  // Published stand geometry: thigh and calf 0.213 m each at 0.67 / -1.3 rad put the base about
+  // 0.36 m above the foot centres; measured standing heights in MuJoCo are 0.29-0.33 m.
+  EXPECT_GT(robot.ReadTruth().base_position[2], 0.30);
+  EXPECT_LT(robot.ReadTruth().base_position[2], 0.36);
+  double total_force = 0.0;
+  for (double force : state.foot_force) total_force += force;
+  EXPECT_NEAR(total_force, robot.robot().total_mass() * kGravity, 0.02 * total_force);
+  EXPECT_NEAR(state.imu_accelerometer[2], kGravity, 0.05);
+  EXPECT_EQ(state.tick, 10000u);
+  EXPECT_EQ(robot.ReadTruth().body_contacts, 0);
+}
+
+// Standing 3 m inside the pipe: the feet rest on the feet-only floor staves (10 cm thick, so the
+// soft feet do not tunnel through), for both wall representations.
+void ExpectStandsInsideThePipe(PipeOptions::WallCollision walls) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.robot.spawn_x = 4.0;
+  scenario.pipe.wall_collision = walls;
+  scenario.camera.enabled = false;
+  SimRobot robot(scenario);
+  const double spawn_height = robot.ReadTruth().base_position[2];
+  ASSERT_TRUE(robot.SetCommand(StandCommand(robot)));
+  ASSERT_EQ(robot.Step(StepsFor(robot, 3.0)), StepStatus::kOk) << robot.failure();
+  const double z = robot.ReadTruth().base_position[2];
+  EXPECT_LT(z, spawn_height);
+  EXPECT_GT(z, spawn_height - 0.035);
+  RobotState state;
+  robot.ReadState(&state);
+  double total_force = 0.0;
+  for (double force : state.foot_force) total_force += force;
+  // The feet stand on staves tilted by up to 22.5 deg, so the normal forces add up to between
+  // the weight and weight / cos(22.5 deg).
+  const double weight = robot.robot().total_mass() * kGravity;
+  EXPECT_GT(total_force, 0.98 * weight);
+  EXPECT_LT(total_force, 1.02 * weight / std::cos(22.5 * 3.14159265358979 / 180));
+}
+
+TEST(SimRobot, StandsInsideThePipeOnTheFloorStaves) {
+  ExpectStandsInsideThePipe(PipeOptions::WallCollision::kStaves);
+}
+
+TEST(SimRobot, StandsInsideTheDuctPipeOnTheFloorStaves) {
+  ExpectStandsInsideThePipe(PipeOptions::WallCollision::kDuct);
+}
+
+TEST(SimRobot, FallsWithoutTorque) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.robot.spawn_clearance = 0.1;
+  SimRobot robot(scenario);
+  const double spawn_height = robot.ReadTruth().base_position[2];
+  ASSERT_EQ(robot.Step(StepsFor(robot, 2.0)), StepStatus::kOk);
+  EXPECT_LT(robot.ReadTruth().base_position[2], spawn_height - 0.2);
+  EXPECT_GT(robot.ReadTruth().body_contacts, 0);  // lying on thighs, calves or trunk
+  RobotState state;
+  robot.ReadState(&state);
+  for (double tau : state.tau_est) EXPECT_EQ(tau, 0.0);
+}
+
+TEST(SimRobot, SpawnsLyingDownAndSettlesOnItsBelly) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.robot.spawn_pose = "lie_down";
+  SimRobot robot(scenario);
+  // Folded legs: the base starts far lower than standing (about 0.36 m).
+  EXPECT_LT(robot.ReadTruth().base_position[2], 0.2);
+  ASSERT_EQ(robot.Step(StepsFor(robot, 1.0)), StepStatus::kOk);
+  // Without torque the folded legs give way and the trunk box (0.114 m high, centred on the base)
+  // rests on the floor.
+  EXPECT_NEAR(robot.ReadTruth().base_position[2], 0.114 / 2, 0.02);
+  EXPECT_GT(robot.ReadTruth().body_contacts, 0);
+}
+
+TEST(SimRobot, RejectsAndCountsNonFiniteOrAbsurdCommands) {
+  SimRobot robot(testing::FlatScenario());
+  const MotorCommand good = StandCommand(robot);
+  EXPECT_TRUE(robot.SetCommand(good));
+  MotorCommand bad = good;
+  bad.target.q[4] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(robot.SetCommand(bad));
+  bad = good;
+  bad.target.kp[0] = -1.0;
+  EXPECT_FALSE(robot.SetCommand(bad));
+  bad = good;
+  bad.target.kd[11] = 1e6;
+  EXPECT_FALSE(robot.SetCommand(bad));
+  bad = good;
+  bad.target.tau_ff[7] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(robot.SetCommand(bad));
+  // An off motor's fields are not looked at, as on the robot.
+  MotorCommand off_with_nan = good;
+  off_with_nan.mode[3] = 0;
+  off_with_nan.target.q[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(robot.SetCommand(off_with_nan));
+  EXPECT_EQ(robot.commands_accepted(), 2u);
+  EXPECT_EQ(robot.commands_rejected(), 4u);
+}
+
+TEST(SimRobot, RejectedCommandLeavesThePreviousOneInForce) {
+  SimRobot robot(testing::FlatScenario());
+  ASSERT_TRUE(robot.SetCommand(StandCommand(robot)));
+  MotorCommand bad = StandCommand(robot);
+  bad.target.kp[2] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_FALSE(robot.SetCommand(bad));
+  ASSERT_EQ(robot.Step(StepsFor(robot, 1.0)), StepStatus::kOk);
+  EXPECT_GT(robot.ReadTruth().base_position[2], 0.28);  // still standing
+}
+
+TEST(SimRobot, TorqueIsClampedToTheScenarioLimitAndTheUrdfEffort) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.robot.motors.torque_limit = 40.0;  // above the hip/thigh effort 23.7, below calf 45.43
+  SimRobot robot(scenario);
+  MotorCommand command = StandCommand(robot);
+  for (int i = 0; i < kNumJoints; ++i) {
+    command.target.q[i] += 3.0;  // 3 rad away: kp * error far above any limit
+    command.target.kp[i] = 500.0;
+  }
+  ASSERT_TRUE(robot.SetCommand(command));
+  robot.Step(1);
+  RobotState state;
+  robot.ReadState(&state);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double expected = i % 3 == 2 ? 40.0 : 23.7;  // calves are SDK indices 2, 5, 8, 11
+    EXPECT_DOUBLE_EQ(state.tau_est[i], expected) << i;
+    EXPECT_DOUBLE_EQ(robot.torque_limits()[i], expected) << i;
+  }
+}
+
+TEST(SimRobot, TorqueSpeedEnvelopeCutsTorqueInTheDirectionOfMotion) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.robot.spawn_clearance = 0.5;  // legs swing freely in the air
+  scenario.robot.motors.velocity_limit = 10.0;
+  SimRobot robot(scenario);
+  MotorCommand command;
+  for (int i = 0; i < kNumJoints; ++i) {
+    command.mode[i] = 1;
+    command.target.q[i] = robot.robot().Pose("stand")[i];
+    command.target.kp[i] = 500.0;
+  }
+  command.target.q[2] = -0.9;  // FR calf: 0.4 rad away from the stand pose, kp error far above 23.5 N·m
+  ASSERT_TRUE(robot.SetCommand(command));
+  RobotState before, after;
+  robot.ReadState(&before);
+  bool envelope_bound = false;
+  for (int step = 0; step < 20; ++step) {
+    robot.Step(1);
+    robot.ReadState(&after);
+    // The torque of a step follows from the speed at its start.
+    const double allowed = 23.5 * std::clamp(1.0 - before.dq[2] / 10.0, 0.0, 1.0);
+    EXPECT_LE(after.tau_est[2], allowed + 1e-9) << step;
+    envelope_bound = envelope_bound || (before.dq[2] > 1.0 && after.tau_est[2] < 23.5 - 1.0);
+    before = after;
+  }
+  EXPECT_TRUE(envelope_bound) << "the calf never got fast enough for the envelope to matter";
+}
+
+TEST(SimRobot, PushesSetTheBaseVelocityAtTheirInterval) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.pushes.interval_s = 0.5;
+  scenario.pushes.max_velocity = 1.0;
+  SimRobot robot(scenario);
+  ASSERT_TRUE(robot.SetCommand(StandCommand(robot)));
+  robot.Step(StepsFor(robot, 0.5) - 1);  // up to the step before the first push
+  EXPECT_EQ(robot.pushes_applied(), 0u);
+  const auto before = robot.ReadTruth().base_linear_velocity;
+  robot.Step(2);
+  EXPECT_EQ(robot.pushes_applied(), 1u);
+  const auto after = robot.ReadTruth().base_linear_velocity;
+  EXPECT_LT(std::hypot(before[0], before[1]), 0.05);  // still settling, nearly at rest
+  EXPECT_GT(std::hypot(after[0] - before[0], after[1] - before[1]), 0.1) << after[0] << " " << after[1];
+  EXPECT_LE(std::fabs(after[0]), 1.0 + 0.05);
+  EXPECT_LE(std::fabs(after[1]), 1.0 + 0.05);
+  robot.Step(StepsFor(robot, 1.0));
+  EXPECT_EQ(robot.pushes_applied(), 3u);
+}
+
+TEST(SimRobot, ModeZeroMotorsApplyNoTorque) {
+  SimRobot robot(testing::FlatScenario());
+  MotorCommand command = StandCommand(robot);
+  command.mode[0] = 0;
+  command.mode[7] = 0;
+  ASSERT_TRUE(robot.SetCommand(command));
+  robot.Step(10);
+  RobotState state;
+  robot.ReadState(&state);
+  EXPECT_EQ(state.tau_est[0], 0.0);
+  EXPECT_EQ(state.tau_est[7], 0.0);
+  EXPECT_NE(state.tau_est[1], 0.0);
+}
+
+TEST(SimRobot, StateIsInSdkOrderMappedByJointName) {
+  SimRobot robot(testing::FlatScenario());
+  MotorCommand command = StandCommand(robot);
+  command.target.q[2] = -2.0;  // FR calf only
+  ASSERT_TRUE(robot.SetCommand(command));
+  robot.Step(StepsFor(robot, 0.5));
+  RobotState state;
+  robot.ReadState(&state);
+  const mjModel* m = robot.model();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const std::string name(common::kSdkJointOrder[i]);
+    const int joint = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+    EXPECT_EQ(state.q[i], robot.data()->qpos[m->jnt_qposadr[joint]]) << name;
+    EXPECT_EQ(state.dq[i], robot.data()->qvel[m->jnt_dofadr[joint]]) << name;
+  }
+  // Only the FR calf folded (the robot leans onto it, so it does not reach the target exactly).
+  EXPECT_LT(state.q[2], -1.8);
+  for (int calf : {5, 8, 11}) EXPECT_GT(state.q[calf], -1.5) << calf;
+}
+
+// FNV-1a over the bytes of every state and depth frame of a 2 s pipe episode with camera noise
+// and pushes.
+std::uint64_t EpisodeHash(SimRobot& robot) {
+  std::uint64_t hash = 1469598103934665603ULL;
+  auto mix = [&hash](const void* bytes, std::size_t size) {
+    for (std::size_t i = 0; i < size; ++i) {
+      hash = (hash ^ static_cast<const unsigned char*>(bytes)[i]) * 1099511628211ULL;
+    }
+  };
+  robot.SetCommand(StandCommand(robot));
+  RobotState state;
+  for (int step = 0; step < StepsFor(robot, 2.0); ++step) {
+    robot.Step(1);
+    robot.ReadState(&state);
+    mix(&state, sizeof(state));
+    if (robot.depth_due()) {
+      const auto& depth = robot.RenderDepth().depth_mm();
+      mix(depth.data(), depth.size() * sizeof(depth[0]));
+    }
+  }
+  return hash;
+}
+
+Scenario NoisyPipe() {
+  Scenario scenario = testing::PipeScenario();
+  scenario.camera.noise_per_m2 = 0.005;
+  scenario.pushes.interval_s = 0.7;
+  scenario.camera.width = 106;  // a quarter of 424x240 keeps the test short
+  scenario.camera.height = 60;
+  return scenario;
+}
+
+TEST(SimRobot, SameScenarioAndSeedGiveIdenticalEpisodes) {
+  SimRobot first(NoisyPipe());
+  SimRobot second(NoisyPipe());
+  const std::uint64_t hash = EpisodeHash(first);
+  EXPECT_EQ(EpisodeHash(second), hash);
+  first.Reset();
+  EXPECT_EQ(EpisodeHash(first), hash);
+  Scenario other_seed = NoisyPipe();
+  other_seed.seed += 1;  // other noise and obstacles
+  SimRobot third(other_seed);
+  EXPECT_NE(EpisodeHash(third), hash);
+}
+
+TEST(SimRobot, DepthIsDueAtTheCameraRate) {
+  SimRobot robot(testing::FlatScenario());
+  int frames = 0;
+  for (int step = 0; step < StepsFor(robot, 1.0); ++step) {
+    if (robot.depth_due()) {
+      robot.RenderDepth();
+      ++frames;
+    }
+    robot.Step(1);
+  }
+  EXPECT_EQ(frames, 10);  // 10 Hz over 1 s
+}
+
+}  // namespace
+}  // namespace burrow::sim

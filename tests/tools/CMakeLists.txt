@@ -1,0 +1,5 @@
+# tools/export_policy.py through burrow-infer (torch at test time).
+add_test(NAME export_policy_tool
+  COMMAND ${BURROW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_export_policy.py
+          $<TARGET_FILE:burrow-infer> ${PROJECT_BINARY_DIR}/tests/export_policy)
+set_tests_properties(export_policy_tool PROPERTIES LABELS golden TIMEOUT 300)
