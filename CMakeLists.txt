@@ -49,4 +49,12 @@ if(BURROW_BUILD_BENCH)
 endif()
 
 include(GNUInstallDirs)
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/burrow/config)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/burrow/config PATTERN "*.in" EXCLUDE)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# The systemd unit, with the install paths filled in.
+set(BURROW_BIN_DIR ${CMAKE_INSTALL_FULL_BINDIR})
+set(BURROW_CONFIG_DIR ${CMAKE_INSTALL_FULL_DATADIR}/burrow/config)
+set(BURROW_DOC_DIR ${CMAKE_INSTALL_FULL_DOCDIR})
+configure_file(config/systemd/burrow.service.in ${CMAKE_BINARY_DIR}/systemd/burrow.service @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/systemd/burrow.service DESTINATION lib/systemd/system)

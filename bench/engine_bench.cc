@@ -192,7 +192,7 @@ void BM_FmaPeak(benchmark::State& state) {
                                                benchmark::Counter::kIsRate);
 }
 
-// Keeps every run's median so main() can print the comparison table.
+// Keeps every run's median (CPU time) so main() can print the comparison table.
 class TableReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -200,7 +200,7 @@ class TableReporter : public benchmark::ConsoleReporter {
       if (run.error_occurred) continue;
       if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
       const std::string key = run.run_name.function_name;
-      micros_[key] = run.GetAdjustedRealTime();
+      micros_[key] = run.GetAdjustedCPUTime();
       for (const auto& [counter, value] : run.counters) counters_[key][counter] = value;
     }
     ConsoleReporter::ReportRuns(runs);
@@ -262,7 +262,8 @@ int main(int argc, char** argv) {
   TableReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
-  std::printf("\nmedian latency, single thread, batch 1 (us)\n");
+  // CPU time of the benchmark thread: on a shared machine wall time also counts preemption.
+  std::printf("\nmedian CPU time per run, single thread, batch 1 (us)\n");
   std::printf("%-18s %8s %8s %8s %8s %8s\n", "family", "burrow", "opencv", "libtorch", "cv/bur", "lt/bur");
   for (const Family& f : kFamilies) {
     const double burrow = reporter.Micros(std::string("burrow/") + f.label);
@@ -286,6 +287,5 @@ int main(int argc, char** argv) {
     std::printf("depth encoder roofline %.1f us; burrow %.1f us = %.2fx roofline\n", roofline,
                 reporter.Micros(depth), reporter.Micros(depth) / roofline);
   }
-  benchmark::Shutdown();
   return 0;
 }

@@ -5,14 +5,15 @@
 // Counters: realtime_factor (burrow-sim's own, from its first answered LowState), period_us (wall
 // per 20 ms control period).
 
-#include <benchmark/benchmark.h>
-
 #include <chrono>
 #include <cstdlib>
 #include <string>
 #include <thread>
 
+#include <benchmark/benchmark.h>
+
 #include "common/robot_model.h"
+#include "drivers/dds/crc.h"
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/low_cmd.h"
 #include "drivers/dds/participant.h"
@@ -46,9 +47,10 @@ void BM_Lockstep(benchmark::State& state, const char* scenario) {
     dds::Participant participant(dds::ParticipantConfig{domain, "lo"});
     dds::LatestReader<dds::LowState> states(participant, dds::kTopicLowState);
     dds::LowCmdWriter writer(participant);
-    dds::testing::PeerProcess sim(BURROW_BINARY_DIR "/bin/burrow-sim",
-                                  {"--scenario", std::string(BURROW_SOURCE_DIR "/config/scenarios/") + scenario,
-                                   "--domain", std::to_string(domain), "--duration", std::to_string(kSimSeconds)});
+    dds::testing::PeerProcess sim(
+        BURROW_BINARY_DIR "/bin/burrow-sim",
+        {"--scenario", std::string(BURROW_SOURCE_DIR "/config/scenarios/") + scenario, "--domain",
+         std::to_string(domain), "--duration", std::to_string(kSimSeconds)});
     const auto last_tick = static_cast<std::uint32_t>(kSimSeconds * 1000.0);
     std::uint64_t seen = 0;
     dds::Stamped<dds::LowState> sample;

@@ -2,6 +2,7 @@
 # (RobotModel: joint names, limits, the three joint orders, poses), the robot state value types
 # and real-time primitives (SeqLock).
 add_library(burrow_common
+  domain_lease.cc
   robot_model.cc
   yaml_reader.cc
 )

@@ -48,7 +48,8 @@ class SpscRing {
 
   // Values pushed and not yet popped; exact only from the consumer side. Any thread.
   std::size_t size() const {
-    return static_cast<std::size_t>(head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire));
+    return static_cast<std::size_t>(head_.load(std::memory_order_acquire) -
+                                    tail_.load(std::memory_order_acquire));
   }
   // Pushes refused because the ring was full. Any thread.
   std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }

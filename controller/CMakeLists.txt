@@ -6,6 +6,7 @@ add_library(burrow_controller
   control_socket.cc
   dds_robot.cc
   deploy_config.cc
+  operator_input.cc
   preflight_check.cc
   realtime.cc
   run_log.cc
@@ -13,11 +14,11 @@ add_library(burrow_controller
 )
 burrow_target_defaults(burrow_controller)
 target_include_directories(burrow_controller PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(burrow_controller PUBLIC burrow_common burrow_policy burrow_drivers_dds)
+target_link_libraries(burrow_controller PUBLIC burrow_common burrow_policy burrow_drivers_dds burrow_drivers_input)
 
 add_executable(burrow-controller main.cc)
 burrow_target_defaults(burrow-controller)
-target_link_libraries(burrow-controller PRIVATE burrow_controller CLI11::CLI11)
+target_link_libraries(burrow-controller PRIVATE burrow_controller CLI11::CLI11 PkgConfig::SYSTEMD)
 
 add_executable(burrow-ctl ctl_main.cc)
 burrow_target_defaults(burrow-ctl)

@@ -32,8 +32,9 @@ bool HoldsTorque(Mode mode) {
 
 const char* SafetyFlagName(int bit) {
   static const char* const kNames[kSafetyFlagCount] = {
-      "state_missing", "state_stale",     "state_non_finite", "tilt_limit",       "torque_limit", "policy_non_finite",
-      "joint_clamped", "target_rate_limited", "joystick_lost", "request_refused", "other_writer", "estop"};
+      "state_missing", "state_stale",       "state_non_finite", "tilt_limit",
+      "torque_limit",  "policy_non_finite", "joint_clamped",    "target_rate_limited",
+      "joystick_lost", "request_refused",   "other_writer",     "estop"};
   return bit >= 0 && bit < kSafetyFlagCount ? kNames[bit] : "?";
 }
 
@@ -97,7 +98,9 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
   if (in.other_writer) flags |= kOtherWriter;
 
   // Requests.
-  if (in.request == Request::kDamp) {
+  if (in.shutting_down) {
+    fsm_.Fault(in.now_s);
+  } else if (in.request == Request::kDamp) {
     flags |= kEstop;
     fsm_.Fault(in.now_s);
   } else if (in.request == Request::kStandUp && (!fresh || !finite || in.other_writer)) {
@@ -131,7 +134,8 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
     torque_over_cycles_ = 0;
   }
 
-  if (fsm_.mode() == Mode::kWalk && walk_exit_since_s_ >= 0 && in.now_s - walk_exit_since_s_ >= posture_.walk_exit_s) {
+  if (fsm_.mode() == Mode::kWalk && walk_exit_since_s_ >= 0 &&
+      in.now_s - walk_exit_since_s_ >= posture_.walk_exit_s) {
     fsm_.Apply(Request::kStand, in.now_s);
   }
   if (fsm_.mode() != entered_mode_) OnEnter(fsm_.mode(), in);

@@ -50,13 +50,14 @@ const char* SafetyFlagName(int bit);
 
 // Everything the loop gathered for this cycle.
 struct CycleInputs {
-  double now_s = 0.0;                        // loop clock, s
-  const common::RobotState* state = nullptr; // latest robot state; nullptr if none yet
-  double state_age_s = 0.0;                  // now - receive time of *state, s
-  common::VelocityCommand velocity;          // from the joystick, already scaled
-  bool velocity_fresh = false;               // the joystick reported within its timeout
-  Request request = Request::kNone;          // FSM request from the joystick or control socket
-  bool other_writer = false;                 // another writer on rt/lowcmd was seen
+  double now_s = 0.0;                         // loop clock, s
+  const common::RobotState* state = nullptr;  // latest robot state; nullptr if none yet
+  double state_age_s = 0.0;                   // now - receive time of *state, s
+  common::VelocityCommand velocity;           // from the joystick, already scaled
+  bool velocity_fresh = false;                // the joystick reported within its timeout
+  Request request = Request::kNone;           // FSM request from the joystick or control socket
+  bool other_writer = false;                  // another writer on rt/lowcmd was seen
+  bool shutting_down = false;                 // the process is stopping: damp (not an e-stop)
 };
 
 // Values of the policy's first observation kept per cycle for the log.
@@ -71,8 +72,8 @@ struct CycleRecord {
   uint32_t safety_flags = 0;
   double state_age_s = 0.0;
   common::RobotState state;
-  common::VelocityCommand velocity;  // as given to the policy
-  std::array<float, common::kNumJoints> action{};  // policy order; zeros outside Walk
+  common::VelocityCommand velocity;                     // as given to the policy
+  std::array<float, common::kNumJoints> action{};       // policy order; zeros outside Walk
   std::array<float, kLoggedObservation> observation{};  // first values of observation 0 (Walk only)
   int observation_size = 0;                             // how many of them are valid
   policy::StepStatus policy_status = policy::StepStatus::kOk;
@@ -93,8 +94,8 @@ class ControlCycle {
 
  private:
   void OnEnter(Mode mode, const CycleInputs& in);
-  void PostureCommand(const common::JointVector& pose, double duration_s, bool ramp_gains, const CycleInputs& in,
-                      common::JointCommand* command, uint32_t* flags);
+  void PostureCommand(const common::JointVector& pose, double duration_s, bool ramp_gains,
+                      const CycleInputs& in, common::JointCommand* command, uint32_t* flags);
 
   SafetyConfig safety_;
   PostureConfig posture_;
@@ -104,10 +105,10 @@ class ControlCycle {
   policy::PolicyRuntime* policy_;
 
   StateMachine fsm_;
-  Mode entered_mode_ = Mode::kCount;  // the mode OnEnter last ran for
-  common::JointVector start_pose_{};  // measured pose when the posture mode was entered
-  common::JointVector last_target_{}; // previous cycle's position targets
-  double walk_exit_since_s_ = -1.0;   // >= 0 while leaving Walk with a zero command
+  Mode entered_mode_ = Mode::kCount;   // the mode OnEnter last ran for
+  common::JointVector start_pose_{};   // measured pose when the posture mode was entered
+  common::JointVector last_target_{};  // previous cycle's position targets
+  double walk_exit_since_s_ = -1.0;    // >= 0 while leaving Walk with a zero command
   int torque_over_cycles_ = 0;
   std::array<uint64_t, kSafetyFlagCount> counters_{};
 };

@@ -1,11 +1,11 @@
 #include "controller/control_loop.h"
 
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <thread>
+
+#include <time.h>
 
 namespace burrow::controller {
 namespace {
@@ -26,15 +26,29 @@ void SleepUntil(std::int64_t deadline_ns) {
 
 }  // namespace
 
-ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
-                         DdsRobot* robot_io, ControlSocket* socket, RunLog* log, const LoopOptions& options)
+ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot,
+                         policy::PolicyRuntime* policy, DdsRobot* robot_io, OperatorInput* operator_input,
+                         ControlSocket* socket, RunLog* log, const LoopOptions& options)
     : config_(config),
       cycle_(config, robot, policy),
       robot_io_(robot_io),
+      operator_(operator_input),
       socket_(socket),
       log_(log),
       options_(options),
-      period_s_(1.0 / policy->bundle().control_hz) {}
+      period_s_(1.0 / policy->bundle().control_hz) {
+  monitor_ = std::thread([this] {
+    while (!monitor_stop_.load()) {
+      other_writer_.store(robot_io_->other_writers() > 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+}
+
+ControlLoop::~ControlLoop() {
+  monitor_stop_.store(true);
+  monitor_.join();
+}
 
 bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_sequence,
                                const std::atomic<bool>& stop, LoopSummary* summary) {
@@ -69,14 +83,6 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
 
 LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
   LoopSummary summary;
-  // rt/lowcmd writer discovery takes Cyclone's locks: watch it from a side thread.
-  std::atomic<bool> monitor_stop{false};
-  std::thread monitor([&] {
-    while (!monitor_stop.load()) {
-      other_writer_.store(robot_io_->other_writers() > 0);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
 
   common::RobotState state;
   common::JointCommand command;
@@ -110,21 +116,12 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     }
     in.state = have_state ? &state : nullptr;
     in.other_writer = other_writer_.load(std::memory_order_relaxed);
-    in.request = socket_ ? socket_->PopRequest() : Request::kNone;
-    in.velocity = {};
-    in.velocity_fresh = false;
-    if (socket_) {
-      TimedVelocity v;
-      if (socket_->ReadVelocity(&v)) {
-        in.velocity = v.velocity;
-        in.velocity_fresh = static_cast<double>(cycle_start_ns - v.receive_ns) * 1e-9 <= config_.safety.joystick_timeout_s;
-      }
-    }
+    operator_->Read(cycle_start_ns, have_state ? state.imu_rpy[2] : 0.0, cycle_.mode(), &in);
 
     // Stopping: damp for shutdown_damping_s, then leave.
     const bool duration_over = options_.duration_s > 0.0 && in.now_s >= options_.duration_s;
     if ((stop.load(std::memory_order_relaxed) || duration_over) && stop_since_s < 0) stop_since_s = in.now_s;
-    if (stop_since_s >= 0) in.request = Request::kDamp;
+    in.shutting_down = stop_since_s >= 0;
 
     cycle_.Step(in, &command, &record.cycle);
     robot_io_->Publish(command, have_state ? state.tick : 0);
@@ -137,6 +134,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     if (log_) log_->Push(record);
 
     ++summary.cycles;
+    cycles_.store(summary.cycles, std::memory_order_relaxed);
     summary.compute.Add(record.compute_us);
     if (index > 0) summary.jitter.Add(std::fabs(record.period_us - period_s_ * 1e6));
     summary.state_age.Add(in.state_age_s * 1e6);
@@ -154,8 +152,6 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     }
     if (stop_since_s >= 0 && in.now_s - stop_since_s >= options_.shutdown_damping_s) break;
   }
-  monitor_stop.store(true);
-  monitor.join();
   summary.safety_counters = cycle_.counters();
   summary.final_mode = cycle_.mode();
   return summary;
@@ -163,7 +159,8 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
 
 std::string FormatSummary(const LoopSummary& s) {
   std::ostringstream out;
-  out << "cycles " << s.cycles << ", overruns " << s.overruns << ", final mode " << ToString(s.final_mode) << "\n";
+  out << "cycles " << s.cycles << ", overruns " << s.overruns << ", final mode " << ToString(s.final_mode)
+      << "\n";
   const auto line = [&](const char* name, const TimingHistogram& h) {
     out << "  " << name << ": median " << h.Quantile(0.5) << " us, p99 " << h.Quantile(0.99) << " us, max "
         << h.max_us() << " us\n";

@@ -17,12 +17,14 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <thread>
 
 #include "common/robot_model.h"
 #include "controller/control_cycle.h"
 #include "controller/control_socket.h"
 #include "controller/dds_robot.h"
 #include "controller/deploy_config.h"
+#include "controller/operator_input.h"
 #include "controller/realtime.h"
 #include "controller/run_log.h"
 #include "policy/policy_runtime.h"
@@ -31,29 +33,36 @@ namespace burrow::controller {
 
 struct LoopOptions {
   bool lockstep = false;
-  double duration_s = 0.0;           // > 0: stop by itself after this much loop time
-  double shutdown_damping_s = 1.0;   // Damping before returning
+  double duration_s = 0.0;          // > 0: stop by itself after this much loop time
+  double shutdown_damping_s = 1.0;  // Damping before returning
 };
 
 struct LoopSummary {
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;
-  TimingHistogram compute;       // cycle compute time
-  TimingHistogram jitter;        // |period - nominal|
-  TimingHistogram state_age;     // age of the state used
+  TimingHistogram compute;    // cycle compute time
+  TimingHistogram jitter;     // |period - nominal|
+  TimingHistogram state_age;  // age of the state used
   std::array<std::uint64_t, kSafetyFlagCount> safety_counters{};
   Mode final_mode = Mode::kPassive;
 };
 
 class ControlLoop {
  public:
-  // All pointers must outlive the loop; `socket` and `log` may be null. Not real-time.
+  // All pointers must outlive the loop; `log` may be null. Not real-time.
   ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
-              DdsRobot* robot_io, ControlSocket* socket, RunLog* log, const LoopOptions& options);
+              DdsRobot* robot_io, OperatorInput* operator_input, ControlSocket* socket, RunLog* log,
+              const LoopOptions& options);
+
+  ~ControlLoop();
+  ControlLoop(const ControlLoop&) = delete;
+  ControlLoop& operator=(const ControlLoop&) = delete;
 
   // Runs on the calling thread until `stop` or the duration; returns the summary. Call
-  // ApplyRealtimeSettings on this thread first.
+  // ApplyRealtimeSettings on this thread first. Allocates nothing once started.
   LoopSummary Run(const std::atomic<bool>& stop);
+  // Cycles completed so far; the service watchdog pings only while this advances. Any thread.
+  std::uint64_t cycles() const { return cycles_.load(std::memory_order_relaxed); }
 
  private:
   bool WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_sequence, const std::atomic<bool>& stop,
@@ -62,11 +71,16 @@ class ControlLoop {
   DeployConfig config_;
   ControlCycle cycle_;
   DdsRobot* robot_io_;
-  ControlSocket* socket_;
+  OperatorInput* operator_;
+  ControlSocket* socket_;  // for the status snapshot; may be null
   RunLog* log_;
   LoopOptions options_;
   double period_s_;
   std::atomic<bool> other_writer_{false};
+  std::atomic<std::uint64_t> cycles_{0};
+  // rt/lowcmd writer discovery takes Cyclone's locks, so a side thread watches it for the loop.
+  std::atomic<bool> monitor_stop_{false};
+  std::thread monitor_;
 };
 
 // A printable multi-line summary (timing quantiles, safety interventions).

@@ -1,16 +1,16 @@
 #include "controller/control_socket.h"
 
-#include <poll.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <time.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
 
 namespace burrow::controller {
 namespace {
@@ -18,7 +18,8 @@ namespace {
 sockaddr_un Address(const std::string& path) {
   sockaddr_un address{};
   address.sun_family = AF_UNIX;
-  if (path.size() >= sizeof address.sun_path) throw std::runtime_error("control socket path too long: " + path);
+  if (path.size() >= sizeof address.sun_path)
+    throw std::runtime_error("control socket path too long: " + path);
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   return address;
 }
@@ -69,7 +70,8 @@ std::string ControlSocket::Handle(const std::string& line) {
   if (verb == "velocity") {
     TimedVelocity v;
     in >> v.velocity.vx >> v.velocity.vy >> v.velocity.wz;
-    if (!in || !std::isfinite(v.velocity.vx) || !std::isfinite(v.velocity.vy) || !std::isfinite(v.velocity.wz)) {
+    if (!in || !std::isfinite(v.velocity.vx) || !std::isfinite(v.velocity.vy) ||
+        !std::isfinite(v.velocity.wz)) {
       return "error: expected 'velocity <vx> <vy> <wz>' with three finite numbers";
     }
     v.receive_ns = MonotonicNs();
@@ -98,7 +100,8 @@ void ControlSocket::SocketMain() {
     if (poll(&p, 1, 100) <= 0) continue;
     sockaddr_un peer{};
     socklen_t peer_size = sizeof peer;
-    const ssize_t n = recvfrom(fd_, buffer, sizeof buffer - 1, 0, reinterpret_cast<sockaddr*>(&peer), &peer_size);
+    const ssize_t n =
+        recvfrom(fd_, buffer, sizeof buffer - 1, 0, reinterpret_cast<sockaddr*>(&peer), &peer_size);
     if (n <= 0) continue;
     buffer[n] = '\0';
     std::string line(buffer);

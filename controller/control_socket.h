@@ -31,12 +31,12 @@ struct StatusSnapshot {
   double time_s = 0.0;
   Mode mode = Mode::kPassive;
   std::uint64_t cycles = 0;
-  std::uint32_t safety_flags = 0;        // of the latest cycle
-  std::uint64_t interventions = 0;       // cycles with any safety flag raised but joystick_lost
+  std::uint32_t safety_flags = 0;   // of the latest cycle
+  std::uint64_t interventions = 0;  // cycles with any safety flag raised but joystick_lost
   double state_age_s = 0.0;
-  common::VelocityCommand velocity;      // given to the policy in the latest cycle
+  common::VelocityCommand velocity;  // given to the policy in the latest cycle
   double compute_us_max = 0.0;
-  std::uint64_t overruns = 0;            // cycles that started late by more than a period
+  std::uint64_t overruns = 0;  // cycles that started late by more than a period
 };
 
 struct TimedVelocity {

@@ -1,9 +1,9 @@
 // burrow-ctl: sends one command to a running burrow-controller and prints the reply.
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "controller/control_socket.h"
 

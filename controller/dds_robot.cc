@@ -1,8 +1,8 @@
 #include "controller/dds_robot.h"
 
-#include <time.h>
-
 #include <cerrno>
+
+#include <time.h>
 
 #include "drivers/dds/crc.h"
 #include "drivers/dds/state_conversion.h"

@@ -16,12 +16,12 @@
 // Lifecycle: the constructor joins the domain, creates the endpoints and starts the publisher
 // (configure); Stop() flushes the last command and joins the thread (also done by the destructor).
 
-#include <semaphore.h>
-
 #include <atomic>
 #include <cstdint>
 #include <memory>
 #include <thread>
+
+#include <semaphore.h>
 
 #include "common/robot_state.h"
 #include "common/seqlock.h"

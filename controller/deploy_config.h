@@ -63,12 +63,12 @@ struct SafetyConfig {
 // Posture control outside Walk: StandUp, Stand and LieDown interpolate from the measured pose to
 // the robot description's named poses under these gains.
 struct PostureConfig {
-  double kp = 60.0;           // stiffness in StandUp (ramped up from 0), Stand, LieDown, N*m/rad
-  double kd = 5.0;            // damping, N*m*s/rad
-  double stand_up_s = 2.0;    // StandUp: measured pose -> stand pose, s
-  double stand_s = 0.5;       // entering Stand from Walk: measured pose -> stand pose, s
-  double lie_down_s = 2.0;    // LieDown: measured pose -> lie_down pose, s
-  double walk_exit_s = 0.5;   // leaving Walk: policy runs with a zero command this long first, s
+  double kp = 60.0;          // stiffness in StandUp (ramped up from 0), Stand, LieDown, N*m/rad
+  double kd = 5.0;           // damping, N*m*s/rad
+  double stand_up_s = 2.0;   // StandUp: measured pose -> stand pose, s
+  double stand_s = 0.5;      // entering Stand from Walk: measured pose -> stand pose, s
+  double lie_down_s = 2.0;   // LieDown: measured pose -> lie_down pose, s
+  double walk_exit_s = 0.5;  // leaving Walk: policy runs with a zero command this long first, s
 };
 
 struct RealtimeConfig {

@@ -1,12 +1,13 @@
 // burrow-controller: the onboard real-time controller of the Go2 (and of burrow-sim).
-#include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <string>
 #include <thread>
+
+#include <CLI/CLI.hpp>
+#include <systemd/sd-daemon.h>
 
 #include "common/robot_model.h"
 #include "common/yaml_reader.h"
@@ -18,6 +19,7 @@
 #include "controller/realtime.h"
 #include "controller/run_log.h"
 #include "drivers/dds/motion_switcher.h"
+#include "drivers/input/joystick_events.h"
 #include "policy/bundle.h"
 #include "policy/policy_runtime.h"
 
@@ -25,15 +27,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop.store(true); }
-
-std::string HeaderJson(const burrow::policy::PolicyBundle& bundle, const burrow::common::RobotModel& robot,
-                       const std::string& config_file) {
-  std::string joints;
-  for (const auto& name : robot.joint_names()) joints += (joints.empty() ? "\"" : ", \"") + name + "\"";
-  return "{\"config\": \"" + config_file + "\", \"policy\": \"" + bundle.name + "\", \"control_hz\": " +
-         std::to_string(bundle.control_hz) + ", \"record_bytes\": " +
-         std::to_string(sizeof(burrow::controller::LogRecord)) + ", \"joints_sdk_order\": [" + joints + "]}";
-}
 
 }  // namespace
 
@@ -44,6 +37,7 @@ int main(int argc, char** argv) {
       "declares, behind a safety supervisor. Starts in Passive; drive it with the joystick or burrow-ctl "
       "(stand_up, walk, stand, lie_down, damp, passive, velocity VX VY WZ, status). Ctrl-C / SIGTERM damps "
       "the joints, then exits."};
+  app.footer(burrow::drivers::input::JoystickHelpText());
   std::string config_path;
   bool check_only = false;
   bool lockstep = false;
@@ -64,7 +58,8 @@ int main(int argc, char** argv) {
   app.add_option("--control-socket", socket_path,
                  "Unix socket for burrow-ctl (default /tmp/burrow-controller-<domain>.sock)");
   app.add_option("--log-dir", log_dir, "override logging.directory of the config");
-  app.add_option("--duration", duration_s, "stop by itself after this many seconds of loop time (0: run until signalled)");
+  app.add_option("--duration", duration_s,
+                 "stop by itself after this many seconds of loop time (0: run until signalled)");
   app.add_option("--wait-state", wait_state_s, "seconds to wait for the first LowState before giving up");
   CLI11_PARSE(app, argc, argv);
 
@@ -76,7 +71,8 @@ int main(int argc, char** argv) {
     if (domain >= 0) config.dds.domain = domain;
     if (!policy_dir.empty()) config.policy = policy_dir;
     if (!log_dir.empty()) config.logging.directory = log_dir;
-    if (socket_path.empty()) socket_path = "/tmp/burrow-controller-" + std::to_string(config.dds.domain) + ".sock";
+    if (socket_path.empty())
+      socket_path = "/tmp/burrow-controller-" + std::to_string(config.dds.domain) + ".sock";
 
     const burrow::common::RobotModel robot = burrow::common::RobotModel::FromConfig(config.robot_description);
     burrow::policy::PolicyRuntime policy(burrow::policy::LoadPolicyBundle(config.policy, robot), robot);
@@ -84,10 +80,11 @@ int main(int argc, char** argv) {
 
     controller::DdsRobot::Options io_options;
     io_options.lockstep = lockstep;
-    io_options.repeat_period_s = config.rates.publish_hz > control_hz * 1.0001 ? 1.0 / config.rates.publish_hz : 0.0;
+    io_options.repeat_period_s =
+        config.rates.publish_hz > control_hz * 1.0001 ? 1.0 / config.rates.publish_hz : 0.0;
     controller::DdsRobot robot_io(config.dds, io_options);
-    std::fprintf(stderr, "burrow-controller: DDS domain %d on %s, policy %s at %.0f Hz%s\n", config.dds.domain,
-                 config.dds.interface.c_str(), policy.bundle().name.c_str(), control_hz,
+    std::fprintf(stderr, "burrow-controller: DDS domain %d on %s, policy %s at %.0f Hz%s\n",
+                 config.dds.domain, config.dds.interface.c_str(), policy.bundle().name.c_str(), control_hz,
                  lockstep ? " (lockstep)" : "");
 
     if (config.dds.release_sport_mode) {
@@ -102,41 +99,69 @@ int main(int argc, char** argv) {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_state_s);
     while (!robot_io.ReadState(&state, &receive_ns, &sequence)) {
       if (std::chrono::steady_clock::now() > give_up || g_stop.load()) {
-        std::fprintf(stderr,
-                     "burrow-controller: no LowState on rt/lowstate (domain %d, interface %s) within %.1f s: is the "
-                     "robot or burrow-sim running on this domain and interface? (burrow-dds check helps)\n",
-                     config.dds.domain, config.dds.interface.c_str(), wait_state_s);
+        std::fprintf(
+            stderr,
+            "burrow-controller: no LowState on rt/lowstate (domain %d, interface %s) within %.1f s: is the "
+            "robot or burrow-sim running on this domain and interface? (burrow-dds check helps)\n",
+            config.dds.domain, config.dds.interface.c_str(), wait_state_s);
         return 1;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (robot_io.other_writers() > 0) {
-      std::fprintf(stderr,
-                   "burrow-controller: WARNING: another participant writes rt/lowcmd; staying Passive until it "
-                   "stops (sport mode or a second controller?)\n");
+      std::fprintf(
+          stderr,
+          "burrow-controller: WARNING: another participant writes rt/lowcmd; staying Passive until it "
+          "stops (sport mode or a second controller?)\n");
     }
 
     controller::ControlSocket socket(socket_path);
-    controller::RunLog log(config.logging, HeaderJson(policy.bundle(), robot, config.file));
+    controller::RunLog log(config.logging, controller::RunLogHeaderJson(config.file, policy.bundle().name,
+                                                                        control_hz, robot.joint_names()));
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
-    for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime)) {
-      std::fprintf(stderr, "burrow-controller: WARNING: %s\n", warning.c_str());
-    }
-    std::fprintf(stderr, "burrow-controller: running; control socket %s\n", socket_path.c_str());
 
     controller::LoopOptions options;
     options.lockstep = lockstep;
     options.duration_s = duration_s;
-    controller::ControlLoop loop(config, robot, &policy, &robot_io, &socket, &log, options);
-    const controller::LoopSummary summary = loop.Run(g_stop);
+    controller::OperatorInput operator_input(config, policy.bundle(), robot_io.participant(), &socket);
+    controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, &socket, &log, options);
+    controller::LoopSummary summary;
+    std::atomic<bool> loop_done{false};
+    std::thread control_thread([&] {
+      for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime)) {
+        std::fprintf(stderr, "burrow-controller: WARNING: %s\n", warning.c_str());
+      }
+      summary = loop.Run(g_stop);
+      loop_done.store(true);
+    });
+    std::fprintf(stderr, "burrow-controller: running; control socket %s\n", socket_path.c_str());
+
+    // systemd: READY once everything is up; WATCHDOG only while the loop keeps cycling, so a
+    // stalled loop gets the process killed (both are no-ops outside systemd).
+    sd_notify(0, "READY=1");
+    std::uint64_t watchdog_us = 0;
+    const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0 && watchdog_us > 0;
+    const auto check_every =
+        std::chrono::microseconds(watchdog ? std::min<std::uint64_t>(watchdog_us / 4, 100000) : 100000);
+    std::uint64_t last_cycles = 0;
+    while (!loop_done.load()) {
+      std::this_thread::sleep_for(check_every);
+      const std::uint64_t cycles = loop.cycles();
+      if (watchdog && cycles != last_cycles) sd_notify(0, "WATCHDOG=1");
+      last_cycles = cycles;
+    }
+    control_thread.join();
+    sd_notify(0, "STOPPING=1");
     robot_io.Stop();
     log.Close();
     std::fprintf(stderr, "burrow-controller: stopped.\n%s", controller::FormatSummary(summary).c_str());
-    for (const std::string& file : log.files()) std::fprintf(stderr, "burrow-controller: log %s\n", file.c_str());
+    for (const std::string& file : log.files())
+      std::fprintf(stderr, "burrow-controller: log %s\n", file.c_str());
     if (log.dropped() + log.lost() > 0) {
       std::fprintf(stderr, "burrow-controller: WARNING: %llu log records dropped, %llu lost\n",
-                   static_cast<unsigned long long>(log.dropped()), static_cast<unsigned long long>(log.lost()));
+                   static_cast<unsigned long long>(log.dropped()),
+                   static_cast<unsigned long long>(log.lost()));
     }
     return 0;
   } catch (const burrow::common::ConfigError& e) {

@@ -23,7 +23,8 @@ bool IsDirectory(const std::string& path) {
 
 CheckResult CheckRobot(const DeployConfig& config, std::optional<common::RobotModel>* robot_out) {
   try {
-    const common::RobotModel& robot = robot_out->emplace(common::RobotModel::FromConfig(config.robot_description));
+    const common::RobotModel& robot =
+        robot_out->emplace(common::RobotModel::FromConfig(config.robot_description));
     std::ostringstream detail;
     detail << robot.joint_names().size() << " joints, " << robot.total_mass() << " kg, poses:";
     for (const std::string& pose : robot.PoseNames()) detail << " " << pose;
@@ -51,7 +52,8 @@ CheckResult CheckPolicy(const DeployConfig& config, const std::optional<common::
     if (ratio < 1.0 || std::fabs(ratio - std::round(ratio)) > 1e-9) {
       return {"policy bundle", CheckStatus::kFail,
               config.file + ": rates.publish_hz: " + std::to_string(config.rates.publish_hz) +
-                  " Hz is not an integer multiple of the policy's control_hz " + std::to_string(b.control_hz)};
+                  " Hz is not an integer multiple of the policy's control_hz " +
+                  std::to_string(b.control_hz)};
     }
     return {"policy bundle", CheckStatus::kPass, detail.str()};
   } catch (const common::ConfigError& e) {

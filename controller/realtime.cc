@@ -1,12 +1,12 @@
 #include "controller/realtime.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 namespace burrow::controller {
 
@@ -31,8 +31,9 @@ std::vector<std::string> ApplyRealtimeSettings(const RealtimeConfig& config) {
     param.sched_priority = config.sched_fifo_priority;
     const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
     if (error != 0) {
-      warnings.push_back("cannot set SCHED_FIFO priority " + std::to_string(config.sched_fifo_priority) + " (" +
-                         std::strerror(error) + "): running with normal scheduling; raise LimitRTPRIO");
+      warnings.push_back("cannot set SCHED_FIFO priority " + std::to_string(config.sched_fifo_priority) +
+                         " (" + std::strerror(error) +
+                         "): running with normal scheduling; raise LimitRTPRIO");
     }
   }
   return warnings;

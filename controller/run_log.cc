@@ -1,15 +1,15 @@
 #include "controller/run_log.h"
 
-#include <dirent.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <ctime>
 #include <stdexcept>
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace burrow::controller {
 namespace {
@@ -31,7 +31,35 @@ void MakeDirectories(const std::string& path) {
   }
 }
 
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
 }  // namespace
+
+std::string RunLogHeaderJson(const std::string& config_file, const std::string& policy_name,
+                             double control_hz, const std::vector<std::string>& joints_sdk_order) {
+  std::string joints, fields, modes, flags;
+  for (const std::string& name : joints_sdk_order) joints += (joints.empty() ? "" : ", ") + Quoted(name);
+  for (int m = 0; m < static_cast<int>(Mode::kCount); ++m) {
+    modes += (modes.empty() ? "" : ", ") + Quoted(ToString(static_cast<Mode>(m)));
+  }
+  for (int bit = 0; bit < kSafetyFlagCount; ++bit)
+    flags += (flags.empty() ? "" : ", ") + Quoted(SafetyFlagName(bit));
+  for (const LogField& f : kLogFields) {
+    fields += std::string(fields.empty() ? "" : ", ") + "{\"name\": " + Quoted(f.name) +
+              ", \"type\": " + Quoted(f.type) + ", \"count\": " + std::to_string(f.count) + "}";
+  }
+  return "{\"config\": " + Quoted(config_file) + ", \"policy\": " + Quoted(policy_name) +
+         ", \"control_hz\": " + std::to_string(control_hz) +
+         ", \"record_bytes\": " + std::to_string(sizeof(LogRecord)) + ", \"joints_sdk_order\": [" + joints +
+         "], \"modes\": [" + modes + "], \"safety_flags\": [" + flags + "], \"fields\": [" + fields + "]}";
+}
 
 LogRecord ToLogRecord(const TimedRecord& r) {
   const CycleRecord& c = r.cycle;
@@ -96,7 +124,8 @@ void RunLog::OpenNextFile() {
   if (DIR* dir = opendir(config_.directory.c_str())) {
     while (const dirent* entry = readdir(dir)) {
       const std::string name = entry->d_name;
-      if (name.rfind("burrow-", 0) != 0 || name.size() < 4 || name.substr(name.size() - 4) != ".log") continue;
+      if (name.rfind("burrow-", 0) != 0 || name.size() < 4 || name.substr(name.size() - 4) != ".log")
+        continue;
       struct stat info {};
       if (stat((config_.directory + "/" + name).c_str(), &info) == 0) logs.push_back({name, info.st_size});
     }

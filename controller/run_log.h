@@ -27,32 +27,78 @@ namespace burrow::controller {
 
 #pragma pack(push, 1)
 struct LogRecord {
-  double time_s;              // loop clock, s
-  std::uint32_t cycle;        // cycle counter since start
-  std::uint8_t mode;          // controller::Mode
-  std::uint8_t request;       // controller::Request of this cycle
+  double time_s;         // loop clock, s
+  std::uint32_t cycle;   // cycle counter since start
+  std::uint8_t mode;     // controller::Mode
+  std::uint8_t request;  // controller::Request of this cycle
   std::uint8_t request_accepted;
-  std::uint8_t policy_status; // policy::StepStatus
-  std::uint32_t safety_flags; // SafetyFlag bits
-  float state_age_s;          // s
-  float compute_us;           // time spent in the cycle, us
-  float period_us;            // time since the previous cycle started, us
-  float q[12];                // measured joint positions, SDK order, rad
-  float dq[12];               // measured joint velocities, rad/s
-  float tau_est[12];          // estimated joint torques, N*m
-  float imu_quaternion[4];    // w, x, y, z
-  float imu_gyroscope[3];     // rad/s
-  float imu_rpy[3];           // rad
-  float foot_force[4];        // sensor units
-  float velocity[3];          // command given to the policy: vx, vy (m/s), wz (rad/s)
-  float action[12];           // policy order
-  float q_target[12];         // SDK order, rad
-  float kp[12];               // N*m/rad
-  float kd[12];               // N*m*s/rad
+  std::uint8_t policy_status;  // policy::StepStatus
+  std::uint32_t safety_flags;  // SafetyFlag bits
+  float state_age_s;           // s
+  float compute_us;            // time spent in the cycle, us
+  float period_us;             // time since the previous cycle started, us
+  float q[12];                 // measured joint positions, SDK order, rad
+  float dq[12];                // measured joint velocities, rad/s
+  float tau_est[12];           // estimated joint torques, N*m
+  float imu_quaternion[4];     // w, x, y, z
+  float imu_gyroscope[3];      // rad/s
+  float imu_rpy[3];            // rad
+  float foot_force[4];         // sensor units
+  float velocity[3];           // command given to the policy: vx, vy (m/s), wz (rad/s)
+  float action[12];            // policy order
+  float q_target[12];          // SDK order, rad
+  float kp[12];                // N*m/rad
+  float kd[12];                // N*m*s/rad
   std::uint16_t observation_size;
   float observation[kLoggedObservation];
 };
 #pragma pack(pop)
+
+// LogRecord's layout for readers of the file (tools/plot_log.py): the header lists these, so a
+// reader never hard-codes offsets. Type codes are numpy's: f8 double, f4 float, u4/u2/u1 unsigned.
+struct LogField {
+  const char* name;
+  const char* type;
+  int count;
+  int bytes;  // of one element
+};
+inline constexpr LogField kLogFields[] = {
+    {"time_s", "f8", 1, 8},
+    {"cycle", "u4", 1, 4},
+    {"mode", "u1", 1, 1},
+    {"request", "u1", 1, 1},
+    {"request_accepted", "u1", 1, 1},
+    {"policy_status", "u1", 1, 1},
+    {"safety_flags", "u4", 1, 4},
+    {"state_age_s", "f4", 1, 4},
+    {"compute_us", "f4", 1, 4},
+    {"period_us", "f4", 1, 4},
+    {"q", "f4", 12, 4},
+    {"dq", "f4", 12, 4},
+    {"tau_est", "f4", 12, 4},
+    {"imu_quaternion", "f4", 4, 4},
+    {"imu_gyroscope", "f4", 3, 4},
+    {"imu_rpy", "f4", 3, 4},
+    {"foot_force", "f4", 4, 4},
+    {"velocity", "f4", 3, 4},
+    {"action", "f4", 12, 4},
+    {"q_target", "f4", 12, 4},
+    {"kp", "f4", 12, 4},
+    {"kd", "f4", 12, 4},
+    {"observation_size", "u2", 1, 2},
+    {"observation", "f4", kLoggedObservation, 4},
+};
+constexpr int LogFieldBytes() {
+  int total = 0;
+  for (const LogField& f : kLogFields) total += f.count * f.bytes;
+  return total;
+}
+static_assert(LogFieldBytes() == sizeof(LogRecord), "kLogFields must describe LogRecord exactly");
+
+// The run description written as each file's second line: config file, policy, control rate,
+// joint names (SDK order), mode and safety flag names (by value / bit), record size, field list.
+std::string RunLogHeaderJson(const std::string& config_file, const std::string& policy_name,
+                             double control_hz, const std::vector<std::string>& joints_sdk_order);
 
 // A cycle plus its timing, as the loop hands it over.
 struct TimedRecord {

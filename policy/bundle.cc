@@ -1,10 +1,10 @@
 #include "policy/bundle.h"
 
-#include <sys/stat.h>
-
 #include <cmath>
 #include <set>
 #include <utility>
+
+#include <sys/stat.h>
 
 #include "common/robot_state.h"
 #include "common/yaml_reader.h"
@@ -16,11 +16,16 @@ using common::kNumJoints;
 using common::YamlReader;
 
 constexpr std::pair<const char*, TermType> kTermNames[] = {
-    {"base_ang_vel", TermType::kBaseAngVel},     {"projected_gravity", TermType::kProjectedGravity},
-    {"imu_roll_pitch", TermType::kImuRollPitch}, {"command", TermType::kCommand},
-    {"joint_pos", TermType::kJointPos},          {"joint_vel", TermType::kJointVel},
-    {"last_action", TermType::kLastAction},      {"foot_contact", TermType::kFootContact},
-    {"stage_output", TermType::kStageOutput},    {"constant", TermType::kConstant},
+    {"base_ang_vel", TermType::kBaseAngVel},
+    {"projected_gravity", TermType::kProjectedGravity},
+    {"imu_roll_pitch", TermType::kImuRollPitch},
+    {"command", TermType::kCommand},
+    {"joint_pos", TermType::kJointPos},
+    {"joint_vel", TermType::kJointVel},
+    {"last_action", TermType::kLastAction},
+    {"foot_contact", TermType::kFootContact},
+    {"stage_output", TermType::kStageOutput},
+    {"constant", TermType::kConstant},
     {"phase", TermType::kPhase},
 };
 static_assert(std::size(kTermNames) == static_cast<std::size_t>(TermType::kCount),
@@ -103,8 +108,8 @@ TermSpec ParseTerm(const YamlReader& r) {
       term.size = 3;
       break;
     case TermType::kCommand: {
-      const std::vector<std::string> names =
-          r.Has("components") ? r.GetList<std::string>("components") : std::vector<std::string>{"vx", "vy", "wz"};
+      const std::vector<std::string> names = r.Has("components") ? r.GetList<std::string>("components")
+                                                                 : std::vector<std::string>{"vx", "vy", "wz"};
       for (const std::string& name : names) {
         const int index = name == "vx" ? 0 : name == "vy" ? 1 : name == "wz" ? 2 : -1;
         if (index < 0) r.Fail("components", "unknown component '" + name + "' (expected vx, vy or wz)");
@@ -157,13 +162,15 @@ ObservationSpec ParseObservation(const YamlReader& r) {
   if (r.Has("history")) {
     const YamlReader h = r.Child("history");
     obs.history_length = h.GetInRange<int>("length", 1, 1000);
-    obs.order = ParseName(h, "order",
-                          {{"oldest_first", HistoryOrder::kOldestFirst}, {"newest_first", HistoryOrder::kNewestFirst}},
-                          obs.order);
-    obs.layout = ParseName(h, "layout", {{"by_frame", HistoryLayout::kByFrame}, {"by_term", HistoryLayout::kByTerm}},
-                           obs.layout);
-    obs.init = ParseName(h, "init", {{"zeros", HistoryInit::kZeros}, {"first_frame", HistoryInit::kFirstFrame}},
-                         obs.init);
+    obs.order = ParseName(
+        h, "order",
+        {{"oldest_first", HistoryOrder::kOldestFirst}, {"newest_first", HistoryOrder::kNewestFirst}},
+        obs.order);
+    obs.layout =
+        ParseName(h, "layout", {{"by_frame", HistoryLayout::kByFrame}, {"by_term", HistoryLayout::kByTerm}},
+                  obs.layout);
+    obs.init = ParseName(
+        h, "init", {{"zeros", HistoryInit::kZeros}, {"first_frame", HistoryInit::kFirstFrame}}, obs.init);
     h.RejectUnknownKeys();
   }
   r.RejectUnknownKeys();
@@ -288,8 +295,10 @@ PolicyBundle LoadPolicyBundle(const std::string& directory, const common::RobotM
       root.Fail("default_pose", "joint '" + b.joint_names[i] + "' at " + std::to_string(b.default_pose[i]) +
                                     " rad is outside its URDF limits");
     }
-    if (b.kp[i] < 0 || b.kp[i] > 500) root.Fail("kp", "joint '" + b.joint_names[i] + "': out of range [0, 500]");
-    if (b.kd[i] < 0 || b.kd[i] > 50) root.Fail("kd", "joint '" + b.joint_names[i] + "': out of range [0, 50]");
+    if (b.kp[i] < 0 || b.kp[i] > 500)
+      root.Fail("kp", "joint '" + b.joint_names[i] + "': out of range [0, 500]");
+    if (b.kd[i] < 0 || b.kd[i] > 50)
+      root.Fail("kd", "joint '" + b.joint_names[i] + "': out of range [0, 50]");
   }
 
   if (root.Has("command_ranges")) {
@@ -316,9 +325,11 @@ PolicyBundle LoadPolicyBundle(const std::string& directory, const common::RobotM
   b.action.low_pass_alpha = action.GetInRange<double>("low_pass_alpha", 1e-3, 1.0, 1.0);
   action.RejectUnknownKeys();
 
-  for (const YamlReader& obs : root.ChildList("observations")) b.observations.push_back(ParseObservation(obs));
+  for (const YamlReader& obs : root.ChildList("observations"))
+    b.observations.push_back(ParseObservation(obs));
   if (b.observations.empty()) root.Fail("observations", "a bundle needs at least one observation");
-  for (const YamlReader& stage : root.ChildList("stages")) b.stages.push_back(ParseStage(stage, b.control_hz));
+  for (const YamlReader& stage : root.ChildList("stages"))
+    b.stages.push_back(ParseStage(stage, b.control_hz));
   if (b.stages.empty()) root.Fail("stages", "a bundle needs at least one stage");
   Validate(root, b);
   root.RejectUnknownKeys();

@@ -34,9 +34,9 @@ const char* ToString(TermType type);
 // One observation term: value = clip((raw - offset) * scale, -clip, clip), element-wise.
 struct TermSpec {
   TermType type = TermType::kCount;
-  int size = 0;                  // floats per frame
-  std::vector<float> scale;      // size values
-  std::vector<float> offset;     // size values
+  int size = 0;               // floats per frame
+  std::vector<float> scale;   // size values
+  std::vector<float> offset;  // size values
   float clip = std::numeric_limits<float>::infinity();
   std::string stage;             // kStageOutput: producing stage
   std::string output;            // kStageOutput: its graph output name
@@ -67,7 +67,7 @@ struct ObservationSpec {
 // Where a stage's graph input comes from.
 struct InputBinding {
   enum class Source { kObservation, kStageOutput };
-  std::string input;   // graph input name
+  std::string input;  // graph input name
   Source source = Source::kObservation;
   std::string observation;  // kObservation: observation name
   std::string stage;        // kStageOutput: producing stage
@@ -97,7 +97,7 @@ struct ActionSpec {
   PolicyJointVector scale{};     // q_target = default_pose + scale * action
   PolicyJointVector clip_min{};  // raw action clip
   PolicyJointVector clip_max{};
-  double low_pass_alpha = 1.0;   // a = alpha * a_new + (1 - alpha) * a_prev; 1 disables the filter
+  double low_pass_alpha = 1.0;  // a = alpha * a_new + (1 - alpha) * a_prev; 1 disables the filter
 };
 
 struct CommandRanges {

@@ -56,7 +56,7 @@ struct Stage {
   std::unique_ptr<engine::Session> session;
   std::vector<std::vector<float>> outputs;  // per graph output
   struct Carry {
-    std::vector<float> state;  // bound as the graph input
+    std::vector<float> state;     // bound as the graph input
     const float* next = nullptr;  // the graph output copied into `state` after each run
   };
   std::vector<Carry> carries;
@@ -82,7 +82,8 @@ struct PolicyRuntime::Impl {
     for (const Stage& s : stages) {
       if (s.spec->name != stage) continue;
       const int index = s.model->OutputIndex(output);
-      if (index < 0) throw ConfigError(b.file + ": " + where + ": stage '" + stage + "' has no output '" + output + "'");
+      if (index < 0)
+        throw ConfigError(b.file + ": " + where + ": stage '" + stage + "' has no output '" + output + "'");
       const auto size = s.model->outputs()[index].size;
       if (expected_size >= 0 && size != expected_size) {
         throw ConfigError(b.file + ": " + where + ": output '" + stage + "." + output + "' has " +
@@ -94,15 +95,17 @@ struct PolicyRuntime::Impl {
   }
 };
 
-PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robot) : bundle_(std::move(bundle)) {
+PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robot)
+    : bundle_(std::move(bundle)) {
   const PolicyBundle& b = bundle_;
   impl_ = std::make_unique<Impl>(common::JointOrder::Between(robot.joint_names(), b.joint_names, b.file),
                                  common::JointOrder::Between(b.joint_names, robot.joint_names(), b.file));
   for (int leg = 0; leg < common::kNumFeet; ++leg) {
     const std::string name = LegOf(b.joint_names[leg * 3]);
-    const auto* found = std::find_if(std::begin(kSdkLegs), std::end(kSdkLegs),
-                                     [&](const char* sdk) { return name == sdk; });
-    impl_->foot_of_leg[leg] = found == std::end(kSdkLegs) ? -1 : static_cast<int>(found - std::begin(kSdkLegs));
+    const auto* found =
+        std::find_if(std::begin(kSdkLegs), std::end(kSdkLegs), [&](const char* sdk) { return name == sdk; });
+    impl_->foot_of_leg[leg] =
+        found == std::end(kSdkLegs) ? -1 : static_cast<int>(found - std::begin(kSdkLegs));
   }
 
   // Stages first: observations may read their outputs, and later stages read earlier ones.
@@ -142,7 +145,8 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
               : nullptr);
       if (term.type == TermType::kFootContact) {
         for (int leg : impl_->foot_of_leg) {
-          if (leg < 0) throw ConfigError(b.file + ": foot_contact: joint names do not start with FR/FL/RR/RL");
+          if (leg < 0)
+            throw ConfigError(b.file + ": foot_contact: joint names do not start with FR/FL/RR/RL");
         }
       }
     }
@@ -157,9 +161,9 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
       if (index < 0) throw ConfigError(b.file + ": " + where + ": graph has no input '" + input + "'");
       const auto expected = stage.model->inputs()[index].size;
       if (static_cast<int64_t>(size) != expected) {
-        throw ConfigError(b.file + ": " + where + ".inputs." + input + ": " + what + " has " + std::to_string(size) +
-                          " values but graph input '" + input + "' of " + stage.spec->model_path + " expects " +
-                          std::to_string(expected));
+        throw ConfigError(b.file + ": " + where + ".inputs." + input + ": " + what + " has " +
+                          std::to_string(size) + " values but graph input '" + input + "' of " +
+                          stage.spec->model_path + " expects " + std::to_string(expected));
       }
       stage.session->BindInput(index, {data, size});
       bound[index] = true;
@@ -173,7 +177,8 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
         const float* data = impl_->FindOutput(b, in.stage, in.output, -1, where);
         int64_t size = 0;
         for (const Stage& other : impl_->stages) {
-          if (other.spec->name == in.stage) size = other.model->outputs()[other.model->OutputIndex(in.output)].size;
+          if (other.spec->name == in.stage)
+            size = other.model->outputs()[other.model->OutputIndex(in.output)].size;
         }
         bind(in.input, data, static_cast<std::size_t>(size), "output '" + in.stage + "." + in.output + "'");
       }
@@ -182,7 +187,8 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
     for (std::size_t r = 0; r < stage.spec->recurrent.size(); ++r) {
       const RecurrentPair& pair = stage.spec->recurrent[r];
       const int out = stage.model->OutputIndex(pair.output);
-      if (out < 0) throw ConfigError(b.file + ": " + where + ".recurrent: graph has no output '" + pair.output + "'");
+      if (out < 0)
+        throw ConfigError(b.file + ": " + where + ".recurrent: graph has no output '" + pair.output + "'");
       Stage::Carry& carry = stage.carries[r];
       carry.state.assign(stage.outputs[out].size(), 0.0f);
       carry.next = stage.outputs[out].data();
@@ -233,7 +239,9 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
   const double w = quat[0], x = quat[1], y = quat[2], z = quat[3];
   // Gravity (0, 0, -1) seen from the body: R^T * g, i.e. minus the third row of R.
   const double gravity[3] = {-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y))};
-  const auto clamp = [](double v, const std::array<double, 2>& r) { return std::min(r[1], std::max(r[0], v)); };
+  const auto clamp = [](double v, const std::array<double, 2>& r) {
+    return std::min(r[1], std::max(r[0], v));
+  };
   const double cmd[3] = {clamp(velocity.vx, b.command_ranges.vx), clamp(velocity.vy, b.command_ranges.vy),
                          clamp(velocity.wz, b.command_ranges.wz)};
   const double time_s = static_cast<double>(m.step) / b.control_hz;
@@ -247,22 +255,43 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
       for (int k = 0; k < term.size; ++k) {
         double raw = 0.0;
         switch (term.type) {
-          case TermType::kBaseAngVel: raw = state.imu_gyroscope[k]; break;
-          case TermType::kProjectedGravity: raw = gravity[k]; break;
-          case TermType::kImuRollPitch: raw = state.imu_rpy[k]; break;
-          case TermType::kCommand: raw = cmd[term.components[k]]; break;
-          case TermType::kJointPos: raw = q[k] - b.default_pose[k]; break;
-          case TermType::kJointVel: raw = dq[k]; break;
-          case TermType::kLastAction: raw = last_action_[k]; break;
-          case TermType::kFootContact: raw = state.foot_force[m.foot_of_leg[k]] > term.contact_threshold ? 1.0 : 0.0; break;
-          case TermType::kStageOutput: raw = obs.stage_sources[t][k]; break;
-          case TermType::kConstant: raw = term.constants[k]; break;
+          case TermType::kBaseAngVel:
+            raw = state.imu_gyroscope[k];
+            break;
+          case TermType::kProjectedGravity:
+            raw = gravity[k];
+            break;
+          case TermType::kImuRollPitch:
+            raw = state.imu_rpy[k];
+            break;
+          case TermType::kCommand:
+            raw = cmd[term.components[k]];
+            break;
+          case TermType::kJointPos:
+            raw = q[k] - b.default_pose[k];
+            break;
+          case TermType::kJointVel:
+            raw = dq[k];
+            break;
+          case TermType::kLastAction:
+            raw = last_action_[k];
+            break;
+          case TermType::kFootContact:
+            raw = state.foot_force[m.foot_of_leg[k]] > term.contact_threshold ? 1.0 : 0.0;
+            break;
+          case TermType::kStageOutput:
+            raw = obs.stage_sources[t][k];
+            break;
+          case TermType::kConstant:
+            raw = term.constants[k];
+            break;
           case TermType::kPhase: {
             const double angle = 2.0 * M_PI * time_s / term.phase_period_s;
             raw = k == 0 ? std::sin(angle) : std::cos(angle);
             break;
           }
-          case TermType::kCount: break;
+          case TermType::kCount:
+            break;
         }
         const float value = Clip((static_cast<float>(raw) - term.offset[k]) * term.scale[k], term.clip);
         finite = finite && std::isfinite(value);
@@ -275,7 +304,8 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
     const bool fill_all = m.first_step && spec.init == HistoryInit::kFirstFrame;
     obs.newest = (obs.newest + 1) % length;
     for (int slot = 0; slot < length; ++slot) {
-      if (fill_all || slot == obs.newest) std::memcpy(&obs.ring[slot * frame], obs.frame.data(), frame * sizeof(float));
+      if (fill_all || slot == obs.newest)
+        std::memcpy(&obs.ring[slot * frame], obs.frame.data(), frame * sizeof(float));
     }
     // Stack: position p holds the frame of age p (newest first) or length-1-p (oldest first).
     float* dst = obs.stacked.data();
@@ -284,7 +314,8 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
       return ((obs.newest - age) % length + length) % length;
     };
     if (spec.layout == HistoryLayout::kByFrame) {
-      for (int p = 0; p < length; ++p, dst += frame) std::memcpy(dst, &obs.ring[slot_of(p) * frame], frame * sizeof(float));
+      for (int p = 0; p < length; ++p, dst += frame)
+        std::memcpy(dst, &obs.ring[slot_of(p) * frame], frame * sizeof(float));
     } else {
       int term_offset = 0;
       for (const TermSpec& term : spec.terms) {
@@ -301,14 +332,16 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
   for (Stage& stage : m.stages) {
     if (m.step % stage.divider != 0) continue;
     if (stage.session->Run() != engine::RunStatus::kOk) return StepStatus::kEngineError;
-    for (Stage::Carry& carry : stage.carries) std::memcpy(carry.state.data(), carry.next, carry.state.size() * sizeof(float));
+    for (Stage::Carry& carry : stage.carries)
+      std::memcpy(carry.state.data(), carry.next, carry.state.size() * sizeof(float));
   }
   ++m.step;
 
   std::array<float, kNumJoints> action{};
   for (int i = 0; i < kNumJoints; ++i) {
     if (!std::isfinite(m.action[i])) return StepStatus::kNonFiniteAction;
-    action[i] = static_cast<float>(std::min(b.action.clip_max[i], std::max(b.action.clip_min[i], double{m.action[i]})));
+    action[i] = static_cast<float>(
+        std::min(b.action.clip_max[i], std::max(b.action.clip_min[i], double{m.action[i]})));
   }
   last_action_ = action;
   const double alpha = b.action.low_pass_alpha;

@@ -27,6 +27,7 @@ add_library(burrow_sim
   ${BURROW_SIM_GENERATED_SOURCES}
   dds_bridge.cc
   depth_camera.cc
+  depth_recorder.cc
   internal/mujoco_model.cc
   remote.cc
   robot_mjcf.cc
@@ -36,7 +37,9 @@ add_library(burrow_sim
 )
 burrow_target_defaults(burrow_sim)
 target_include_directories(burrow_sim PUBLIC ${PROJECT_SOURCE_DIR} ${BURROW_SIM_GENERATED_DIR})
-target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds mujoco::mujoco PRIVATE PkgConfig::URDFDOM)
+target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds mujoco::mujoco
+  PRIVATE PkgConfig::URDFDOM ${OpenCV_LIBS})
+target_include_directories(burrow_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(burrow-sim main.cc)
 burrow_target_defaults(burrow-sim)

@@ -1,15 +1,15 @@
 #include "sim_bridge/dds_bridge.h"
 
-#include <time.h>
-
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include <time.h>
 
 #include "drivers/dds/state_conversion.h"
 
@@ -101,14 +101,14 @@ std::string FormatSummaryJson(const RunSummary& s) {
   out << "{\"sim_time_s\":" << s.sim_time_s << ",\"wall_time_s\":" << s.wall_time_s
       << ",\"startup_wait_s\":" << s.startup_wait_s << ",\"realtime_factor\":" << s.realtime_factor
       << ",\"lowstate_published\":" << s.lowstate_published << ",\"depth_frames\":" << s.depth_frames
-      << ",\"lowcmd_received\":" << s.lowcmd_received << ",\"lowcmd_rejected\":" << s.lowcmd_rejected
-      << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures << ",\"lowcmd_invalid\":" << s.lowcmd_invalid
-      << ",\"lowcmd_out_of_bounds\":" << s.lowcmd_out_of_bounds << ",\"lowcmd_applied\":" << s.lowcmd_applied
-      << ",\"lowcmd_unmatched\":" << s.lowcmd_unmatched << ",\"realtime_overruns\":" << s.realtime_overruns
-      << ",\"collision_periods\":" << s.collision_periods << ",\"fell\":" << (s.fell ? "true" : "false")
-      << ",\"base_height_m\":" << s.base_height_m << ",\"tilt_rad\":" << s.tilt_rad
-      << ",\"progress_x_m\":" << s.progress_x_m << ",\"failure\":" << (s.failure.empty() ? "null" : JsonString(s.failure))
-      << "}";
+      << ",\"recorded_frames\":" << s.recorded_frames << ",\"lowcmd_received\":" << s.lowcmd_received
+      << ",\"lowcmd_rejected\":" << s.lowcmd_rejected << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures
+      << ",\"lowcmd_invalid\":" << s.lowcmd_invalid << ",\"lowcmd_out_of_bounds\":" << s.lowcmd_out_of_bounds
+      << ",\"lowcmd_applied\":" << s.lowcmd_applied << ",\"lowcmd_unmatched\":" << s.lowcmd_unmatched
+      << ",\"realtime_overruns\":" << s.realtime_overruns << ",\"collision_periods\":" << s.collision_periods
+      << ",\"fell\":" << (s.fell ? "true" : "false") << ",\"base_height_m\":" << s.base_height_m
+      << ",\"tilt_rad\":" << s.tilt_rad << ",\"progress_x_m\":" << s.progress_x_m
+      << ",\"failure\":" << (s.failure.empty() ? "null" : JsonString(s.failure)) << "}";
   return out.str();
 }
 
@@ -129,7 +129,13 @@ DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, 
     remote_writer_ = std::make_unique<dds::Writer<dds::WirelessController>>(
         participant_, dds::kTopicWirelessController, kRobotStreamWriterQos);
   }
-  if (robot->camera()) depth_writer_ = std::make_unique<dds::Writer<DepthImageMsg>>(participant_, kTopicDepth, kDepthWriterQos);
+  if (robot->camera())
+    depth_writer_ = std::make_unique<dds::Writer<DepthImageMsg>>(participant_, kTopicDepth, kDepthWriterQos);
+  if (!options.record_path.empty()) {
+    if (!robot->camera())
+      throw std::invalid_argument("--record needs the camera (the scenario has camera.enabled: false)");
+    recorder_ = std::make_unique<DepthRecorder>(options.record_path, *robot->camera());
+  }
 }
 
 DdsBridge::~DdsBridge() = default;
@@ -233,6 +239,10 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
   msg.data._release = false;
   if (depth_writer_->Write(msg)) ++summary->depth_frames;
   frame_is_current_ = true;
+  if (recorder_) {
+    recorder_->Write(camera);
+    ++summary->recorded_frames;
+  }
 }
 
 DdsBridge::Wait DdsBridge::AwaitAnswer(std::uint32_t tick, const std::atomic<bool>& stop, bool first,
@@ -271,8 +281,9 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
     if (wait == Wait::kStopped) break;
     if (wait == Wait::kTimedOut) {
       std::ostringstream message;
-      message << "lockstep: no LowCmd with reserve = " << state_.tick << " (the tick of the last LowState) within "
-              << options_.lockstep_timeout_s << " s; is the controller running with --lockstep?";
+      message << "lockstep: no LowCmd with reserve = " << state_.tick
+              << " (the tick of the last LowState) within " << options_.lockstep_timeout_s
+              << " s; is the controller running with --lockstep?";
       summary.failure = message.str();
       break;
     }

@@ -29,6 +29,7 @@
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
+#include "sim_bridge/depth_recorder.h"
 #include "sim_bridge/remote.h"
 #include "sim_bridge/sim_messages.h"
 #include "sim_bridge/sim_robot.h"
@@ -44,6 +45,7 @@ struct BridgeOptions {
   double state_hz = 500.0;           // real time: LowState rate
   double lockstep_timeout_s = 10.0;  // wall s without the awaited LowCmd (after the first) -> failure
   double republish_period_s = 0.05;  // lockstep: wall s between repeats of an unanswered LowState
+  std::string record_path;           // non-empty: MP4 of the colourised depth view (DepthRecorder)
 };
 
 // Robot "fell" thresholds: base lower than this above the ground beneath it, or tilted further.
@@ -53,20 +55,21 @@ inline constexpr double kFallTilt = 1.0;     // rad (57 deg) between the base z 
 // What the run did; printed as one JSON line by FormatSummaryJson.
 struct RunSummary {
   double sim_time_s = 0.0;
-  double wall_time_s = 0.0;          // lockstep: from the first applied LowCmd; real time: whole run
-  double startup_wait_s = 0.0;       // lockstep: wall s until the first LowCmd answered tick 0
-  double realtime_factor = 0.0;      // sim_time_s / wall_time_s
+  double wall_time_s = 0.0;              // lockstep: from the first applied LowCmd; real time: whole run
+  double startup_wait_s = 0.0;           // lockstep: wall s until the first LowCmd answered tick 0
+  double realtime_factor = 0.0;          // sim_time_s / wall_time_s
   std::uint64_t lowstate_published = 0;  // including lockstep repeats
   std::uint64_t depth_frames = 0;
+  std::uint64_t recorded_frames = 0;       // written to --record's MP4
   std::uint64_t lowcmd_received = 0;       // samples taken from rt/lowcmd
   std::uint64_t lowcmd_rejected = 0;       // crc + invalid + out of bounds
   std::uint64_t lowcmd_crc_failures = 0;   // bad CRC: ignored
   std::uint64_t lowcmd_invalid = 0;        // bad header, non-finite or impossible values: ignored
   std::uint64_t lowcmd_out_of_bounds = 0;  // gains/feedforward beyond the scenario's bounds: ignored
   std::uint64_t lowcmd_applied = 0;
-  std::uint64_t lowcmd_unmatched = 0;      // lockstep: valid, but answering another tick
-  std::uint64_t realtime_overruns = 0;     // real time: fell > 0.1 s behind the wall clock, re-based
-  std::uint64_t collision_periods = 0;     // control periods with non-foot contacts
+  std::uint64_t lowcmd_unmatched = 0;   // lockstep: valid, but answering another tick
+  std::uint64_t realtime_overruns = 0;  // real time: fell > 0.1 s behind the wall clock, re-based
+  std::uint64_t collision_periods = 0;  // control periods with non-foot contacts
   bool fell = false;
   double base_height_m = 0.0;  // final, above the ground beneath the base
   double tilt_rad = 0.0;       // final
@@ -79,8 +82,9 @@ std::string FormatSummaryJson(const RunSummary& summary);
 
 class DdsBridge {
  public:
-  // Joins the domain and creates the endpoints. Throws DdsError (interface, Cyclone) or
-  // std::invalid_argument (a control or state rate that is not a whole number of physics steps).
+  // Joins the domain and creates the endpoints (and the recording). Throws DdsError (interface,
+  // Cyclone), std::invalid_argument (a control or state rate that is not a whole number of physics
+  // steps; --record without a camera) or std::runtime_error (the MP4 cannot be written).
   DdsBridge(SimRobot* robot, const drivers::dds::ParticipantConfig& dds, const BridgeOptions& options);
   DdsBridge(const DdsBridge&) = delete;
   DdsBridge& operator=(const DdsBridge&) = delete;
@@ -120,7 +124,8 @@ class DdsBridge {
   drivers::dds::LatestReader<drivers::dds::LowCmd> command_reader_;
   drivers::dds::Writer<GroundTruthMsg> truth_writer_;
   std::unique_ptr<drivers::dds::Writer<drivers::dds::WirelessController>> remote_writer_;  // with a script
-  std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                       // with a camera
+  std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                      // with a camera
+  std::unique_ptr<DepthRecorder> recorder_;                                                // with --record
 
   // The last message of each topic (a depth frame points into the camera's buffer).
   drivers::dds::LowState low_state_{};

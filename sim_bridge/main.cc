@@ -1,12 +1,12 @@
 // burrow-sim: the MuJoCo fake Go2 on the robot's DDS interface (docs/sim.md).
-#include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "common/yaml_reader.h"
 #include "drivers/dds/participant.h"
@@ -24,11 +24,14 @@ void OnSignal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   namespace sim = burrow::sim;
   CLI::App app{
-      "burrow-sim: a MuJoCo Go2 in a scenario world (flat floor, pipe) that speaks the robot's DDS interface: "
+      "burrow-sim: a MuJoCo Go2 in a scenario world (flat floor, pipe) that speaks the robot's DDS "
+      "interface: "
       "rt/lowstate (CRC) out, rt/lowcmd (CRC checked) in, a scripted remote on rt/wirelesscontroller, plus "
-      "burrow/sim/depth (simulated D435) and burrow/sim/truth (ground truth, for evaluation only). On exit it "
+      "burrow/sim/depth (simulated D435) and burrow/sim/truth (ground truth, for evaluation only). On exit "
+      "it "
       "prints one line of JSON (sim_time_s, wall_time_s, realtime_factor, depth_frames, lowcmd_received, "
-      "lowcmd_rejected, fell, failure, ...). Exit code 0, or 2 if the episode failed; 1 for a start-up error."};
+      "lowcmd_rejected, fell, failure, ...). Exit code 0, or 2 if the episode failed; 1 for a start-up "
+      "error."};
   std::string scenario_path;
   std::string mode = "lockstep";
   std::uint32_t domain = 1;
@@ -36,7 +39,8 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   std::int64_t seed = -1;
   sim::BridgeOptions options;
-  app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/flat.yaml, pipe.yaml)")->required();
+  app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/flat.yaml, pipe.yaml)")
+      ->required();
   app.add_option("--mode", mode,
                  "lockstep: advance one control period per LowCmd whose reserve is the last LowState's tick "
                  "(deterministic, as fast as possible); realtime: wall-clock paced, newest LowCmd applied")
@@ -55,6 +59,10 @@ int main(int argc, char** argv) {
                  "lockstep: fail if the controller leaves a LowState unanswered this many wall seconds "
                  "(after its first answer)")
       ->check(CLI::PositiveNumber);
+  app.add_option(
+      "--record", options.record_path,
+      "write the robot's depth view, colourised (near warm, far cold, no depth black), to this MP4 "
+      "at the camera rate");
   CLI11_PARSE(app, argc, argv);
   options.mode = mode == "realtime" ? sim::SimMode::kRealtime : sim::SimMode::kLockstep;
   options.duration_s = duration_s;

@@ -98,12 +98,12 @@ struct CameraOptions {
 // One step of the simulated Go2 remote's script: from `time` until the next keyframe the sticks
 // and buttons read these values (Go2 remote conventions, drivers/input/gamepad.h).
 struct RemoteKeyframe {
-  double time = 0.0;         // s of simulated time
-  float lx = 0.0f;           // left stick, right positive, [-1, 1]
-  float ly = 0.0f;           // left stick, up positive
-  float rx = 0.0f;           // right stick, right positive
-  float ry = 0.0f;           // right stick, up positive
-  std::uint16_t buttons = 0; // drivers::input::Button bits held down
+  double time = 0.0;          // s of simulated time
+  float lx = 0.0f;            // left stick, right positive, [-1, 1]
+  float ly = 0.0f;            // left stick, up positive
+  float rx = 0.0f;            // right stick, right positive
+  float ry = 0.0f;            // right stick, up positive
+  std::uint16_t buttons = 0;  // drivers::input::Button bits held down
 };
 
 struct Scenario {

@@ -51,11 +51,11 @@ struct MotorCommand {
 
 // What only the simulator knows; for evaluation, never for the controller.
 struct GroundTruth {
-  double time = 0.0;                             // s of simulated time
-  std::array<double, 3> base_position{};         // m, world
-  std::array<double, 4> base_quaternion{};       // w, x, y, z, world
-  std::array<double, 3> base_linear_velocity{};  // m/s, world
-  std::array<double, 3> base_angular_velocity{}; // rad/s, base frame
+  double time = 0.0;                              // s of simulated time
+  std::array<double, 3> base_position{};          // m, world
+  std::array<double, 4> base_quaternion{};        // w, x, y, z, world
+  std::array<double, 3> base_linear_velocity{};   // m/s, world
+  std::array<double, 3> base_angular_velocity{};  // rad/s, base frame
   int body_contacts = 0;  // contacts between the world and robot geoms other than the feet
 };
 

@@ -29,10 +29,12 @@ function(burrow_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-add_subdirectory(support)
-
-foreach(dir common drivers/dds drivers/camera drivers/input policy policy/engine controller sim_bridge tools)
+foreach(dir common drivers/dds drivers/camera drivers/input policy policy/engine controller tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The simulator (and its tests) exist only with BURROW_BUILD_SIM; the robot build has neither.
+if(BURROW_BUILD_SIM)
+  add_subdirectory(sim_bridge)
+endif()

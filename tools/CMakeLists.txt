@@ -1,4 +1,6 @@
-# tools: see docs/architecture.md
+# tools: burrow-infer, burrow-eval, the allocation counter they and the tests share, and the
+# Python scripts (export_policy.py, plot_log.py, plot_eval.py).
+add_subdirectory(allocation_counter)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/burrow_infer/CMakeLists.txt)
   add_subdirectory(burrow_infer)
 endif()

@@ -17,6 +17,7 @@ camera:
 
 joystick:
   source: go2_remote     # burrow-sim publishes a scripted Go2 remote on rt/wirelesscontroller
+  heading_hold: true     # the blind walker drifts left when told to go straight; hold the IMU yaw
 
 rates:
   publish_hz: 50        # rt/lowcmd rate; the loop runs at the policy bundle's control_hz

@@ -20,8 +20,7 @@ add_library(burrow_drivers_dds
 )
 burrow_target_defaults(burrow_drivers_dds)
 target_include_directories(burrow_drivers_dds PUBLIC ${PROJECT_SOURCE_DIR} ${BURROW_DDS_GENERATED_DIR})
-# Only header-only parts of common/ are used (seqlock.h, robot_state.h), so the driver stays light.
-target_link_libraries(burrow_drivers_dds PUBLIC CycloneDDS::ddsc Threads::Threads)
+target_link_libraries(burrow_drivers_dds PUBLIC burrow_common CycloneDDS::ddsc Threads::Threads)
 
 add_executable(burrow-dds tools/burrow_dds_main.cc)
 burrow_target_defaults(burrow-dds)

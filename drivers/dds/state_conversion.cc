@@ -44,7 +44,8 @@ void ToLowState(const common::RobotState& state, LowState* low_state) {
   }
   for (int i = 0; i < common::kNumFeet; ++i) {
     const double force = state.foot_force[i];
-    low_state->foot_force[i] = static_cast<std::int16_t>(force > 32767.0 ? 32767.0 : (force < -32768.0 ? -32768.0 : force));
+    low_state->foot_force[i] =
+        static_cast<std::int16_t>(force > 32767.0 ? 32767.0 : (force < -32768.0 ? -32768.0 : force));
   }
   low_state->tick = state.tick;
   low_state->crc = LowStateCrc(*low_state);

@@ -64,6 +64,7 @@ std::vector<std::string> EventNodes(const std::string& directory) {
   }
   std::sort(nodes.begin(), nodes.end());
   std::vector<std::string> paths;
+  paths.reserve(nodes.size());
   for (auto& n : nodes) paths.push_back(std::move(n.second));
   return paths;
 }

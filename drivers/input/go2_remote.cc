@@ -68,8 +68,9 @@ bool Go2RemoteSource::Read(GamepadState* out) const {
     decoded.sequence = sample.sequence;
   } else {
     dds::Stamped<dds::LowState> sample;
-    if (!lowstate_->ReadLatest(&sample) || !DecodeWirelessRemote(sample.msg.wireless_remote, &decoded))
+    if (!lowstate_->ReadLatest(&sample) || !DecodeWirelessRemote(sample.msg.wireless_remote, &decoded)) {
       return false;
+    }
     decoded.receive_ns = sample.receive_ns;
     decoded.sequence = sample.sequence;
   }

@@ -26,8 +26,9 @@ KeyboardSource::KeyboardSource(int fd) : fd_(fd) {
   raw.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
   raw.c_cc[VMIN] = 0;
   raw.c_cc[VTIME] = 0;
-  if (tcsetattr(fd, TCSANOW, &raw) != 0)
+  if (tcsetattr(fd, TCSANOW, &raw) != 0) {
     throw std::runtime_error("keyboard joystick: cannot set terminal mode");
+  }
   thread_ = std::thread([this] { Run(); });
 }
 

@@ -1,10 +1,10 @@
 #include "common/spsc_ring.h"
 
-#include <gtest/gtest.h>
-
 #include <cstdint>
 #include <memory>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 namespace burrow::common {
 namespace {

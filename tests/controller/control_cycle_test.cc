@@ -1,16 +1,16 @@
 #include "controller/control_cycle.h"
 
-#include <gtest/gtest.h>
-#include <sys/stat.h>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <string>
 
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
 #include "policy/bundle.h"
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::controller {
 namespace {
@@ -20,19 +20,21 @@ const std::string kFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fi
 constexpr double kDt = 0.02;  // 50 Hz
 
 const common::RobotModel& Robot() {
-  static const common::RobotModel robot = common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
+  static const common::RobotModel robot =
+      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
   return robot;
 }
 
 // A probe bundle whose actor returns the first 12 observation values (base_ang_vel, gravity,
 // command, joint_pos...), so a test can drive the action through the state.
 std::string ProbeBundle(const std::string& model, double action_scale) {
-  const std::string dir = ::testing::TempDir() + "/cycle_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string dir =
+      ::testing::TempDir() + "/cycle_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   mkdir(dir.c_str(), 0755);
   std::ofstream(dir + "/policy.yaml")
       << "name: probe\ncontrol_hz: 50\n"
-         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint, FL_thigh_joint, FL_calf_joint,\n"
+         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint, FL_thigh_joint, "
+         "FL_calf_joint,\n"
          "  RR_hip_joint, RR_thigh_joint, RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
          "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\nkp: 20\nkd: 0.5\n"
          "action: {from: actor.actions, clip: 100, scale: "
@@ -116,7 +118,8 @@ TEST_F(ControlCycleTest, StandUpRampsGainsAndReachesTheStandPose) {
   Step(Request::kStandUp);
   const double first_kp = command_.kp[0];
   EXPECT_LT(first_kp, 0.05 * config_.posture.kp);  // gains start near zero
-  for (int i = 0; i < common::kNumJoints; ++i) EXPECT_NEAR(command_.q[i], state_.q[i], 1e-9);  // from measured
+  for (int i = 0; i < common::kNumJoints; ++i)
+    EXPECT_NEAR(command_.q[i], state_.q[i], 1e-9);  // from measured
   StepFor(config_.posture.stand_up_s / 2);
   EXPECT_GT(command_.kp[0], 0.4 * config_.posture.kp);
   EXPECT_LT(command_.kp[0], 0.6 * config_.posture.kp);
@@ -280,7 +283,7 @@ TEST_F(ControlCycleTest, TargetsBeyondJointLimitsAreClamped) {
 }
 
 TEST_F(ControlCycleTest, StepDoesNotAllocateInAnyMode) {
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   Step(Request::kStandUp);
   StepFor(config_.posture.stand_up_s + 0.1);
   in_.velocity = {0.5, 0.0, 0.0};

@@ -135,10 +135,11 @@ TEST(DeployConfigTest, DeadDepthMustNotBeFresherThanStale) {
 }
 
 TEST(DeployConfigTest, JoystickShapingKeysLoad) {
-  TempConfig file(std::string(kMinimal) +
-                  "joystick:\n  source: evdev\n  profile: f710\n  deadzone: 0.15\n  expo: 0.3\n"
-                  "  max_accel_vx: 0.8\n  max_accel_vy: 0.6\n  max_accel_wz: 1.5\n  heading_hold: true\n"
-                  "  heading_gain: 2.0\n  heading_max_rate: 0.4\n  deadman: true\n  silence_timeout_s: 0.3\n");
+  TempConfig file(
+      std::string(kMinimal) +
+      "joystick:\n  source: evdev\n  profile: f710\n  deadzone: 0.15\n  expo: 0.3\n"
+      "  max_accel_vx: 0.8\n  max_accel_vy: 0.6\n  max_accel_wz: 1.5\n  heading_hold: true\n"
+      "  heading_gain: 2.0\n  heading_max_rate: 0.4\n  deadman: true\n  silence_timeout_s: 0.3\n");
   const JoystickConfig j = LoadDeployConfig(file.path()).joystick;
   EXPECT_EQ(j.source, JoystickSource::kEvdev);
   EXPECT_EQ(j.profile, "f710");

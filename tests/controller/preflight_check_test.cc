@@ -1,10 +1,10 @@
 #include "controller/preflight_check.h"
 
-#include <gtest/gtest.h>
-
 #include <cstdio>
 #include <fstream>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace burrow::controller {
 namespace {
@@ -34,13 +34,14 @@ const CheckResult& Find(const std::vector<CheckResult>& results, const std::stri
 TEST(PreflightCheckTest, ShippedSimConfigPasses) {
   const auto results = RunPreflightChecks(kSource + "/config/deploy/sim.yaml");
   EXPECT_TRUE(PrintChecklist(results));
-  EXPECT_EQ(Find(results, "policy bundle").status, CheckStatus::kPass) << Find(results, "policy bundle").detail;
+  EXPECT_EQ(Find(results, "policy bundle").status, CheckStatus::kPass)
+      << Find(results, "policy bundle").detail;
 }
 
 TEST(PreflightCheckTest, BadDeployKeyStopsAtTheConfig) {
-  const auto results = RunPreflightChecks(
-      WriteConfig(Config(kSource + "/config/robots/go2/robot.yaml", kSource + "/config/policies/go2_robot_lab") +
-                  "bogus: 1\n"));
+  const auto results = RunPreflightChecks(WriteConfig(
+      Config(kSource + "/config/robots/go2/robot.yaml", kSource + "/config/policies/go2_robot_lab") +
+      "bogus: 1\n"));
   ASSERT_EQ(results.size(), 1u);
   EXPECT_EQ(results[0].status, CheckStatus::kFail);
   EXPECT_NE(results[0].detail.find("bogus: unknown key"), std::string::npos) << results[0].detail;
@@ -48,8 +49,8 @@ TEST(PreflightCheckTest, BadDeployKeyStopsAtTheConfig) {
 }
 
 TEST(PreflightCheckTest, MissingPolicyDirectoryIsNamed) {
-  const auto results =
-      RunPreflightChecks(WriteConfig(Config(kSource + "/config/robots/go2/robot.yaml", "/nonexistent/policy")));
+  const auto results = RunPreflightChecks(
+      WriteConfig(Config(kSource + "/config/robots/go2/robot.yaml", "/nonexistent/policy")));
   const CheckResult& policy = Find(results, "policy bundle");
   EXPECT_EQ(policy.status, CheckStatus::kFail);
   EXPECT_NE(policy.detail.find("/nonexistent/policy"), std::string::npos) << policy.detail;
@@ -57,8 +58,8 @@ TEST(PreflightCheckTest, MissingPolicyDirectoryIsNamed) {
 }
 
 TEST(PreflightCheckTest, MissingRobotDescriptionIsNamed) {
-  const auto results =
-      RunPreflightChecks(WriteConfig(Config("/nonexistent/robot.yaml", kSource + "/config/policies/go2_robot_lab")));
+  const auto results = RunPreflightChecks(
+      WriteConfig(Config("/nonexistent/robot.yaml", kSource + "/config/policies/go2_robot_lab")));
   const CheckResult& robot = Find(results, "robot description");
   EXPECT_EQ(robot.status, CheckStatus::kFail);
   EXPECT_NE(robot.detail.find("/nonexistent/robot.yaml"), std::string::npos) << robot.detail;

@@ -9,13 +9,30 @@ namespace {
 StateMachine In(Mode mode) {
   StateMachine fsm;
   switch (mode) {
-    case Mode::kPassive: break;
-    case Mode::kStandUp: fsm.Apply(Request::kStandUp, 0); break;
-    case Mode::kStand: fsm.Apply(Request::kStandUp, 0); fsm.Finish(1); break;
-    case Mode::kWalk: fsm.Apply(Request::kStandUp, 0); fsm.Finish(1); fsm.Apply(Request::kWalk, 2); break;
-    case Mode::kLieDown: fsm.Apply(Request::kStandUp, 0); fsm.Finish(1); fsm.Apply(Request::kLieDown, 2); break;
-    case Mode::kDamping: fsm.Fault(0); break;
-    case Mode::kCount: break;
+    case Mode::kPassive:
+      break;
+    case Mode::kStandUp:
+      fsm.Apply(Request::kStandUp, 0);
+      break;
+    case Mode::kStand:
+      fsm.Apply(Request::kStandUp, 0);
+      fsm.Finish(1);
+      break;
+    case Mode::kWalk:
+      fsm.Apply(Request::kStandUp, 0);
+      fsm.Finish(1);
+      fsm.Apply(Request::kWalk, 2);
+      break;
+    case Mode::kLieDown:
+      fsm.Apply(Request::kStandUp, 0);
+      fsm.Finish(1);
+      fsm.Apply(Request::kLieDown, 2);
+      break;
+    case Mode::kDamping:
+      fsm.Fault(0);
+      break;
+    case Mode::kCount:
+      break;
   }
   EXPECT_EQ(fsm.mode(), mode);
   return fsm;
@@ -30,20 +47,28 @@ TEST(StateMachineTest, OnlyTheDocumentedTransitionsAreAccepted) {
     Mode to;  // kCount: refused
   };
   const Case cases[] = {
-      {Mode::kPassive, Request::kStandUp, Mode::kStandUp}, {Mode::kPassive, Request::kWalk, Mode::kCount},
-      {Mode::kPassive, Request::kLieDown, Mode::kCount},   {Mode::kPassive, Request::kStand, Mode::kCount},
-      {Mode::kStandUp, Request::kWalk, Mode::kCount},      {Mode::kStandUp, Request::kLieDown, Mode::kCount},
-      {Mode::kStand, Request::kWalk, Mode::kWalk},         {Mode::kStand, Request::kLieDown, Mode::kLieDown},
-      {Mode::kStand, Request::kStandUp, Mode::kCount},     {Mode::kWalk, Request::kStand, Mode::kStand},
-      {Mode::kWalk, Request::kLieDown, Mode::kCount},      {Mode::kLieDown, Request::kWalk, Mode::kCount},
-      {Mode::kDamping, Request::kStandUp, Mode::kCount},   {Mode::kDamping, Request::kPassive, Mode::kPassive},
+      {Mode::kPassive, Request::kStandUp, Mode::kStandUp},
+      {Mode::kPassive, Request::kWalk, Mode::kCount},
+      {Mode::kPassive, Request::kLieDown, Mode::kCount},
+      {Mode::kPassive, Request::kStand, Mode::kCount},
+      {Mode::kStandUp, Request::kWalk, Mode::kCount},
+      {Mode::kStandUp, Request::kLieDown, Mode::kCount},
+      {Mode::kStand, Request::kWalk, Mode::kWalk},
+      {Mode::kStand, Request::kLieDown, Mode::kLieDown},
+      {Mode::kStand, Request::kStandUp, Mode::kCount},
+      {Mode::kWalk, Request::kStand, Mode::kStand},
+      {Mode::kWalk, Request::kLieDown, Mode::kCount},
+      {Mode::kLieDown, Request::kWalk, Mode::kCount},
+      {Mode::kDamping, Request::kStandUp, Mode::kCount},
+      {Mode::kDamping, Request::kPassive, Mode::kPassive},
       {Mode::kWalk, Request::kPassive, Mode::kCount},
   };
   for (const Case& c : cases) {
     StateMachine fsm = In(c.from);
     const bool accepted = fsm.Apply(c.request, 10.0);
     EXPECT_EQ(accepted, c.to != Mode::kCount) << ToString(c.from) << " + " << ToString(c.request);
-    EXPECT_EQ(fsm.mode(), c.to == Mode::kCount ? c.from : c.to) << ToString(c.from) << " + " << ToString(c.request);
+    EXPECT_EQ(fsm.mode(), c.to == Mode::kCount ? c.from : c.to)
+        << ToString(c.from) << " + " << ToString(c.request);
   }
 }
 

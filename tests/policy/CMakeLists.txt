@@ -6,4 +6,4 @@ add_test(NAME policy_runtime_fixtures
           ${PROJECT_BINARY_DIR}/tests/policy_fixtures)
 set_tests_properties(policy_runtime_fixtures PROPERTIES FIXTURES_SETUP policy_runtime_fixtures LABELS unit)
 burrow_add_test(policy_runtime_test SOURCES policy_runtime_test.cc
-  LIBS burrow_policy burrow_test_support nlohmann_json::nlohmann_json FIXTURES policy_runtime_fixtures)
+  LIBS burrow_policy burrow_allocation_counter nlohmann_json::nlohmann_json FIXTURES policy_runtime_fixtures)

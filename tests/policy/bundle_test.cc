@@ -1,11 +1,11 @@
 #include "policy/bundle.h"
 
-#include <gtest/gtest.h>
-#include <sys/stat.h>
-
 #include <cstdlib>
 #include <fstream>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "common/yaml_reader.h"
 
@@ -55,8 +55,8 @@ std::string Replace(std::string text, const std::string& from, const std::string
 
 // Writes policy.yaml and an (empty) m.onnx into a fresh directory named after the test.
 std::string WriteBundle(const std::string& yaml) {
-  const std::string dir = ::testing::TempDir() + "/bundle_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string dir =
+      ::testing::TempDir() + "/bundle_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   mkdir(dir.c_str(), 0755);
   std::ofstream(dir + "/policy.yaml") << yaml;
   std::ofstream(dir + "/m.onnx") << "";
@@ -98,10 +98,11 @@ TEST(BundleTest, RobotLabBundleDeclaresTheDocumentedRecipe) {
 }
 
 TEST(BundleTest, PerJointValuesByName) {
-  std::string yaml = Replace(ValidYaml(), "kd: 0.5",
-                             "kd: {FR_hip_joint: 1, FR_thigh_joint: 2, FR_calf_joint: 3, FL_hip_joint: 4,\n"
-                             "     FL_thigh_joint: 5, FL_calf_joint: 6, RR_hip_joint: 7, RR_thigh_joint: 8,\n"
-                             "     RR_calf_joint: 9, RL_hip_joint: 10, RL_thigh_joint: 11, RL_calf_joint: 12}");
+  std::string yaml =
+      Replace(ValidYaml(), "kd: 0.5",
+              "kd: {FR_hip_joint: 1, FR_thigh_joint: 2, FR_calf_joint: 3, FL_hip_joint: 4,\n"
+              "     FL_thigh_joint: 5, FL_calf_joint: 6, RR_hip_joint: 7, RR_thigh_joint: 8,\n"
+              "     RR_calf_joint: 9, RL_hip_joint: 10, RL_thigh_joint: 11, RL_calf_joint: 12}");
   const PolicyBundle b = LoadPolicyBundle(WriteBundle(yaml), Robot());
   for (int i = 0; i < common::kNumJoints; ++i) EXPECT_DOUBLE_EQ(b.kd[i], i + 1.0);
 }
@@ -130,7 +131,8 @@ TEST(BundleTest, UnknownTermTypeListsTheKnownOnes) {
 
 TEST(BundleTest, JointNotInUrdfIsNamed) {
   const std::string error = LoadError(Replace(ValidYaml(), "RL_calf_joint]", "RL_knee_joint]"));
-  EXPECT_NE(error.find("joints[11]: joint 'RL_knee_joint' is not in the robot description"), std::string::npos)
+  EXPECT_NE(error.find("joints[11]: joint 'RL_knee_joint' is not in the robot description"),
+            std::string::npos)
       << error;
 }
 
@@ -141,8 +143,8 @@ TEST(BundleTest, DuplicateJointIsRejected) {
 }
 
 TEST(BundleTest, ScaleListOfWrongSizeIsNamed) {
-  const std::string error =
-      LoadError(Replace(ValidYaml(), "{type: base_ang_vel, scale: 0.25}", "{type: base_ang_vel, scale: [1, 2]}"));
+  const std::string error = LoadError(
+      Replace(ValidYaml(), "{type: base_ang_vel, scale: 0.25}", "{type: base_ang_vel, scale: [1, 2]}"));
   EXPECT_NE(error.find("terms[0].scale: expected 3 values, got 2"), std::string::npos) << error;
 }
 
@@ -153,7 +155,8 @@ TEST(BundleTest, MissingModelFileIsNamed) {
 }
 
 TEST(BundleTest, StageInputFromUnknownObservationIsNamed) {
-  const std::string error = LoadError(Replace(ValidYaml(), "obs: observation.policy", "obs: observation.proprio"));
+  const std::string error =
+      LoadError(Replace(ValidYaml(), "obs: observation.policy", "obs: observation.proprio"));
   EXPECT_NE(error.find("stages[0].inputs.obs: no observation named 'proprio'"), std::string::npos) << error;
 }
 
@@ -173,13 +176,15 @@ TEST(BundleTest, DefaultPoseOutsideUrdfLimitsIsRejected) {
 }
 
 TEST(BundleTest, StageRateMustDivideControlRate) {
-  const std::string error = LoadError(Replace(ValidYaml(), "model: m.onnx", "model: m.onnx\n    rate_hz: 15"));
+  const std::string error =
+      LoadError(Replace(ValidYaml(), "model: m.onnx", "model: m.onnx\n    rate_hz: 15"));
   EXPECT_NE(error.find("stages[0].rate_hz: must divide the control rate"), std::string::npos) << error;
 }
 
 TEST(BundleTest, CommandComponentsSelectAndOrder) {
   const PolicyBundle b = LoadPolicyBundle(
-      WriteBundle(Replace(ValidYaml(), "{type: joint_pos}", "{type: command, components: [wz, vx]}")), Robot());
+      WriteBundle(Replace(ValidYaml(), "{type: joint_pos}", "{type: command, components: [wz, vx]}")),
+      Robot());
   const TermSpec& term = b.observations[0].terms[1];
   EXPECT_EQ(term.size, 2);
   EXPECT_EQ(term.components, (std::vector<int>{2, 0}));

@@ -1,18 +1,18 @@
 #include "policy/policy_runtime.h"
 
-#include <gtest/gtest.h>
-#include <sys/stat.h>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+
 #include "common/yaml_reader.h"
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy {
 namespace {
@@ -22,27 +22,31 @@ const std::string kFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fi
 const std::string kRobotLab = kSource + "/config/policies/go2_robot_lab";
 
 const common::RobotModel& Robot() {
-  static const common::RobotModel robot = common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
+  static const common::RobotModel robot =
+      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
   return robot;
 }
 
-PolicyRuntime LoadRuntime(const std::string& dir) { return PolicyRuntime(LoadPolicyBundle(dir, Robot()), Robot()); }
+PolicyRuntime LoadRuntime(const std::string& dir) {
+  return PolicyRuntime(LoadPolicyBundle(dir, Robot()), Robot());
+}
 
 // A bundle around one of the probe graphs: `observations` and `stage` are YAML blocks.
 std::string WriteProbeBundle(const std::string& observations, const std::string& stage) {
-  const std::string dir = ::testing::TempDir() + "/runtime_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string dir =
+      ::testing::TempDir() + "/runtime_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   mkdir(dir.c_str(), 0755);
-  std::ofstream(dir + "/policy.yaml") << "name: probe\ncontrol_hz: 50\n"
-                                         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
-                                         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
-                                         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
-                                         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
-                                         "kp: 20\nkd: 0.5\n"
-                                         "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
-                                      << "observations:\n"
-                                      << observations << "stages:\n  - name: actor\n"
-                                      << stage;
+  std::ofstream(dir + "/policy.yaml")
+      << "name: probe\ncontrol_hz: 50\n"
+         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
+         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
+         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
+         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
+         "kp: 20\nkd: 0.5\n"
+         "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
+      << "observations:\n"
+      << observations << "stages:\n  - name: actor\n"
+      << stage;
   return dir;
 }
 
@@ -57,7 +61,8 @@ std::string HistoryObservation(const std::string& history) {
   return "  - name: policy\n    history: " + history +
          "\n    terms:\n      - {type: joint_pos}\n      - {type: constant, values: [7, 8, 9]}\n";
 }
-const std::string kSliceStage60 = "    model: " + kFixtures + "/slice_probe_60.onnx\n    inputs: {obs: observation.policy}\n";
+const std::string kSliceStage60 =
+    "    model: " + kFixtures + "/slice_probe_60.onnx\n    inputs: {obs: observation.policy}\n";
 
 // Steps with q = default + (k + 1) * 0.01 on every joint at step k; frame k's joint_pos is (k + 1) * 0.01.
 void StepWithRisingPose(PolicyRuntime& runtime, int steps) {
@@ -91,16 +96,16 @@ TEST(PolicyRuntimeTest, HistoryOldestFirstRollsOver) {
 }
 
 TEST(PolicyRuntimeTest, HistoryFirstFrameInitFillsEverySlot) {
-  PolicyRuntime runtime(LoadRuntime(
-      WriteProbeBundle(HistoryObservation("{length: 4, init: first_frame}"), kSliceStage60)));
+  PolicyRuntime runtime(
+      LoadRuntime(WriteProbeBundle(HistoryObservation("{length: 4, init: first_frame}"), kSliceStage60)));
   StepWithRisingPose(runtime, 1);
   const std::vector<float>& obs = runtime.observation(0);
   for (int p = 0; p < 4; ++p) EXPECT_NEAR(obs[p * 15 + 3], 0.01f, 1e-6) << "position " << p;
 }
 
 TEST(PolicyRuntimeTest, HistoryByTermKeepsEachTermContiguous) {
-  PolicyRuntime runtime(LoadRuntime(
-      WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
+  PolicyRuntime runtime(
+      LoadRuntime(WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
   StepWithRisingPose(runtime, 4);
   const std::vector<float>& obs = runtime.observation(0);
   // joint_pos history first (4 x 12, newest first), then the constants' history (4 x 3).
@@ -109,8 +114,8 @@ TEST(PolicyRuntimeTest, HistoryByTermKeepsEachTermContiguous) {
 }
 
 TEST(PolicyRuntimeTest, ResetClearsHistory) {
-  PolicyRuntime runtime(LoadRuntime(
-      WriteProbeBundle(HistoryObservation("{length: 4, init: zeros}"), kSliceStage60)));
+  PolicyRuntime runtime(
+      LoadRuntime(WriteProbeBundle(HistoryObservation("{length: 4, init: zeros}"), kSliceStage60)));
   StepWithRisingPose(runtime, 3);
   runtime.Reset();
   StepWithRisingPose(runtime, 1);
@@ -140,7 +145,8 @@ TEST(PolicyRuntimeTest, RecurrentStateIsCarriedAndZeroedOnReset) {
 
 TEST(PolicyRuntimeTest, UnboundRecurrentInputIsALoadError) {
   const std::string dir = WriteProbeBundle(
-      kRecurrentObservation, "    model: " + kFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
+      kRecurrentObservation,
+      "    model: " + kFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
   try {
     LoadRuntime(dir);
     FAIL() << "expected a ConfigError";
@@ -159,7 +165,8 @@ TEST(PolicyRuntimeTest, ObservationSizeDisagreeingWithGraphIsALoadError) {
   } catch (const common::ConfigError& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("policy.yaml"), std::string::npos) << message;
-    EXPECT_NE(message.find("observation 'policy' has 15 values but graph input 'obs'"), std::string::npos) << message;
+    EXPECT_NE(message.find("observation 'policy' has 15 values but graph input 'obs'"), std::string::npos)
+        << message;
     EXPECT_NE(message.find("expects 45"), std::string::npos) << message;
   }
 }
@@ -177,7 +184,8 @@ TEST(PolicyRuntimeTest, NonFiniteStateIsReportedAndCommandUntouched) {
 TEST(PolicyRuntimeTest, NonFiniteActionIsReported) {
   const std::string observation =
       "  - name: policy\n    terms:\n      - {type: base_ang_vel}\n      - {type: projected_gravity}\n"
-      "      - {type: command}\n      - {type: joint_pos}\n      - {type: joint_vel}\n      - {type: last_action}\n";
+      "      - {type: command}\n      - {type: joint_pos}\n      - {type: joint_vel}\n      - {type: "
+      "last_action}\n";
   PolicyRuntime runtime(LoadRuntime(WriteProbeBundle(
       observation, "    model: " + kFixtures + "/nan_probe.onnx\n    inputs: {obs: observation.policy}\n")));
   common::JointCommand command;
@@ -240,10 +248,12 @@ TEST(PolicyRuntimeTest, RobotLabReproducesGoldenVectors) {
     runtime.Reset();
     common::JointCommand command;
     ASSERT_EQ(runtime.Step(Standing(), {input[6], input[7], input[8]}, &command), StepStatus::kOk);
-    for (int i = 0; i < 45; ++i) EXPECT_NEAR(runtime.observation(0)[i], input[i], 1e-6) << name << " obs " << i;
+    for (int i = 0; i < 45; ++i)
+      EXPECT_NEAR(runtime.observation(0)[i], input[i], 1e-6) << name << " obs " << i;
     for (int i = 0; i < common::kNumJoints; ++i) {
       EXPECT_NEAR(runtime.last_action()[i], output[i], 1e-4) << name << " action " << i;
-      EXPECT_NEAR(command.q[i], b.default_pose[i] + b.action.scale[i] * output[i], 1e-4) << name << " joint " << i;
+      EXPECT_NEAR(command.q[i], b.default_pose[i] + b.action.scale[i] * output[i], 1e-4)
+          << name << " joint " << i;
     }
     ++checked;
   }
@@ -251,12 +261,12 @@ TEST(PolicyRuntimeTest, RobotLabReproducesGoldenVectors) {
 }
 
 TEST(PolicyRuntimeTest, StepAndResetDoNotAllocate) {
-  PolicyRuntime runtime(LoadRuntime(
-      WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
+  PolicyRuntime runtime(
+      LoadRuntime(WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
   PolicyRuntime robot_lab(LoadRuntime(kRobotLab));
   common::JointCommand command;
   common::RobotState state = Standing();
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   for (int k = 0; k < 100; ++k) {
     state.q[0] = 0.001 * k;
     runtime.Step(state, {0.5, 0.0, 0.1}, &command);

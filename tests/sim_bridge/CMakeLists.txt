@@ -8,6 +8,7 @@ burrow_add_test(sim_depth_camera_test SOURCES depth_camera_test.cc LIBS burrow_s
 burrow_add_test(sim_robot_test SOURCES sim_robot_test.cc LIBS burrow_sim LABELS integration)
 burrow_add_test(sim_remote_test SOURCES remote_test.cc LIBS burrow_sim burrow_drivers_input)
 # burrow-sim as a process over Cyclone DDS on loopback; the test plays the controller.
-burrow_add_test(sim_dds_bridge_test SOURCES dds_bridge_test.cc LIBS burrow_sim burrow_drivers_input
+burrow_add_test(sim_dds_bridge_test SOURCES dds_bridge_test.cc LIBS burrow_sim burrow_drivers_input ${OpenCV_LIBS}
   LABELS integration TIMEOUT 300)
+target_include_directories(sim_dds_bridge_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(sim_dds_bridge_test burrow-sim)

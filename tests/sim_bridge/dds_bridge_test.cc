@@ -1,5 +1,5 @@
 // burrow-sim as a process, over real Cyclone DDS on loopback: the test plays the controller.
-#include <unistd.h>
+#include "sim_bridge/dds_bridge.h"
 
 #include <chrono>
 #include <cmath>
@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
+#include <unistd.h>
 
 #include "common/robot_model.h"
 #include "drivers/dds/crc.h"
@@ -19,10 +21,9 @@
 #include "drivers/dds/participant.h"
 #include "drivers/dds/state_conversion.h"
 #include "drivers/input/go2_remote.h"
-#include "sim_bridge/dds_bridge.h"
+#include "shipped_scenarios.h"
 #include "sim_bridge/sim_messages.h"
 #include "sim_bridge/sim_robot.h"
-#include "shipped_scenarios.h"
 #include "tests/drivers/dds/peer_process.h"
 
 namespace burrow::sim {
@@ -91,7 +92,8 @@ class TopicSamples {
   }
   bool matched() const {
     dds_subscription_matched_status_t status{};
-    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK && status.current_count > 0;
+    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK &&
+           status.current_count > 0;
   }
 
  private:
@@ -109,15 +111,23 @@ class TestController {
         truth_(participant_, kTopicTruth, 1),
         depth_(participant_, kTopicDepth, 16) {}
 
-  // The next LowState newer than the last one returned; false after `timeout_s`.
+  // The next LowState newer than the last one returned; false after `timeout_s`. Like
+  // burrow-controller, re-sends the last answer while waiting: an answer written before
+  // discovery matched burrow-sim's reader is lost, and the LowState it answers is not new.
   bool NextState(dds::LowState* out, double timeout_s = kStartupTimeoutS) {
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto start = std::chrono::steady_clock::now();
+    const auto give_up = start + std::chrono::duration<double>(timeout_s);
+    auto resend = start + kResendPeriod;
     dds::Stamped<dds::LowState> sample;
-    while (std::chrono::steady_clock::now() < give_up) {
+    for (auto now = start; now < give_up; now = std::chrono::steady_clock::now()) {
       if (states_.ReadLatest(&sample) && sample.sequence != last_sequence_) {
         last_sequence_ = sample.sequence;
         *out = sample.msg;
         return true;
+      }
+      if (has_answer_ && now >= resend) {
+        writer_.Write(last_answer_);
+        resend = now + kResendPeriod;
       }
       std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
@@ -138,6 +148,8 @@ class TestController {
     message.reserve = tick;
     message.crc = dds::LowCmdCrc(message) ^ (corrupt_crc ? 1u : 0u);
     ASSERT_TRUE(writer_.Write(message));
+    last_answer_ = message;
+    has_answer_ = true;
   }
 
   // Waits until burrow-sim's truth and depth writers are matched, so nothing published from now on
@@ -163,6 +175,9 @@ class TestController {
   TopicSamples<GroundTruthMsg> truth_;
   TopicSamples<DepthImageMsg> depth_;
   std::uint64_t last_sequence_ = 0;
+  dds::LowCmd last_answer_{};
+  bool has_answer_ = false;
+  static constexpr std::chrono::milliseconds kResendPeriod{500};
 };
 
 const common::RobotModel& Go2() {
@@ -185,7 +200,7 @@ common::JointCommand StandCommand(double thigh_offset = 0.0) {
 }
 
 struct LockstepRun {
-  std::vector<std::uint32_t> ticks;  // of every LowState answered or seen last
+  std::vector<std::uint32_t> ticks;                    // of every LowState answered or seen last
   std::uint64_t state_hash = 14695981039346656037ull;  // FNV-1a over the LowState C images
   std::string json;
   int exit_code = -1;
@@ -193,18 +208,21 @@ struct LockstepRun {
 
 // Runs burrow-sim in lockstep for `duration_s` and answers every LowState with command(tick).
 // `before_answer` may do something first (send a bad command, check the state).
-LockstepRun RunLockstep(const std::string& scenario, std::uint32_t domain, double duration_s,
-                        const std::vector<std::string>& extra_args,
-                        const std::function<common::JointCommand(std::uint32_t tick)>& command,
-                        const std::function<void(TestController&, const dds::LowState&)>& before_answer = {}) {
+LockstepRun RunLockstep(
+    const std::string& scenario, std::uint32_t domain, double duration_s,
+    const std::vector<std::string>& extra_args,
+    const std::function<common::JointCommand(std::uint32_t tick)>& command,
+    const std::function<void(TestController&, const dds::LowState&)>& before_answer = {}) {
   TestController controller(domain);
-  std::vector<std::string> args{"--scenario", scenario,   "--mode", "lockstep", "--domain", std::to_string(domain),
+  std::vector<std::string> args{"--scenario", scenario,
+                                "--mode",     "lockstep",
+                                "--domain",   std::to_string(domain),
                                 "--duration", std::to_string(duration_s)};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   PeerProcess sim(kSimPath, args);
   LockstepRun run;
   const auto last_tick = static_cast<std::uint32_t>(std::lround(duration_s * 1000.0));
-  dds::LowState state;
+  dds::LowState state{};
   while (controller.NextState(&state)) {
     run.ticks.push_back(state.tick);
     std::uint8_t image[dds::kLowStateImageSize];
@@ -214,7 +232,11 @@ LockstepRun RunLockstep(const std::string& scenario, std::uint32_t domain, doubl
     if (before_answer) before_answer(controller, state);
     controller.Answer(command(state.tick), state.tick);
   }
-  EXPECT_EQ(state.tick, last_tick) << "the last LowState did not arrive";
+  // Otherwise burrow-sim still waits for an answer: leave it to PeerProcess to kill.
+  if (state.tick != last_tick) {
+    ADD_FAILURE() << "the LowState of tick " << last_tick << " did not arrive (last: " << state.tick << ")";
+    return run;
+  }
   std::string output;
   run.exit_code = sim.Wait(&output);
   run.json = LastLine(output);
@@ -229,8 +251,10 @@ std::vector<std::uint32_t> EveryPeriod(std::uint32_t last_tick, std::uint32_t pe
 
 // A scenario file in the build tree (robot description by absolute path).
 std::string WriteScenario(const std::string& name, const std::string& body) {
-  const std::string path = std::string(BURROW_BINARY_DIR) + "/tests/" + name + "_" + std::to_string(getpid()) + ".yaml";
-  std::ofstream(path) << "robot:\n  description: " BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml\n" << body;
+  const std::string path =
+      std::string(BURROW_BINARY_DIR) + "/tests/" + name + "_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "robot:\n  description: " BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml\n"
+                      << body;
   return path;
 }
 
@@ -239,7 +263,7 @@ TEST(BurrowSim, RealtimePublishesLowStateWithValidCrcAtTheStateRate) {
   TestController controller(domain);
   PeerProcess sim(kSimPath, {"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--mode", "realtime",
                              "--domain", std::to_string(domain), "--duration", "3"});
-  dds::LowState state;
+  dds::LowState state{};
   ASSERT_TRUE(controller.NextState(&state));
   const std::uint32_t first_tick = state.tick;
   const std::uint64_t first_accepted = controller.state_counters().accepted;
@@ -344,6 +368,7 @@ TEST(BurrowSim, SummaryLineHasEveryFieldWithPlausibleValues) {
   EXPECT_EQ(JsonField(run.json, "failure"), "null");
   EXPECT_GT(JsonNumber(run.json, "base_height_m"), 0.28);
   EXPECT_LT(JsonNumber(run.json, "tilt_rad"), 0.05);
+  std::printf("summary: %s\n", run.json.c_str());
 }
 
 TEST(BurrowSim, BadScenarioExitsOneNamingFileAndKey) {
@@ -362,7 +387,7 @@ TEST(BurrowSim, StandPoseCommandOverDdsKeepsTheRobotUp) {
   TestController controller(domain);
   PeerProcess sim(kSimPath, {"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--domain",
                              std::to_string(domain), "--duration", "5"});
-  dds::LowState state;
+  dds::LowState state{};
   GroundTruthMsg truth{};
   double min_height = 1e9;
   while (controller.NextState(&state)) {
@@ -373,6 +398,7 @@ TEST(BurrowSim, StandPoseCommandOverDdsKeepsTheRobotUp) {
     if (state.tick >= 5000) break;
     controller.Answer(StandCommand(), state.tick);
   }
+  ASSERT_EQ(state.tick, 5000u) << "the last LowState did not arrive";
   std::string output;
   ASSERT_EQ(sim.Wait(&output), 0) << output;
   controller.truth().Take([&](const GroundTruthMsg& t) { truth = t; });
@@ -406,7 +432,7 @@ TEST(BurrowSim, ScriptedRemoteReachesLowStateAndWirelessController) {
   TestController controller(domain);
   dds::LatestReader<dds::WirelessController> remote(controller.participant(), dds::kTopicWirelessController);
   PeerProcess sim(kSimPath, {"--scenario", path, "--domain", std::to_string(domain), "--duration", "0.5"});
-  dds::LowState state;
+  dds::LowState state{};
   int checked = 0;
   while (controller.NextState(&state)) {
     drivers::input::GamepadState pad;
@@ -428,6 +454,7 @@ TEST(BurrowSim, ScriptedRemoteReachesLowStateAndWirelessController) {
     if (state.tick >= 500) break;
     controller.Answer(StandCommand(), state.tick);
   }
+  ASSERT_EQ(state.tick, 500u) << "the last LowState did not arrive";
   std::string output;
   ASSERT_EQ(sim.Wait(&output), 0) << output;
   EXPECT_EQ(checked, 26);
@@ -451,7 +478,8 @@ TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
   const DepthIntrinsics& k = local.camera()->intrinsics();
 
   TestController controller(domain);
-  PeerProcess sim(kSimPath, {"--scenario", scenario, "--domain", std::to_string(domain), "--duration", "0.3"});
+  PeerProcess sim(kSimPath,
+                  {"--scenario", scenario, "--domain", std::to_string(domain), "--duration", "0.3"});
   std::vector<DepthImageMsg> frames;
   std::vector<std::vector<std::uint16_t>> data;
   const auto collect = [&](const DepthImageMsg& frame) {
@@ -460,7 +488,7 @@ TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
     frames.push_back(frame);
     data.emplace_back(frame.data._buffer, frame.data._buffer + frame.data._length);
   };
-  dds::LowState state;
+  dds::LowState state{};
   bool first = true;
   while (controller.NextState(&state)) {
     if (first) {
@@ -476,6 +504,7 @@ TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
     if (state.tick >= 300) break;
     controller.Answer(StandCommand(), state.tick);
   }
+  ASSERT_EQ(state.tick, 300u) << "the last LowState did not arrive";
   std::string output;
   ASSERT_EQ(sim.Wait(&output), 0) << output;
   controller.depth().Take(collect);
@@ -495,6 +524,34 @@ TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
   }
   EXPECT_EQ(data[0], expected);  // bit-identical to the in-process render of the same instant
   EXPECT_EQ(JsonNumber(LastLine(output), "depth_frames"), 4.0);
+}
+
+TEST(BurrowSim, RecordWritesAnMp4OfTheColourisedDepthViewAtTheCameraRate) {
+  const std::string path =
+      std::string(BURROW_BINARY_DIR) + "/tests/record_" + std::to_string(getpid()) + ".mp4";
+  PeerProcess sim(kSimPath,
+                  {"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--mode", "realtime", "--domain",
+                   std::to_string(UniqueDomain(14)), "--duration", "0.55", "--record", path});
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  EXPECT_EQ(JsonNumber(LastLine(output), "recorded_frames"), 6.0);  // t = 0, 0.1, ..., 0.5 s
+  cv::VideoCapture video(path);
+  ASSERT_TRUE(video.isOpened()) << path;
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_WIDTH), 424.0);
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_HEIGHT), 240.0);
+  EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 10.0, 1e-6);
+  int frames = 0;
+  cv::Mat frame;
+  while (video.read(frame)) {
+    // The floor fills the lower image (coloured), the sky above the horizon reads no depth (black).
+    const cv::Vec3b floor = frame.at<cv::Vec3b>(frame.rows - 5, frame.cols / 2);
+    const cv::Vec3b sky = frame.at<cv::Vec3b>(2, frame.cols / 2);
+    EXPECT_GT(floor[0] + floor[1] + floor[2], 90) << frames;  // TURBO's near end is dark red
+    EXPECT_LT(sky[0] + sky[1] + sky[2], 30) << frames;
+    ++frames;
+  }
+  EXPECT_EQ(frames, 6);
+  std::remove(path.c_str());
 }
 
 }  // namespace

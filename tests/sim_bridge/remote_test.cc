@@ -9,14 +9,15 @@ namespace burrow::sim {
 namespace {
 
 Scenario WithRemote(const std::string& remote) {
-  return Scenario::FromString(
-      "robot:\n  description: " BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml\nworld:\n  type: flat\nremote:\n" +
-          remote,
-      "remote.yaml");
+  return Scenario::FromString("robot:\n  description: " BURROW_SOURCE_DIR
+                              "/config/robots/go2/robot.yaml\nworld:\n  type: flat\nremote:\n" +
+                                  remote,
+                              "remote.yaml");
 }
 
 TEST(RemoteScript, HoldsEachKeyframeUntilTheNextAndReadsZeroBeforeTheFirst) {
-  const Scenario scenario = WithRemote("  - {t: 1.0, ly: 0.5, buttons: [start, r1]}\n  - {t: 2.5, rx: -1.0}\n");
+  const Scenario scenario =
+      WithRemote("  - {t: 1.0, ly: 0.5, buttons: [start, r1]}\n  - {t: 2.5, rx: -1.0}\n");
   const RemoteScript script(scenario.remote);
   ASSERT_TRUE(script.active());
   EXPECT_EQ(script.At(0.99).ly, 0.0f);
@@ -45,8 +46,8 @@ TEST(RemoteScript, EncodingDecodesBackThroughTheControllersDecoders) {
   EXPECT_EQ(pad.ry, frame.ry);
   EXPECT_EQ(pad.buttons, frame.buttons);
   // Layout facts (notes go2_dds_interface.md §1.6): buttons little-endian at 2..3, L2 float at 16.
-  EXPECT_EQ(bytes[2], 0x20);  // L2 is bit 5
-  EXPECT_EQ(bytes[3], 0x80);  // left is bit 15
+  EXPECT_EQ(bytes[2], 0x20);       // L2 is bit 5
+  EXPECT_EQ(bytes[3], 0x80);       // left is bit 15
   EXPECT_EQ(bytes[16 + 3], 0x3F);  // 1.0f = 0x3F800000, little-endian
   EXPECT_EQ(bytes[16 + 2], 0x80);
 

@@ -21,7 +21,7 @@
 
 #include "policy/engine/model.h"
 #include "policy/engine/session.h"
-#include "tools/burrow_infer/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy::engine {
 namespace {
@@ -180,13 +180,16 @@ int Bench(const std::string& model_path, int iterations, bool as_json) {
   const int warmup = std::max(10, iterations / 10);
   for (int i = 0; i < warmup; ++i) session.Run();
   std::vector<double> micros(iterations);
-  const long allocations = CountAllocations([&] {
+  long allocations = 0;
+  {
+    burrow::tools::AllocationCounter counter;
     for (int i = 0; i < iterations; ++i) {
       const auto start = std::chrono::steady_clock::now();
       session.Run();
       micros[i] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     }
-  });
+    allocations = counter.count();
+  }
   std::sort(micros.begin(), micros.end());
   auto percentile = [&](double p) { return micros[static_cast<size_t>(p * (iterations - 1) + 0.5)]; };
   const double per_run = static_cast<double>(allocations) / iterations;

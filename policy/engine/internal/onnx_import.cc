@@ -140,6 +140,8 @@ class Importer {
   int NewRuntime(const std::string& name, Dims dims);
   int NewAlias(const std::string& name, Dims dims, int source);
   int64_t CheckedCount(const Dims& dims) const;
+  int64_t CheckedDim(int64_t value, const char* what) const;
+  void AddMacs(const Dims& factors);
   int ValueFromTensor(const onnx::TensorProto& t, const std::string& name);
   int Lookup(const std::string& name);
 
@@ -226,6 +228,23 @@ int64_t Importer::CheckedCount(const Dims& dims) const {
   }
   if (n > kMaxElements) Fail("tensor of shape " + DimsToString(dims) + " is too large");
   return n;
+}
+
+// A size-like attribute (pad, stride, dilation, dimension) small enough that sums and products of
+// a few of them cannot overflow.
+int64_t Importer::CheckedDim(int64_t value, const char* what) const {
+  if (value < 0 || value > kMaxElements)
+    Fail(std::string(what) + " " + std::to_string(value) + " is out of range");
+  return value;
+}
+
+// MACs for inspect; saturates instead of overflowing on absurd (but valid) shapes.
+void Importer::AddMacs(const Dims& factors) {
+  double product = 1.0;
+  for (int64_t f : factors) product *= static_cast<double>(f);
+  const double limit = static_cast<double>(std::numeric_limits<int64_t>::max() / 2);
+  macs_ = product + static_cast<double>(macs_) >= limit ? static_cast<int64_t>(limit)
+                                                        : macs_ + static_cast<int64_t>(product);
 }
 
 int Importer::CheckedAdd(Value v) {
@@ -611,8 +630,7 @@ void Importer::Reshape() {
     }
     if (d < 0) Fail("shape " + DimsToString(shape) + " has a negative dimension");
     out[i] = d;
-    known *= d;
-    CheckedCount({known});
+    known = CheckedCount({known, d});
   }
   const int64_t total = NumElements(in);
   if (infer >= 0) {
@@ -730,8 +748,11 @@ void Importer::Slice() {
     const int64_t axis = NormalizeAxis(axes[i], rank);
     if (seen[axis]) Fail("axis " + std::to_string(axis) + " sliced twice");
     seen[axis] = true;
-    const int64_t d = in[axis], step = steps[i];
-    if (step == 0) Fail("slice step 0");
+    const int64_t d = in[axis];
+    if (steps[i] == 0) Fail("slice step 0");
+    // A step longer than the dimension takes at most one element; clamping it keeps the
+    // arithmetic below from overflowing without changing the result.
+    const int64_t step = std::max(-(d + 1), std::min(steps[i], d + 1));
     // Clamp as ONNX specifies; INT64_MAX / INT64_MIN ends mean "to the end".
     int64_t s = starts[i], e = ends[i];
     if (s < 0) s = std::max<int64_t>(s, -d) + d;
@@ -814,6 +835,7 @@ void Importer::Concat() {
     out[axis] += d[axis];
     parts.push_back(id);
   }
+  CheckedCount(out);
   const Dims out_strides = ContiguousStrides(out);
   std::vector<StridedCopy> copies;
   int64_t at = 0;
@@ -871,7 +893,10 @@ void Importer::Expand() {
   RequireOutputs(1);
   const int x = Input(0);
   const Dims in = V(x).dims;
-  const Dims out = BroadcastDims(in, ConstInts(Input(1), "shape"));
+  Dims shape = ConstInts(Input(1), "shape");
+  for (int64_t& d : shape) d = CheckedDim(d, "shape");
+  const Dims out = BroadcastDims(in, shape);
+  CheckedCount(out);
   const Broadcast bc = MakeBroadcast(out, in, in);
   StridedCopy c;
   c.src = x;
@@ -906,9 +931,10 @@ void Importer::Pad() {
   for (size_t i = 0; i < axes.size(); ++i) {
     const int64_t lo = pads[i], hi = pads[i + axes.size()];
     if (lo < 0 || hi < 0) Fail("negative pads are not supported");
-    begin[axes[i]] = lo;
-    out[axes[i]] = in[axes[i]] + lo + hi;
+    begin[axes[i]] = CheckedDim(lo, "pad");
+    out[axes[i]] = in[axes[i]] + lo + CheckedDim(hi, "pad");
   }
+  CheckedCount(out);
   const Dims out_strides = ContiguousStrides(out);
   StridedCopy c;
   c.src = x;
@@ -1192,7 +1218,7 @@ void Importer::Gemm() {
     step.bias = NewConst(V(c).name + ":bias", {n}, std::move(bias));
   }
   step.outputs = {NewRuntime(OutName(0), {m, n})};
-  macs_ += m * n * k;
+  AddMacs({m, n, k});
   Emit(step);
   Bind(0, step.outputs[0]);
 }
@@ -1214,7 +1240,7 @@ void Importer::MatMul() {
   Dims out = batch;
   if (!a_vector) out.push_back(m);
   if (!b_vector) out.push_back(n);
-  macs_ += NumElements(batch) * m * n * k;
+  AddMacs({NumElements(batch), m, n, k});
 
   Step step;
   step.m = m;
@@ -1299,9 +1325,11 @@ void Importer::Conv() {
   }
   for (int64_t v : {win.stride_h, win.stride_w, win.dilation_h, win.dilation_w, win.groups}) {
     if (v < 1) Fail("strides, dilations and group must be positive");
+    CheckedDim(v, "stride, dilation or group");
   }
   for (int64_t v : {win.pad_top, win.pad_left, win.pad_bottom, win.pad_right}) {
     if (v < 0) Fail("negative pads are not supported");
+    CheckedDim(v, "pad");
   }
   if (win.channels % groups || win.out_channels % groups || wd[1] * groups != win.channels) {
     Fail("group=" + std::to_string(groups) + " does not fit " + std::to_string(win.channels) + " input and " +
@@ -1335,7 +1363,7 @@ void Importer::Conv() {
   step.outputs = {NewRuntime(OutName(0), out)};
   const int64_t scratch = ScratchFloats(step);
   if (scratch > 0) step.scratch = NewRuntime(OutName(0) + ":im2col", {scratch});
-  macs_ += NumElements(out) * wd[1] * win.kernel_h * win.kernel_w;
+  AddMacs({NumElements(out), wd[1], win.kernel_h, win.kernel_w});
   Emit(step);
   Bind(0, step.outputs[0]);
 }
@@ -1437,9 +1465,11 @@ void Importer::Pool() {
   }
   for (int64_t v : {win.kernel_h, win.kernel_w, win.stride_h, win.stride_w, win.dilation_h, win.dilation_w}) {
     if (v < 1) Fail("kernel_shape, strides and dilations must be positive");
+    CheckedDim(v, "kernel, stride or dilation");
   }
   for (int64_t v : {win.pad_top, win.pad_left, win.pad_bottom, win.pad_right}) {
     if (v < 0) Fail("negative pads are not supported");
+    CheckedDim(v, "pad");
   }
   auto out_size = [&](int64_t size, int64_t pad_begin, int64_t pad_end, int64_t k, int64_t s, int64_t d) {
     const int64_t span = d * (k - 1) + 1;
@@ -1618,7 +1648,7 @@ void Importer::Recurrent() {
         HasOutput(i) ? NewRuntime(OutName(i), i == 0 ? Dims{seq, 1, batch, hidden} : state_dims) : -1);
   }
   step.scratch = NewRuntime(OutName(0) + ":scratch", {ScratchFloats(step)});
-  macs_ += seq * batch * gates * hidden * (input + hidden);
+  AddMacs({seq, batch, gates, hidden, input + hidden});
   Emit(step);
   for (int i = 0; i < outputs; ++i) Bind(i, step.outputs[i]);
 }

@@ -2,7 +2,8 @@
 //   publish-lowstate D N RATE_HZ CORRUPT_EVERY   publish N LowState (tick 1..N, valid CRC; every
 //                                                CORRUPT_EVERY-th with a wrong CRC, 0 = none)
 //   receive-lowcmd D SECONDS                     receive LowCmd; print the reader counters
-//   publish-lowcmd D SECONDS                     publish idle LowCmd at 500 Hz (a "second controller")
+//   publish-lowcmd D SECONDS [bad-crc]           publish idle LowCmd at 500 Hz (a "second controller"),
+//                                                optionally with a corrupted CRC (a rogue writer)
 //   pong D SECONDS                               answer each LowCmd with a LowState: tick = the
 //                                                command's reserve, sn = its sn (the sender's send
 //                                                time), version = this process's receive time
@@ -109,14 +110,16 @@ int ReceiveLowCmd(const PeerParticipant& p, double seconds) {
   return 0;
 }
 
-int PublishLowCmd(const PeerParticipant& p, double seconds) {
+int PublishLowCmd(const PeerParticipant& p, double seconds, bool bad_crc) {
   if (p.burrow() == nullptr) return 2;
   dds::LowCmdWriter writer(*p.burrow());
   dds::LowCmdBuilder builder;
+  dds::LowCmd message = builder.Build();
+  if (bad_crc) message.crc ^= 0x1u;  // a rogue writer whose frames a robot must drop
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   auto next = Clock::now();
   while (Clock::now() < end) {
-    writer.Write(builder.Build());
+    writer.Write(message);
     next += std::chrono::milliseconds(2);
     std::this_thread::sleep_until(next);
   }
@@ -177,7 +180,9 @@ int main(int argc, char** argv) {
                              std::strtod(argv[4], nullptr), static_cast<std::uint32_t>(std::strtoul(argv[5], nullptr, 10)));
     }
     if (mode == "receive-lowcmd" && argc == 4) return ReceiveLowCmd(participant, std::strtod(argv[3], nullptr));
-    if (mode == "publish-lowcmd" && argc == 4) return PublishLowCmd(participant, std::strtod(argv[3], nullptr));
+    if (mode == "publish-lowcmd" && (argc == 4 || (argc == 5 && std::string(argv[4]) == "bad-crc"))) {
+      return PublishLowCmd(participant, std::strtod(argv[3], nullptr), argc == 5);
+    }
     if (mode == "pong" && argc == 4) return RunPong(participant, std::strtod(argv[3], nullptr));
   } catch (const dds::DdsError& e) {
     std::fprintf(stderr, "dds_loopback_peer: %s\n", e.what());

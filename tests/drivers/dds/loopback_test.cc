@@ -150,9 +150,13 @@ TEST(LoopbackTest, LowCmdReachesPeerWithCrcVerifiedAndCorruptionDetected) {
                         &received, &accepted, &crc_failures, &invalid, &last_q0),
             5)
       << output;
-  // Reliable writer to a best-effort reader on loopback: nothing should be lost.
-  EXPECT_EQ(received, static_cast<unsigned long long>(kCommands)) << output;
-  EXPECT_EQ(crc_failures, static_cast<unsigned long long>(kCommands / kCorruptEvery - 1)) << output;
+  // The peer's reader keeps only the newest sample (KEEP_LAST 1, like the robot's), so under CPU
+  // load a sample can be overwritten before the listener takes it; every one that is taken is
+  // accounted for, and the newest one always arrives.
+  EXPECT_GE(received, static_cast<unsigned long long>(kCommands * 9 / 10)) << output;
+  EXPECT_LE(received, static_cast<unsigned long long>(kCommands)) << output;
+  EXPECT_GE(crc_failures, 1u) << output;
+  EXPECT_LE(crc_failures, static_cast<unsigned long long>(kCommands / kCorruptEvery - 1)) << output;
   EXPECT_EQ(accepted + crc_failures, received) << output;
   EXPECT_EQ(invalid, 0u) << output;
   EXPECT_FLOAT_EQ(last_q0, 0.001f * kCommands);

@@ -8,18 +8,25 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "common/domain_lease.h"
 
 extern char** environ;
 
 namespace burrow::drivers::dds::testing {
 
-// Domain ids 0 and 1 are the robot's and unitree_mujoco's; parallel ctest runs get distinct ids
-// from their pids (Cyclone's default port mapping allows ids up to 232).
+// A DDS domain id no other process holds while this one runs (common::DomainLease), one per
+// `salt`, so parallel ctest processes never see each other's participants.
 inline std::uint32_t UniqueDomain(std::uint32_t salt) {
-  return 10 + (static_cast<std::uint32_t>(getpid()) * 31u + salt * 7u) % 200u;
+  static std::map<std::uint32_t, std::unique_ptr<common::DomainLease>> leases;
+  std::unique_ptr<common::DomainLease>& lease = leases[salt];
+  if (!lease) lease = std::make_unique<common::DomainLease>();
+  return lease->id();
 }
 
 // Runs `program args...` with `extra_env` added; its stdout (and stderr if `with_stderr`) is
@@ -63,6 +70,12 @@ class PeerProcess {
     }
     if (out_fd_ >= 0) close(out_fd_);
   }
+
+  // Sends `signal` to the child (e.g. SIGTERM for a clean stop).
+  void Signal(int signal) {
+    if (pid_ > 0) kill(pid_, signal);
+  }
+  pid_t pid() const { return pid_; }
 
   // Waits for exit; returns the exit code (-1 if killed by a signal) and fills `output`.
   int Wait(std::string* output) {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::input {
 namespace {
@@ -208,9 +208,9 @@ TEST(CommandShaperTest, ShapeDoesNotAllocate) {
   c.max_accel_vx = 1.0;
   CommandShaper shaper(c);
   common::VelocityCommand cmd;
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) {
-    shaper.Shape(Pad(0.1f * (i % 10), 1.0f, 0.0f, i * 20 * kMs, kDeadmanButton), i * 20 * kMs, 0.01 * i,
+    shaper.Shape(Pad(0.1f * (i % 10), 1.0f, 0.0f, kMs * 20 * i, kDeadmanButton), kMs * 20 * i, 0.01 * i,
                  &cmd);
   }
   shaper.Shape(Pad(0.0f, 1.0f, 0.0f, 0), 10000 * kMs, 0.0, &cmd);  // stale path

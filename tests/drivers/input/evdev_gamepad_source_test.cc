@@ -24,7 +24,7 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::input {
 namespace {
@@ -136,7 +136,7 @@ TEST(EvdevGamepadSourceTest, EventsReachReadAndHeartbeatsKeepThemFresh) {
   EXPECT_TRUE(s.active);
   EXPECT_EQ(s.buttons, kButtonR1);
 
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) source.Read(&s);
   EXPECT_EQ(counter.count(), 0);
 }
@@ -172,7 +172,7 @@ TEST(EvdevGamepadSourceTest, SilentPadWithDeflectedStickGoesInactiveUntilEventsR
   // Out of range: the device stays open but nothing arrives.
   s = WaitFor(source, [](const GamepadState& g) { return !g.active; });
   EXPECT_GE(s.receive_ns - deflected_at,
-            static_cast<std::int64_t>(0.2e9) - EvdevGamepadSource::kHeartbeatMs * 1000000);
+            static_cast<std::int64_t>(0.2e9) - std::int64_t{EvdevGamepadSource::kHeartbeatMs} * 1000000);
   EXPECT_EQ(source.disconnects(), 0u);
   Send(pad, {Ev(EV_ABS, ABS_Y, -29000)});
   s = WaitFor(source, [](const GamepadState& g) { return g.active; });

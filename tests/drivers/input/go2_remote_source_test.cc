@@ -11,7 +11,7 @@
 #include "drivers/dds/latest_reader.h"
 #include "drivers/input/go2_remote.h"
 #include "tests/drivers/dds/peer_process.h"
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::input {
 namespace {
@@ -21,8 +21,9 @@ using Clock = std::chrono::steady_clock;
 template <typename Writer>
 void WaitForReader(const Writer& writer) {
   const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while (writer.matched_readers() == 0 && Clock::now() < deadline)
+  while (writer.matched_readers() == 0 && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   ASSERT_GT(writer.matched_readers(), 0u) << "no reader matched on loopback";
 }
 
@@ -76,7 +77,7 @@ TEST(Go2RemoteSourceTest, DeliversWirelessControllerSamples) {
   EXPECT_FLOAT_EQ(s.ly, -1.0f);
   EXPECT_EQ(s.sequence, 2u);
 
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) source.Read(&s);
   EXPECT_EQ(counter.count(), 0);
 }

@@ -15,8 +15,9 @@ namespace {
 void PutFloat(std::uint8_t (&bytes)[kWirelessRemoteBytes], int offset, float value) {
   std::uint32_t bits;
   std::memcpy(&bits, &value, sizeof(bits));
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     bytes[offset + i] = static_cast<std::uint8_t>(bits >> (8 * i));  // little-endian
+  }
 }
 
 struct Remote {

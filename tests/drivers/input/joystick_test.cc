@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::input {
 namespace {
@@ -79,10 +79,10 @@ TEST(JoystickTest, PressHeldAcrossADropoutFiresAgainOnlyAfterItReturns) {
 TEST(JoystickTest, UpdateDoesNotAllocate) {
   FakeSource source;
   Joystick joystick(source, Config());
-  testing::AllocationCounter counter;
+  tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) {
-    source.state = Pad(0.5f, i % 2 ? kDeadmanButton : (kButtonL2 | kButtonB), i * 20 * kMs);
-    joystick.Update(i * 20 * kMs, 0.0);
+    source.state = Pad(0.5f, i % 2 ? kDeadmanButton : (kButtonL2 | kButtonB), kMs * 20 * i);
+    joystick.Update(kMs * 20 * i, 0.0);
   }
   EXPECT_EQ(counter.count(), 0);
 }

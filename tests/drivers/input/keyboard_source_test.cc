@@ -35,8 +35,9 @@ GamepadState WaitFor(const GamepadSource& source, const std::function<bool(const
 class KeyboardSourceTest : public ::testing::Test {
  protected:
   KeyboardSourceTest() {
-    if (openpty(&master_, &slave_, nullptr, nullptr, nullptr) != 0)
+    if (openpty(&master_, &slave_, nullptr, nullptr, nullptr) != 0) {
       throw std::runtime_error("openpty failed");
+    }
   }
   ~KeyboardSourceTest() override {
     if (master_ >= 0) close(master_);

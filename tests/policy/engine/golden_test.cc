@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
+#include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -13,7 +16,7 @@
 
 #include "policy/engine/model.h"
 #include "policy/engine/session.h"
-#include "tools/burrow_infer/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy::engine {
 namespace {
@@ -29,6 +32,7 @@ struct GoldenCase {
 
 // 1e-5 / 1e-5 everywhere: float32 kernels against float64 references.
 constexpr GoldenCase kCases[] = {
+    {"trivial_add", 1e-5, 1e-5},
     {"gemm_odd", 1e-5, 1e-5},
     {"gemm_rows", 1e-5, 1e-5},
     {"matmul_add_3d", 1e-5, 1e-5},
@@ -151,17 +155,51 @@ TEST_P(GoldenTest, MatchesPyTorch) {
   EXPECT_EQ(first, outputs);
 
   // And allocation-free.
-  ASSERT_TRUE(AllocationCounterWorks());
-  EXPECT_EQ(CountAllocations([&] {
-              for (int i = 0; i < 10; ++i) session.Run();
-            }),
-            0);
+  ASSERT_TRUE(tools::AllocationCounter::Works());
+  tools::AllocationCounter counter;
+  for (int i = 0; i < 10; ++i) session.Run();
+  EXPECT_EQ(counter.count(), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Engine, GoldenTest, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<GoldenCase>& info) {
                            return std::string(info.param.name);
                          });
+
+// The loader fuzz test's mutations, on graphs as torch exports them (shape arithmetic to fold,
+// GRU, Pad, Expand): every mutant is a LoadError or a model that runs.
+TEST(GoldenModelsMutated, AreRejectedOrRun) {
+  std::mt19937 rng(4);
+  for (const char* name : {"shape_arithmetic", "expand", "normalize", "avgpool2d_include_pad", "gru_multistep",
+                           "family_e_history_actor"}) {
+    std::ifstream file(kGoldenDir + name + ".onnx", std::ios::binary);
+    ASSERT_TRUE(file) << name;
+    const std::string original((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    for (int iteration = 0; iteration < 300; ++iteration) {
+      std::string bytes = original;
+      for (int e = 0; e < 1 + static_cast<int>(rng() % 4); ++e) {
+        bytes[rng() % bytes.size()] = static_cast<char>(rng());
+      }
+      std::unique_ptr<Model> model;
+      try {
+        model = std::make_unique<Model>(Model::FromBytes(bytes));
+      } catch (const LoadError&) {
+        continue;
+      }
+      Session session(*model);
+      std::vector<std::vector<float>> buffers;
+      for (const TensorInfo& info : model->inputs()) {
+        buffers.emplace_back(info.size, 0.25f);
+        session.BindInput(info.name, {buffers.back().data(), buffers.back().size()});
+      }
+      for (const TensorInfo& info : model->outputs()) {
+        buffers.emplace_back(info.size, 0.0f);
+        session.BindOutput(info.name, {buffers.back().data(), buffers.back().size()});
+      }
+      EXPECT_EQ(session.Run(), RunStatus::kOk) << name;
+    }
+  }
+}
 
 // rl_sar policies: exported from TorchScript at test time, compared against vectors computed
 // independently from the published weights (golden_vectors.json, |diff| < 1e-4 expected).

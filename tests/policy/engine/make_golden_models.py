@@ -105,6 +105,8 @@ def r(*shape, seed=1, scale=1.0):
 
 
 def op_cases(w):
+    # Also the benchmarks' measure of a runtime's per-call overhead.
+    w.torch_case("trivial_add", Lambda(lambda m, x: x + 1.0), [r(1, 1)], ["x"], ["y"])
     w.torch_case("gemm_odd", nn.Linear(13, 7), [r(1, 13)], ["x"], ["y"], opset=11)
     w.torch_case("gemm_rows", nn.Linear(9, 5), [r(3, 9)], ["x"], ["y"])
     w.torch_case("matmul_add_3d", nn.Linear(5, 6), [r(1, 3, 5)], ["x"], ["y"], opset=17)
@@ -258,7 +260,8 @@ class HistoryActor(nn.Module):
 
     def forward(self, history):
         latent = self.encoder(history.transpose(1, 2))
-        return self.actor(torch.cat([history[:, -1], latent], dim=1))
+        # The newest frame by slicing (not indexing), which OpenCV dnn can import for the benchmark.
+        return self.actor(torch.cat([history[:, -1:].flatten(1), latent], dim=1))
 
 
 def family_cases(w):

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/policy/engine/test_models.h"
-#include "tools/burrow_infer/allocation_counter.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy::engine {
 namespace {
@@ -116,11 +116,10 @@ TEST(Session, RunDoesNotAllocate) {
   Buffers b = BindAll(model, session);
   ASSERT_EQ(session.Run(), RunStatus::kOk);  // warm-up outside the window
   // The counter itself must see allocations, or a zero below would prove nothing.
-  ASSERT_TRUE(AllocationCounterWorks());
-  const long allocations = CountAllocations([&] {
-    for (int i = 0; i < 100; ++i) session.Run();
-  });
-  EXPECT_EQ(allocations, 0);
+  ASSERT_TRUE(tools::AllocationCounter::Works());
+  tools::AllocationCounter counter;
+  for (int i = 0; i < 100; ++i) session.Run();
+  EXPECT_EQ(counter.count(), 0);
 }
 
 }  // namespace

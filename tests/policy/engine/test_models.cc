@@ -189,9 +189,25 @@ std::string KitchenSinkModel() {
   g.Node("MatMul", {"features", "head_w"}, {"head_mm"}, "head");
   g.Node("Add", {"head_mm", "head_b"}, {"head_add"}, "head_bias");
   g.Node("Tanh", {"head_add"}, {"y"}, "head_tanh");
+  // Shape arithmetic folded at load, Pad and Expand: rows [3,5] -> pad to [3,8] -> flatten via a
+  // computed shape -> expand to [2,24].
+  g.IntInitializer("pads", {0, 1, 0, 2});
+  g.Node("Pad", {"rows", "pads"}, {"padded"}, "pad");
+  g.Node("Shape", {"padded"}, {"padded_shape"}, "shape");
+  g.IntInitializer("zero", {0});
+  g.Node("Gather", {"padded_shape", "zero"}, {"padded_rows"}, "gather");
+  g.Node("Div", {"padded_rows", "padded_rows"}, {"one"}, "div");  // integer arithmetic: [1]
+  g.IntInitializer("minus_one", {-1});
+  auto& target = g.Node("Concat", {"one", "minus_one"}, {"flat_target"}, "target");
+  SetInt(target, "axis", 0);
+  g.Node("Reshape", {"padded", "flat_target"}, {"padded_flat"}, "padded_flat");
+  g.IntInitializer("expand_shape", {2, 24});
+  g.Node("Expand", {"padded_flat", "expand_shape"}, {"expanded"}, "expand");
+
   g.Output("y");
   g.Output("gru_h");
   g.Output("lstm_c");
+  g.Output("expanded");
   return g.Bytes();
 }
 

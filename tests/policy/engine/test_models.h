@@ -42,8 +42,9 @@ std::string TinyGemmReluModel();
 
 // One model touching every kernel family: Gemm at batch 1 and 3, runtime MatMul, Conv 2-D with
 // im2col and a 1-D Conv, pooling, BatchNormalization, Concat, Slice, Transpose, Softmax,
-// ReduceMean, broadcasting binary ops, GRU and LSTM with explicit state. Inputs "x" [1,3,20,20],
-// "seq" [4,1,6], "h0" [1,1,8], "c0" [1,1,8], "rows" [3,5]; several outputs.
+// ReduceMean, broadcasting binary ops, GRU and LSTM with explicit state, Pad, Expand and folded
+// shape arithmetic. Inputs "x" [1,3,20,20], "seq" [4,1,6], "h0" [1,1,8], "c0" [1,1,8], "rows" [3,5];
+// outputs "y" [1,6], "gru_h", "lstm_c", "expanded" [2,24].
 std::string KitchenSinkModel();
 
 }  // namespace burrow::policy::engine::test_models

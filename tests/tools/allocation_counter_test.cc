@@ -1,6 +1,4 @@
-#include "tests/support/allocation_counter.h"
-
-#include <gtest/gtest.h>
+#include "tools/allocation_counter/allocation_counter.h"
 
 #include <atomic>
 #include <cstdlib>
@@ -8,7 +6,9 @@
 #include <thread>
 #include <vector>
 
-namespace burrow::testing {
+#include <gtest/gtest.h>
+
+namespace burrow::tools {
 namespace {
 
 TEST(AllocationCounterTest, CountsOperatorNew) {
@@ -25,14 +25,14 @@ TEST(AllocationCounterTest, CountsNothingWithoutAllocations) {
   EXPECT_EQ(counter.count(), 0);
 }
 
-#if !defined(__SANITIZE_ADDRESS__)
-TEST(AllocationCounterTest, CountsMallocOutsideSanitizers) {
+TEST(AllocationCounterTest, CountsMalloc) {
   AllocationCounter counter;
   void* volatile p = std::malloc(64);  // volatile: the compiler may not elide the pair
   std::free(p);
   EXPECT_EQ(counter.count(), 1);
 }
-#endif
+
+TEST(AllocationCounterTest, SelfCheckSeesAKnownAllocation) { EXPECT_TRUE(AllocationCounter::Works()); }
 
 TEST(AllocationCounterTest, IgnoresOtherThreads) {
   std::atomic<bool> go{false}, done{false};
@@ -55,4 +55,4 @@ TEST(AllocationCounterTest, IgnoresOtherThreads) {
 }
 
 }  // namespace
-}  // namespace burrow::testing
+}  // namespace burrow::tools

@@ -1,0 +1,72 @@
+#include "controller/control_socket.h"
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+namespace burrow::controller {
+namespace {
+
+std::string SocketPath() {
+  return ::testing::TempDir() + "/ctl_" + std::to_string(getpid()) + "_" +
+         ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sock";
+}
+
+TEST(ControlSocketTest, RequestsReachTheLoopInOrder) {
+  ControlSocket socket(SocketPath());
+  EXPECT_EQ(SendControlCommand(socket.path(), "stand_up"), "ok");
+  EXPECT_EQ(SendControlCommand(socket.path(), "walk\n"), "ok");
+  EXPECT_EQ(socket.PopRequest(), Request::kStandUp);
+  EXPECT_EQ(socket.PopRequest(), Request::kWalk);
+  EXPECT_EQ(socket.PopRequest(), Request::kNone);
+}
+
+TEST(ControlSocketTest, VelocityIsStoredWithItsTime) {
+  ControlSocket socket(SocketPath());
+  TimedVelocity v;
+  EXPECT_FALSE(socket.ReadVelocity(&v));
+  EXPECT_EQ(SendControlCommand(socket.path(), "velocity 0.5 -0.1 0.2"), "ok");
+  ASSERT_TRUE(socket.ReadVelocity(&v));
+  EXPECT_DOUBLE_EQ(v.velocity.vx, 0.5);
+  EXPECT_DOUBLE_EQ(v.velocity.vy, -0.1);
+  EXPECT_DOUBLE_EQ(v.velocity.wz, 0.2);
+  EXPECT_GT(v.receive_ns, 0);
+}
+
+TEST(ControlSocketTest, MalformedCommandsAreErrors) {
+  ControlSocket socket(SocketPath());
+  EXPECT_EQ(SendControlCommand(socket.path(), "velocity 1 nan 0").rfind("error", 0), 0u);
+  EXPECT_EQ(SendControlCommand(socket.path(), "velocity 1").rfind("error", 0), 0u);
+  const std::string reply = SendControlCommand(socket.path(), "jump");
+  EXPECT_NE(reply.find("unknown command 'jump'"), std::string::npos) << reply;
+  EXPECT_EQ(socket.PopRequest(), Request::kNone);
+  TimedVelocity v;
+  EXPECT_FALSE(socket.ReadVelocity(&v));
+}
+
+TEST(ControlSocketTest, StatusRepliesWithTheLatestSnapshot) {
+  ControlSocket socket(SocketPath());
+  EXPECT_EQ(SendControlCommand(socket.path(), "status"), "{\"running\": false}");
+  StatusSnapshot s;
+  s.mode = Mode::kStand;
+  s.cycles = 42;
+  socket.PublishStatus(s);
+  const std::string reply = SendControlCommand(socket.path(), "status");
+  EXPECT_NE(reply.find("\"mode\": \"Stand\""), std::string::npos) << reply;
+  EXPECT_NE(reply.find("\"cycles\": 42"), std::string::npos) << reply;
+}
+
+TEST(ControlSocketTest, NobodyListeningIsAClearError) {
+  try {
+    SendControlCommand(SocketPath() + ".absent", "status", 200);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(".absent"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace burrow::controller
