@@ -2,12 +2,12 @@
 // loopback between two processes (burrow here, tests' dds_loopback_peer in pong mode).
 //   build/bin/dds_bench            (the latency benchmark needs BURROW_BUILD_TESTS for the peer)
 
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <chrono>
 #include <thread>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "drivers/dds/crc.h"
 #include "drivers/dds/latest_reader.h"
@@ -29,7 +29,8 @@ void BM_LowCmdBuildWithCrc(benchmark::State& state) {
   dds::LowCmdBuilder builder;
   float q = 0.0f;
   for (auto _ : state) {
-    for (int i = 0; i < dds::kUsedMotors; ++i) builder.SetTarget(i, dds::MotorTarget{q, 0.0f, 20.0f, 0.5f, 0.0f});
+    for (int i = 0; i < dds::kUsedMotors; ++i)
+      builder.SetTarget(i, dds::MotorTarget{q, 0.0f, 20.0f, 0.5f, 0.0f});
     benchmark::DoNotOptimize(builder.Build().crc);
     q += 1e-6f;
   }

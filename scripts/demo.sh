@@ -1,16 +1,30 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the sim-in-the-loop demo.
-# Usage: scripts/demo.sh
+# The main job: installs what is missing, builds, then runs the sim-in-the-loop demo — the real
+# burrow-controller driving the MuJoCo fake Go2 (burrow-sim) over Cyclone DDS, on flat ground and
+# in a pipe, with the bundled default policy — and prints the report.
+# Usage: scripts/demo.sh [--suite SUITE.yaml] [--out DIR]
 set -euo pipefail
 BURROW_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ $# -gt 0 ]]; then
-  sed -n '2,3p' "$0" | sed 's/^# \{0,1\}//'; [[ "$1" == -h || "$1" == --help ]] && exit 0; exit 2
-fi
+suite="${BURROW_ROOT}/config/eval/demo.yaml"
+out="${BURROW_ROOT}/out/demo-$(date -u +%Y%m%dT%H%M%SZ)"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --suite) suite="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "demo.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
 "${BURROW_ROOT}/scripts/setup.sh"
 cd "${BURROW_ROOT}"
 echo
-echo "[burrow] The sim-in-the-loop pipe run is not built yet (it needs the fake robot, the"
-echo "[burrow] controller loop and the harness). Running the closest thing that exists:"
-echo "[burrow] the pre-flight checks of the simulator deploy config: robot description, policy bundle."
+echo "[burrow] pre-flight checks of the simulator deploy config:"
+build/bin/burrow-controller --check config/deploy/sim.yaml
 echo
-exec build/bin/burrow-controller --check config/deploy/sim.yaml
+echo "[burrow] sim-in-the-loop run: $(basename "${suite}") -> ${out}"
+build/bin/burrow-eval run "${suite}" --out "${out}"
+echo
+# The report's summary table, then where everything is.
+sed -n '/^| Row | World/,/^$/p' "${out}/report.md"
+echo "[burrow] report:  ${out}/report.md"
+echo "[burrow] results: ${out}/results.json, plots: ${out}/*.png, videos and logs: ${out}/trials/"

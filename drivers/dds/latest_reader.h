@@ -84,11 +84,15 @@ class LatestReader {
   // Writers currently matched on this topic (0: nobody publishes it on this domain/interface).
   std::uint32_t matched_writers() const {
     dds_subscription_matched_status_t status{};
-    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
+    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK
+               ? status.current_count
+               : 0;
   }
 
  private:
-  static void OnDataAvailable(dds_entity_t reader, void* arg) { static_cast<LatestReader*>(arg)->Drain(reader); }
+  static void OnDataAvailable(dds_entity_t reader, void* arg) {
+    static_cast<LatestReader*>(arg)->Drain(reader);
+  }
   static void OnSampleLost(dds_entity_t, const dds_sample_lost_status_t status, void* arg) {
     static_cast<LatestReader*>(arg)->dropped_.fetch_add(status.total_count_change, std::memory_order_relaxed);
   }

@@ -9,10 +9,14 @@ namespace burrow::drivers::dds {
 
 const char* TargetStatusName(TargetStatus status) {
   switch (status) {
-    case TargetStatus::kOk: return "ok";
-    case TargetStatus::kBadMotorIndex: return "motor index out of range";
-    case TargetStatus::kNonFinite: return "non-finite target";
-    case TargetStatus::kSentinelWithGain: return "PosStopF/VelStopF sentinel with non-zero gain";
+    case TargetStatus::kOk:
+      return "ok";
+    case TargetStatus::kBadMotorIndex:
+      return "motor index out of range";
+    case TargetStatus::kNonFinite:
+      return "non-finite target";
+    case TargetStatus::kSentinelWithGain:
+      return "PosStopF/VelStopF sentinel with non-zero gain";
   }
   return "unknown";
 }

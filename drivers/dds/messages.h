@@ -51,9 +51,9 @@ inline constexpr float kVelStopF = 16000.0f;
 template <typename Msg>
 struct MessageTraits;
 
-#define BURROW_DDS_MESSAGE_TRAITS(type, generated)                             \
-  template <>                                                                  \
-  struct MessageTraits<type> {                                                 \
+#define BURROW_DDS_MESSAGE_TRAITS(type, generated)                                  \
+  template <>                                                                       \
+  struct MessageTraits<type> {                                                      \
     static const dds_topic_descriptor_t* descriptor() { return &generated##_desc; } \
   }
 BURROW_DDS_MESSAGE_TRAITS(LowState, unitree_go_msg_dds__LowState_);

@@ -10,8 +10,10 @@ using Clock = std::chrono::steady_clock;
 
 const char* ApiName(std::int64_t api_id) {
   switch (api_id) {
-    case kApiCheckMode: return "CheckMode";
-    case kApiReleaseMode: return "ReleaseMode";
+    case kApiCheckMode:
+      return "CheckMode";
+    case kApiReleaseMode:
+      return "ReleaseMode";
   }
   return "request";
 }
@@ -47,17 +49,20 @@ bool WaitForMatchedReader(const Writer<Request>& writer, Clock::time_point deadl
 MotionSwitcherClient::MotionSwitcherClient(const Participant& participant)
     : participant_(participant),
       requests_(participant, kTopicMotionSwitcherRequest, kRpcWriterQos),
-      response_topic_(participant.CreateTopic(kTopicMotionSwitcherResponse, MessageTraits<Response>::descriptor())),
+      response_topic_(
+          participant.CreateTopic(kTopicMotionSwitcherResponse, MessageTraits<Response>::descriptor())),
       responses_(participant.CreateReader(response_topic_, kRpcReaderQos, nullptr)),
-      next_id_(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count()) {}
+      next_id_(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count()) {}
 
 std::string MotionSwitcherClient::Call(std::int64_t api_id, std::chrono::milliseconds timeout) {
   const Clock::time_point deadline = Clock::now() + timeout;
   const std::string where = " (domain " + std::to_string(participant_.config().domain_id) + ", interface " +
                             participant_.config().network_interface + ")";
   if (!WaitForMatchedReader(requests_, deadline)) {
-    throw DdsError(std::string("motion_switcher ") + ApiName(api_id) + ": no motion_switcher service found within " +
-                   std::to_string(timeout.count()) + " ms" + where);
+    throw DdsError(std::string("motion_switcher ") + ApiName(api_id) +
+                   ": no motion_switcher service found within " + std::to_string(timeout.count()) + " ms" +
+                   where);
   }
   const std::int64_t id = ++next_id_;
   Request request;
@@ -67,7 +72,8 @@ std::string MotionSwitcherClient::Call(std::int64_t api_id, std::chrono::millise
   char parameter[] = "{}";
   request.parameter = parameter;
   if (!requests_.Write(request)) {
-    throw DdsError(std::string("motion_switcher ") + ApiName(api_id) + ": request could not be written" + where);
+    throw DdsError(std::string("motion_switcher ") + ApiName(api_id) + ": request could not be written" +
+                   where);
   }
 
   dds_entity_t waitset = dds_create_waitset(participant_.handle());

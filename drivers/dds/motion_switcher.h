@@ -30,8 +30,8 @@ struct SportModeStatus {
 };
 
 struct ReleaseOptions {
-  std::chrono::milliseconds call_timeout{1000};   // per request (the SDK client's default)
-  std::chrono::milliseconds total_timeout{15000};  // whole query/release/re-query sequence
+  std::chrono::milliseconds call_timeout{1000};     // per request (the SDK client's default)
+  std::chrono::milliseconds total_timeout{15000};   // whole query/release/re-query sequence
   std::chrono::milliseconds recheck_interval{500};  // pause after ReleaseMode before re-querying
 };
 

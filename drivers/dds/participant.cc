@@ -1,14 +1,14 @@
 #include "drivers/dds/participant.h"
 
-#include <arpa/inet.h>
-#include <ifaddrs.h>
-#include <net/if.h>
-#include <netinet/in.h>
-
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
+
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
 
 namespace burrow::drivers::dds {
 namespace {
@@ -88,7 +88,8 @@ void ReleaseDomain(std::uint32_t domain_id) {
 
 dds_qos_t* MakeQos(const EndpointQos& qos) {
   dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, qos.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+  dds_qset_reliability(q, qos.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.depth);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   if (qos.ignore_local) dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
@@ -110,11 +111,13 @@ std::string CycloneConfigXml(const ParticipantConfig& config) {
 void CheckNetworkInterface(const std::string& name_or_address) {
   const LocalInterfaces local = ListInterfaces();
   const bool by_address = IsIpv4Address(name_or_address);
-  const bool found = by_address ? local.addresses.count(name_or_address) > 0 : local.names.count(name_or_address) > 0;
+  const bool found =
+      by_address ? local.addresses.count(name_or_address) > 0 : local.names.count(name_or_address) > 0;
   if (found && !local.down.count(name_or_address)) return;
   std::ostringstream message;
   if (found) {
-    message << "network interface '" << name_or_address << "' is down (ip link set " << name_or_address << " up)";
+    message << "network interface '" << name_or_address << "' is down (ip link set " << name_or_address
+            << " up)";
   } else {
     message << "network interface " << (by_address ? "address '" : "'") << name_or_address
             << "' does not exist on this machine; available:";
@@ -160,7 +163,8 @@ Entity Participant::CreateTopic(const char* name, const dds_topic_descriptor_t* 
   return Entity(topic);
 }
 
-Entity Participant::CreateReader(const Entity& topic, const EndpointQos& qos, const dds_listener_t* listener) const {
+Entity Participant::CreateReader(const Entity& topic, const EndpointQos& qos,
+                                 const dds_listener_t* listener) const {
   dds_qos_t* q = MakeQos(qos);
   const dds_entity_t reader = dds_create_reader(participant_.get(), topic.get(), q, listener);
   dds_delete_qos(q);

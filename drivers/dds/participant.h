@@ -11,11 +11,11 @@
 // Owners are created at configure time (may throw DdsError, may allocate) and are neither
 // copyable nor movable.
 
-#include <dds/dds.h>
-
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+
+#include <dds/dds.h>
 
 #include "drivers/dds/messages.h"
 
@@ -28,7 +28,7 @@ class DdsError : public std::runtime_error {
 };
 
 struct ParticipantConfig {
-  std::uint32_t domain_id = 0;         // 0 on the robot, 1 in unitree_mujoco
+  std::uint32_t domain_id = 0;           // 0 on the robot, 1 in unitree_mujoco
   std::string network_interface = "lo";  // interface name ("eth0", "lo") or one of its IPv4 addresses
 };
 
@@ -59,8 +59,8 @@ class Entity {
 // History and reliability of one reader or writer (notes §6).
 struct EndpointQos {
   bool reliable = false;
-  std::int32_t depth = 1;      // KEEP_LAST depth
-  bool ignore_local = false;   // do not match endpoints of the same participant
+  std::int32_t depth = 1;     // KEEP_LAST depth
+  bool ignore_local = false;  // do not match endpoints of the same participant
 };
 // Readers of robot streams: best effort matches any writer; only the newest sample matters.
 inline constexpr EndpointQos kStreamReaderQos{false, 1};
@@ -109,7 +109,8 @@ class Writer {
   // Readers currently matched (a robot, a simulator, a logger...).
   std::uint32_t matched_readers() const {
     dds_publication_matched_status_t status{};
-    return dds_get_publication_matched_status(writer_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
+    return dds_get_publication_matched_status(writer_.get(), &status) == DDS_RETCODE_OK ? status.current_count
+                                                                                        : 0;
   }
 
  private:
@@ -135,7 +136,9 @@ class LowCmdWriter {
   // rt/lowcmd writers outside this participant, as discovered so far. Any thread.
   std::uint32_t other_writers() const {
     dds_subscription_matched_status_t status{};
-    return dds_get_subscription_matched_status(monitor_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
+    return dds_get_subscription_matched_status(monitor_.get(), &status) == DDS_RETCODE_OK
+               ? status.current_count
+               : 0;
   }
 
  private:

@@ -27,7 +27,8 @@ SampleCheck CheckSample(const LowState& state, const CheckOptions& options) {
   if (!ImuFinite(state.imu_state)) return SampleCheck::kNonFinite;
   for (int i = 0; i < kUsedMotors; ++i) {
     const MotorState& m = state.motor_state[i];
-    if (!std::isfinite(m.q) || !std::isfinite(m.dq) || !std::isfinite(m.tau_est)) return SampleCheck::kNonFinite;
+    if (!std::isfinite(m.q) || !std::isfinite(m.dq) || !std::isfinite(m.tau_est))
+      return SampleCheck::kNonFinite;
     if (std::fabs(m.q) > kMaxPlausibleJointAngle) return SampleCheck::kOutOfRange;
   }
   return SampleCheck::kValid;

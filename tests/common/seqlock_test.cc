@@ -1,11 +1,11 @@
 #include "common/seqlock.h"
 
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cstdint>
 #include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace burrow::common {
 namespace {

@@ -2,8 +2,6 @@
 //   burrow-dds [-d DOMAIN] [-n IFACE] echo|hz|list|check ...
 // Everything it reports comes from the same readers and checks the controller uses.
 
-#include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -13,6 +11,8 @@
 #include <set>
 #include <string>
 #include <thread>
+
+#include <CLI/CLI.hpp>
 
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/messages.h"
@@ -45,7 +45,8 @@ void Print(const dds::LowState& s) {
   const auto& imu = s.imu_state;
   std::printf("tick %u  quat(wxyz) %.3f %.3f %.3f %.3f  gyro %.3f %.3f %.3f  acc %.2f %.2f %.2f\n", s.tick,
               imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3], imu.gyroscope[0],
-              imu.gyroscope[1], imu.gyroscope[2], imu.accelerometer[0], imu.accelerometer[1], imu.accelerometer[2]);
+              imu.gyroscope[1], imu.gyroscope[2], imu.accelerometer[0], imu.accelerometer[1],
+              imu.accelerometer[2]);
   static const char* kLegs[] = {"FR", "FL", "RR", "RL"};
   for (int leg = 0; leg < 4; ++leg) {
     std::printf("  %s q", kLegs[leg]);
@@ -56,16 +57,17 @@ void Print(const dds::LowState& s) {
     for (int j = 0; j < 3; ++j) std::printf(" %6.2f", s.motor_state[leg * 3 + j].tau_est);
     std::printf("\n");
   }
-  std::printf("  battery soc %u%%  %.2f V %.2f A  foot_force %d %d %d %d  crc 0x%08X\n", s.bms_state.soc, s.power_v,
-              s.power_a, s.foot_force[0], s.foot_force[1], s.foot_force[2], s.foot_force[3], s.crc);
+  std::printf("  battery soc %u%%  %.2f V %.2f A  foot_force %d %d %d %d  crc 0x%08X\n", s.bms_state.soc,
+              s.power_v, s.power_a, s.foot_force[0], s.foot_force[1], s.foot_force[2], s.foot_force[3],
+              s.crc);
 }
 
 void Print(const dds::LowCmd& c) {
   std::printf("head %02X %02X level_flag %02X crc 0x%08X\n", c.head[0], c.head[1], c.level_flag, c.crc);
   for (int i = 0; i < dds::kUsedMotors; ++i) {
     const auto& m = c.motor_cmd[i];
-    std::printf("  [%2d] mode %02X q %10.4g dq %10.4g kp %6.2f kd %5.2f tau %6.2f\n", i, m.mode, m.q, m.dq, m.kp,
-                m.kd, m.tau);
+    std::printf("  [%2d] mode %02X q %10.4g dq %10.4g kp %6.2f kd %5.2f tau %6.2f\n", i, m.mode, m.q, m.dq,
+                m.kp, m.kd, m.tau);
   }
 }
 
@@ -74,16 +76,19 @@ void Print(const dds::WirelessController& w) {
 }
 
 void Print(const dds::SportModeState& s) {
-  std::printf("mode %u gait %u error %u  position %.3f %.3f %.3f  velocity %.3f %.3f %.3f  body_height %.3f\n",
-              s.mode, s.gait_type, s.error_code, s.position[0], s.position[1], s.position[2], s.velocity[0],
-              s.velocity[1], s.velocity[2], s.body_height);
+  std::printf(
+      "mode %u gait %u error %u  position %.3f %.3f %.3f  velocity %.3f %.3f %.3f  body_height %.3f\n",
+      s.mode, s.gait_type, s.error_code, s.position[0], s.position[1], s.position[2], s.velocity[0],
+      s.velocity[1], s.velocity[2], s.body_height);
 }
 
 void PrintCounters(const dds::ReaderCounters& c, std::uint32_t writers) {
-  std::printf("  writers %u  received %llu accepted %llu crc_failures %llu invalid %llu out_of_order %llu dropped %llu\n",
-              writers, static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.accepted),
-              static_cast<unsigned long long>(c.crc_failures), static_cast<unsigned long long>(c.invalid),
-              static_cast<unsigned long long>(c.out_of_order), static_cast<unsigned long long>(c.dropped));
+  std::printf(
+      "  writers %u  received %llu accepted %llu crc_failures %llu invalid %llu out_of_order %llu dropped "
+      "%llu\n",
+      writers, static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.accepted),
+      static_cast<unsigned long long>(c.crc_failures), static_cast<unsigned long long>(c.invalid),
+      static_cast<unsigned long long>(c.out_of_order), static_cast<unsigned long long>(c.dropped));
 }
 
 struct Options {
@@ -112,7 +117,8 @@ int Echo(const dds::Participant& participant, const char* topic, const Options& 
       std::printf("%s: no valid sample yet\n", topic);
     } else {
       std::printf("--- %s  #%llu  rate %.1f Hz  age %.1f ms\n", topic,
-                  static_cast<unsigned long long>(sample.sequence), rate, (NowNs() - sample.receive_ns) / 1e6);
+                  static_cast<unsigned long long>(sample.sequence), rate,
+                  (NowNs() - sample.receive_ns) / 1e6);
       Print(sample.msg);
     }
     PrintCounters(c, reader.matched_writers());
@@ -129,7 +135,8 @@ int Hz(const dds::Participant& participant, const char* topic, const Options& op
   while (SleepFor(std::chrono::milliseconds(static_cast<int>(opt.period_s * 1000)))) {
     const auto now = Clock::now();
     const dds::ReaderCounters c = reader.counters();
-    std::printf("%s: %.1f Hz valid", topic, (c.accepted - last) / std::chrono::duration<double>(now - last_time).count());
+    std::printf("%s: %.1f Hz valid", topic,
+                (c.accepted - last) / std::chrono::duration<double>(now - last_time).count());
     PrintCounters(c, reader.matched_writers());
     std::fflush(stdout);
     last = c.accepted;
@@ -142,14 +149,18 @@ int Hz(const dds::Participant& participant, const char* topic, const Options& op
 template <template <typename> class Fn>
 int WithTopic(const dds::Participant& participant, const Options& opt) {
   std::string name = opt.topic.rfind("rt/", 0) == 0 ? opt.topic : "rt/" + opt.topic;
-  if (name == dds::kTopicLowState || name == "rt/lf/lowstate") return Fn<dds::LowState>::Run(participant, name.c_str(), opt);
+  if (name == dds::kTopicLowState || name == "rt/lf/lowstate")
+    return Fn<dds::LowState>::Run(participant, name.c_str(), opt);
   if (name == dds::kTopicLowCmd) return Fn<dds::LowCmd>::Run(participant, name.c_str(), opt);
-  if (name == dds::kTopicWirelessController) return Fn<dds::WirelessController>::Run(participant, name.c_str(), opt);
+  if (name == dds::kTopicWirelessController)
+    return Fn<dds::WirelessController>::Run(participant, name.c_str(), opt);
   if (name == dds::kTopicSportModeState || name == "rt/lf/sportmodestate") {
     return Fn<dds::SportModeState>::Run(participant, name.c_str(), opt);
   }
-  std::fprintf(stderr, "unknown topic '%s'; known: lowstate lf/lowstate lowcmd wirelesscontroller sportmodestate "
-               "lf/sportmodestate\n", opt.topic.c_str());
+  std::fprintf(stderr,
+               "unknown topic '%s'; known: lowstate lf/lowstate lowcmd wirelesscontroller sportmodestate "
+               "lf/sportmodestate\n",
+               opt.topic.c_str());
   return 2;
 }
 template <typename Msg>
@@ -163,9 +174,12 @@ struct HzFn {
 
 // Participants and endpoints seen through the DDS built-in discovery topics.
 int List(const dds::Participant& participant, const Options& opt) {
-  dds::Entity participants(dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
-  dds::Entity publications(dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
-  dds::Entity subscriptions(dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
+  dds::Entity participants(
+      dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
+  dds::Entity publications(
+      dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
+  dds::Entity subscriptions(
+      dds_create_reader(participant.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
   SleepFor(std::chrono::milliseconds(static_cast<int>(opt.duration_s * 1000)));
 
   dds_guid_t own{};
@@ -176,8 +190,8 @@ int List(const dds::Participant& participant, const Options& opt) {
   dds_sample_info_t infos[kBatch];
   const auto guid_text = [](const dds_guid_t& g) {
     char text[40];
-    std::snprintf(text, sizeof(text), "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", g.v[0], g.v[1], g.v[2],
-                  g.v[3], g.v[4], g.v[5], g.v[6], g.v[7], g.v[8], g.v[9], g.v[10], g.v[11]);
+    std::snprintf(text, sizeof(text), "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", g.v[0], g.v[1],
+                  g.v[2], g.v[3], g.v[4], g.v[5], g.v[6], g.v[7], g.v[8], g.v[9], g.v[10], g.v[11]);
     return std::string(text);
   };
   dds_return_t n = dds_read(participants.get(), samples, infos, kBatch, kBatch);
@@ -205,8 +219,8 @@ int List(const dds::Participant& participant, const Options& opt) {
   }
   std::printf("topics seen:\n");
   for (const auto& t : topics) {
-    std::printf("  %-40s %-45s writers %d readers %d\n", t.first.c_str(), t.second.first.c_str(), t.second.second.first,
-                t.second.second.second);
+    std::printf("  %-40s %-45s writers %d readers %d\n", t.first.c_str(), t.second.first.c_str(),
+                t.second.second.first, t.second.second.second);
   }
   if (peers.empty()) {
     std::printf("nobody else on domain %u via %s: wrong interface/domain, robot off, or cable?\n",
@@ -222,14 +236,15 @@ int Check(const dds::Participant& participant, const Options& opt) {
   dds::LatestReader<dds::LowCmd> commands(participant, dds::kTopicLowCmd);
   SleepFor(std::chrono::milliseconds(static_cast<int>(opt.duration_s * 1000)));
   const dds::ReaderCounters c = state.counters();
-  std::printf("rt/lowstate: %u writer(s), %.0f Hz valid over %.1f s\n", state.matched_writers(), c.accepted / opt.duration_s,
-              opt.duration_s);
+  std::printf("rt/lowstate: %u writer(s), %.0f Hz valid over %.1f s\n", state.matched_writers(),
+              c.accepted / opt.duration_s, opt.duration_s);
   PrintCounters(c, state.matched_writers());
   if (c.received == 0) {
     ++problems;
-    std::printf("  FAIL no LowState on domain %u via %s (check the interface, the domain id: robot 0, "
-                "unitree_mujoco 1, and that the robot is on)\n", participant.config().domain_id,
-                participant.config().network_interface.c_str());
+    std::printf(
+        "  FAIL no LowState on domain %u via %s (check the interface, the domain id: robot 0, "
+        "unitree_mujoco 1, and that the robot is on)\n",
+        participant.config().domain_id, participant.config().network_interface.c_str());
   } else if (c.crc_failures > 0) {
     ++problems;
     std::printf("  FAIL %llu LowState sample(s) with wrong CRC (a simulator without CRC? use --no-crc)\n",
@@ -245,8 +260,9 @@ int Check(const dds::Participant& participant, const Options& opt) {
   std::printf("rt/lowcmd: %u other writer(s)\n", commands.matched_writers());
   if (commands.matched_writers() > 0) {
     ++problems;
-    std::printf("  FAIL someone already writes rt/lowcmd (sport mode, another controller); crc_failures %llu\n",
-                static_cast<unsigned long long>(cmd.crc_failures));
+    std::printf(
+        "  FAIL someone already writes rt/lowcmd (sport mode, another controller); crc_failures %llu\n",
+        static_cast<unsigned long long>(cmd.crc_failures));
   }
 
   try {
@@ -271,15 +287,18 @@ int Check(const dds::Participant& participant, const Options& opt) {
 int main(int argc, char** argv) {
   CLI::App app{"burrow-dds: inspect the Go2 DDS link (rt/lowstate, rt/lowcmd, ...)"};
   Options opt;
-  app.add_option("-d,--domain", opt.participant.domain_id, "DDS domain id (robot 0, unitree_mujoco/burrow-sim 1)")
+  app.add_option("-d,--domain", opt.participant.domain_id,
+                 "DDS domain id (robot 0, unitree_mujoco/burrow-sim 1)")
       ->capture_default_str();
-  app.add_option("-n,--interface", opt.participant.network_interface, "network interface name or IPv4 address")
+  app.add_option("-n,--interface", opt.participant.network_interface,
+                 "network interface name or IPv4 address")
       ->capture_default_str();
   app.add_flag("--no-crc", opt.no_crc, "accept LowState without a valid CRC (Python simulators send none)");
   app.require_subcommand(1);
 
   CLI::App* echo = app.add_subcommand("echo", "print the newest sample of a topic with rate and age");
-  echo->add_option("topic", opt.topic, "lowstate | lowcmd | wirelesscontroller | sportmodestate (rt/ optional)")
+  echo->add_option("topic", opt.topic,
+                   "lowstate | lowcmd | wirelesscontroller | sportmodestate (rt/ optional)")
       ->required();
   echo->add_option("-c,--count", opt.count, "stop after this many prints (0: until Ctrl-C)");
   echo->add_option("-p,--period", opt.period_s, "seconds between prints")->capture_default_str();
@@ -291,7 +310,8 @@ int main(int argc, char** argv) {
   CLI::App* list = app.add_subcommand("list", "list participants and topics seen on the domain");
   list->add_option("-t,--time", opt.duration_s, "seconds to listen")->capture_default_str();
 
-  CLI::App* check = app.add_subcommand("check", "is the robot reachable, LowState valid, sport mode released?");
+  CLI::App* check =
+      app.add_subcommand("check", "is the robot reachable, LowState valid, sport mode released?");
   check->add_option("-t,--time", opt.duration_s, "seconds to listen")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);

@@ -1,8 +1,8 @@
 // burrow-dds end to end: the real binary against the loopback peer.
 
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "tests/drivers/dds/peer_process.h"
 
@@ -23,13 +23,15 @@ int RunTool(const std::vector<std::string>& args, std::string* output) {
 TEST(BurrowDdsToolTest, HelpListsSubcommands) {
   std::string output;
   EXPECT_EQ(RunTool({"--help"}, &output), 0);
-  for (const char* sub : {"echo", "hz", "list", "check"}) EXPECT_NE(output.find(sub), std::string::npos) << sub;
+  for (const char* sub : {"echo", "hz", "list", "check"})
+    EXPECT_NE(output.find(sub), std::string::npos) << sub;
 }
 
 TEST(BurrowDdsToolTest, MissingInterfaceIsAClearError) {
   std::string output;
   EXPECT_EQ(RunTool({"-n", "burrow-no-such-if0", "check"}, &output), 1);
-  EXPECT_NE(output.find("network interface 'burrow-no-such-if0' does not exist"), std::string::npos) << output;
+  EXPECT_NE(output.find("network interface 'burrow-no-such-if0' does not exist"), std::string::npos)
+      << output;
 }
 
 TEST(BurrowDdsToolTest, EchoShowsDecodedLowStateWithRate) {

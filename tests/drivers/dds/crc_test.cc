@@ -1,7 +1,5 @@
 #include "drivers/dds/crc.h"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -12,12 +10,15 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "drivers/dds/low_cmd.h"
 
 namespace burrow::drivers::dds {
 namespace {
 
-constexpr const char* kVectorFile = BURROW_SOURCE_DIR "/../shared/reference/unitree_msgs/test_vectors/lowcmd_crc_vectors.txt";
+constexpr const char* kVectorFile =
+    BURROW_SOURCE_DIR "/../shared/reference/unitree_msgs/test_vectors/lowcmd_crc_vectors.txt";
 
 struct ReferenceVectors {
   std::map<std::string, std::uint32_t> crc;  // "V1" -> crc
@@ -49,10 +50,11 @@ bool LoadVectors(ReferenceVectors* out) {
   return true;
 }
 
-#define LOAD_VECTORS_OR_SKIP(v)                                                                   \
-  ReferenceVectors v;                                                                             \
-  if (!LoadVectors(&v)) GTEST_SKIP() << "reference CRC vectors not found at " << kVectorFile << \
-      " (they live in the shared reference folder next to the repository)"
+#define LOAD_VECTORS_OR_SKIP(v)                                        \
+  ReferenceVectors v;                                                  \
+  if (!LoadVectors(&v))                                                \
+  GTEST_SKIP() << "reference CRC vectors not found at " << kVectorFile \
+               << " (they live in the shared reference folder next to the repository)"
 
 // crc32_core as written in the notes (§2): bit by bit, word by word. An independent oracle for the
 // table-driven implementation.

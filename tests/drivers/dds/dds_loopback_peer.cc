@@ -73,9 +73,11 @@ bool WaitMatched(dds_entity_t writer) {
   return true;
 }
 
-int PublishLowState(const PeerParticipant& p, std::uint32_t count, double rate_hz, std::uint32_t corrupt_every) {
+int PublishLowState(const PeerParticipant& p, std::uint32_t count, double rate_hz,
+                    std::uint32_t corrupt_every) {
   dds::Entity topic;
-  dds::Entity writer = MakeWriter(p, dds::kTopicLowState, dds::MessageTraits<dds::LowState>::descriptor(), &topic);
+  dds::Entity writer =
+      MakeWriter(p, dds::kTopicLowState, dds::MessageTraits<dds::LowState>::descriptor(), &topic);
   if (!WaitMatched(writer.get())) return 3;
   // Give the reader's side of discovery a moment too (as the SDK's 100 ms after creating a writer).
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -84,7 +86,8 @@ int PublishLowState(const PeerParticipant& p, std::uint32_t count, double rate_h
   auto next = Clock::now();
   for (std::uint32_t tick = 1; tick <= count; ++tick) {
     state.tick = tick;
-    for (int i = 0; i < dds::kUsedMotors; ++i) state.motor_state[i].q = 0.001f * static_cast<float>(tick % 1000) + i;
+    for (int i = 0; i < dds::kUsedMotors; ++i)
+      state.motor_state[i].q = 0.001f * static_cast<float>(tick % 1000) + i;
     state.imu_state.quaternion[0] = 1.0f;
     state.crc = dds::LowStateCrc(state);
     if (corrupt_every != 0 && tick % corrupt_every == 0) state.crc ^= 0x1u;
@@ -116,7 +119,8 @@ int PublishLowCmd(const PeerParticipant& p, double seconds, bool bad_crc) {
   dds::LowCmdBuilder builder;
   dds::LowCmd message = builder.Build();
   if (bad_crc) message.crc ^= 0x1u;  // a rogue writer whose frames a robot must drop
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  const auto end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   auto next = Clock::now();
   while (Clock::now() < end) {
     writer.Write(message);
@@ -151,11 +155,11 @@ struct Pong {
 
 int RunPong(const PeerParticipant& p, double seconds) {
   dds::Entity state_topic;
-  dds::Entity state_writer = MakeWriter(p, dds::kTopicLowState, dds::MessageTraits<dds::LowState>::descriptor(),
-                                        &state_topic);
+  dds::Entity state_writer =
+      MakeWriter(p, dds::kTopicLowState, dds::MessageTraits<dds::LowState>::descriptor(), &state_topic);
   Pong pong{state_writer.get()};
-  dds::Entity cmd_topic(dds_create_topic(p.handle(), dds::MessageTraits<dds::LowCmd>::descriptor(), dds::kTopicLowCmd,
-                                         nullptr, nullptr));
+  dds::Entity cmd_topic(dds_create_topic(p.handle(), dds::MessageTraits<dds::LowCmd>::descriptor(),
+                                         dds::kTopicLowCmd, nullptr, nullptr));
   dds_listener_t* listener = dds_create_listener(&pong);
   dds_lset_data_available(listener, &Pong::OnCommand);
   dds::Entity reader(dds_create_reader(p.handle(), cmd_topic.get(), nullptr, listener));
@@ -168,7 +172,8 @@ int RunPong(const PeerParticipant& p, double seconds) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s publish-lowstate|receive-lowcmd|publish-lowcmd|pong DOMAIN ...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s publish-lowstate|receive-lowcmd|publish-lowcmd|pong DOMAIN ...\n",
+                 argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
@@ -177,9 +182,11 @@ int main(int argc, char** argv) {
     PeerParticipant participant(domain);
     if (mode == "publish-lowstate" && argc == 6) {
       return PublishLowState(participant, static_cast<std::uint32_t>(std::strtoul(argv[3], nullptr, 10)),
-                             std::strtod(argv[4], nullptr), static_cast<std::uint32_t>(std::strtoul(argv[5], nullptr, 10)));
+                             std::strtod(argv[4], nullptr),
+                             static_cast<std::uint32_t>(std::strtoul(argv[5], nullptr, 10)));
     }
-    if (mode == "receive-lowcmd" && argc == 4) return ReceiveLowCmd(participant, std::strtod(argv[3], nullptr));
+    if (mode == "receive-lowcmd" && argc == 4)
+      return ReceiveLowCmd(participant, std::strtod(argv[3], nullptr));
     if (mode == "publish-lowcmd" && (argc == 4 || (argc == 5 && std::string(argv[4]) == "bad-crc"))) {
       return PublishLowCmd(participant, std::strtod(argv[3], nullptr), argc == 5);
     }

@@ -2,11 +2,11 @@
 
 #include "drivers/dds/latest_reader.h"
 
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <limits>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "drivers/dds/crc.h"
 #include "tests/drivers/dds/peer_process.h"
@@ -61,7 +61,8 @@ TEST_F(LatestReaderTest, NothingReadableBeforeFirstSample) {
 }
 
 TEST_F(LatestReaderTest, NewestSampleWinsWithMonotonicStamp) {
-  const auto before = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+  const auto before =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
   Send(StateWithTick(10));
   Send(StateWithTick(11));
   Stamped<LowState> s;
@@ -124,7 +125,8 @@ TEST(LatestReaderTopicsTest, WirelessControllerAndSportModeStateAreCheckedAndKep
   Writer<WirelessController> remote_writer(participant, kTopicWirelessController, kCommandWriterQos);
   Writer<SportModeState> sport_writer(participant, kTopicSportModeState, kCommandWriterQos);
   const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while ((remote_writer.matched_readers() == 0 || sport_writer.matched_readers() == 0) && Clock::now() < deadline) {
+  while ((remote_writer.matched_readers() == 0 || sport_writer.matched_readers() == 0) &&
+         Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   ASSERT_TRUE(remote_writer.Write(WirelessController{0.25f, 0.5f, 0.0f, 0.0f, 0x0100}));
@@ -132,7 +134,8 @@ TEST(LatestReaderTopicsTest, WirelessControllerAndSportModeStateAreCheckedAndKep
   SportModeState sport{};
   sport.velocity[0] = 0.3f;
   ASSERT_TRUE(sport_writer.Write(sport));
-  while ((remote_reader.counters().received < 2 || sport_reader.counters().received < 1) && Clock::now() < deadline) {
+  while ((remote_reader.counters().received < 2 || sport_reader.counters().received < 1) &&
+         Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   Stamped<WirelessController> remote;

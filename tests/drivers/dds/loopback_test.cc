@@ -1,13 +1,13 @@
 // Two processes over real Cyclone DDS on `lo`: the peer publishes or receives, this test is the
 // other side, exactly as the controller and the robot (or burrow-sim) would be.
 
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "drivers/dds/crc.h"
 #include "drivers/dds/latest_reader.h"
@@ -36,7 +36,8 @@ struct Observed {
 };
 
 // Polls the reader like the control loop does, until the peer exits.
-Observed PollUntilExit(const LatestReader<LowState>& reader, PeerProcess* peer, int* exit_code, std::int64_t start_ns) {
+Observed PollUntilExit(const LatestReader<LowState>& reader, PeerProcess* peer, int* exit_code,
+                       std::int64_t start_ns) {
   Observed seen;
   std::uint32_t last_tick = 0;
   std::int64_t last_receive = 0;
@@ -69,7 +70,8 @@ void ExpectLowStateStream(const std::vector<std::string>& env, std::uint32_t sal
   LatestReader<LowState> reader(participant, kTopicLowState);
   constexpr std::uint32_t kSamples = 1000;  // 2 s at 500 Hz
   const std::int64_t start = NowNs();
-  PeerProcess peer(PeerPath(), {"publish-lowstate", std::to_string(domain), std::to_string(kSamples), "500", "0"}, env);
+  PeerProcess peer(PeerPath(),
+                   {"publish-lowstate", std::to_string(domain), std::to_string(kSamples), "500", "0"}, env);
   int exit_code = -2;
   const Observed seen = PollUntilExit(reader, &peer, &exit_code, start);
   ASSERT_EQ(exit_code, 0) << "peer failed (3: nobody matched within 10 s, i.e. no discovery on lo)";
@@ -97,10 +99,11 @@ TEST(LoopbackTest, LowStateAt500HzArrivesInOrderWithValidCrc) { ExpectLowStateSt
 // The peer configures Cyclone the way unitree_ros2's setup_local.sh and unitree_sdk2_python do for
 // `lo` (CYCLONEDDS_URI, interface lo, default multicast) — burrow's generated config must discover it.
 TEST(LoopbackTest, DiscoversAPeerConfiguredLikeUnitreeSdkOnLo) {
-  ExpectLowStateStream({"BURROW_PEER_ENV_CONFIG=1",
-                        "CYCLONEDDS_URI=<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\" "
-                        "priority=\"default\" multicast=\"default\" /></Interfaces></General></Domain></CycloneDDS>"},
-                       2);
+  ExpectLowStateStream(
+      {"BURROW_PEER_ENV_CONFIG=1",
+       "CYCLONEDDS_URI=<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\" "
+       "priority=\"default\" multicast=\"default\" /></Interfaces></General></Domain></CycloneDDS>"},
+      2);
 }
 
 TEST(LoopbackTest, CorruptedLowStateCrcIsCountedAndNeverHandedOut) {
@@ -108,7 +111,8 @@ TEST(LoopbackTest, CorruptedLowStateCrcIsCountedAndNeverHandedOut) {
   Participant participant(ParticipantConfig{domain, "lo"});
   LatestReader<LowState> reader(participant, kTopicLowState);
   constexpr std::uint32_t kSamples = 500;
-  PeerProcess peer(PeerPath(), {"publish-lowstate", std::to_string(domain), std::to_string(kSamples), "500", "5"});
+  PeerProcess peer(PeerPath(),
+                   {"publish-lowstate", std::to_string(domain), std::to_string(kSamples), "500", "5"});
   int exit_code = -2;
   const Observed seen = PollUntilExit(reader, &peer, &exit_code, NowNs());
   ASSERT_EQ(exit_code, 0);
@@ -126,7 +130,8 @@ TEST(LoopbackTest, LowCmdReachesPeerWithCrcVerifiedAndCorruptionDetected) {
   LowCmdWriter writer(participant);
   PeerProcess peer(PeerPath(), {"receive-lowcmd", std::to_string(domain), "4"});
   const auto deadline = Clock::now() + std::chrono::seconds(3);
-  while (writer.matched_readers() == 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (writer.matched_readers() == 0 && Clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_GT(writer.matched_readers(), 0u) << "peer's rt/lowcmd reader not discovered";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
 
@@ -146,9 +151,10 @@ TEST(LoopbackTest, LowCmdReachesPeerWithCrcVerifiedAndCorruptionDetected) {
   ASSERT_EQ(peer.Wait(&output), 0) << output;
   unsigned long long received = 0, accepted = 0, crc_failures = 0, invalid = 0;
   float last_q0 = 0.0f;
-  ASSERT_EQ(std::sscanf(output.c_str(), "received=%llu accepted=%llu crc_failures=%llu invalid=%llu last_q0=%f",
-                        &received, &accepted, &crc_failures, &invalid, &last_q0),
-            5)
+  ASSERT_EQ(
+      std::sscanf(output.c_str(), "received=%llu accepted=%llu crc_failures=%llu invalid=%llu last_q0=%f",
+                  &received, &accepted, &crc_failures, &invalid, &last_q0),
+      5)
       << output;
   // The peer's reader keeps only the newest sample (KEEP_LAST 1, like the robot's), so under CPU
   // load a sample can be overwritten before the listener takes it; every one that is taken is
@@ -170,7 +176,8 @@ TEST(LoopbackTest, SecondLowCmdWriterIsReported) {
   EXPECT_EQ(writer.other_writers(), 0u) << "our own writer must not count";
   PeerProcess peer(PeerPath(), {"publish-lowcmd", std::to_string(domain), "2"});
   const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while (writer.other_writers() == 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (writer.other_writers() == 0 && Clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(writer.other_writers(), 1u);
   std::string output;
   EXPECT_EQ(peer.Wait(&output), 0);

@@ -1,9 +1,9 @@
 #include "drivers/dds/low_cmd.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 #include "drivers/dds/crc.h"
 #include "drivers/dds/validation.h"
@@ -64,8 +64,10 @@ TEST(LowCmdBuilderTest, RefusesBadIndexNonFiniteAndSentinelWithGain) {
   MotorTarget inf_target;
   inf_target.tau_ff = std::numeric_limits<float>::infinity();
   EXPECT_EQ(builder.SetTarget(1, inf_target), TargetStatus::kNonFinite);
-  EXPECT_EQ(builder.SetTarget(2, MotorTarget{kPosStopF, 0.0f, 10.0f, 0.0f, 0.0f}), TargetStatus::kSentinelWithGain);
-  EXPECT_EQ(builder.SetTarget(3, MotorTarget{0.0f, kVelStopF, 0.0f, 1.0f, 0.0f}), TargetStatus::kSentinelWithGain);
+  EXPECT_EQ(builder.SetTarget(2, MotorTarget{kPosStopF, 0.0f, 10.0f, 0.0f, 0.0f}),
+            TargetStatus::kSentinelWithGain);
+  EXPECT_EQ(builder.SetTarget(3, MotorTarget{0.0f, kVelStopF, 0.0f, 1.0f, 0.0f}),
+            TargetStatus::kSentinelWithGain);
   // Pure torque with both sentinels and zero gains is how the SDK commands torque; allowed.
   EXPECT_EQ(builder.SetTarget(4, MotorTarget{kPosStopF, kVelStopF, 0.0f, 0.0f, 1.0f}), TargetStatus::kOk);
   const LowCmd& cmd = builder.Build();

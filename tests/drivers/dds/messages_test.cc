@@ -1,11 +1,11 @@
 #include "drivers/dds/messages.h"
 
-#include <gtest/gtest.h>
-
 #include <cstddef>
 #include <cstring>
 #include <random>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "drivers/dds/crc.h"
 
@@ -19,7 +19,8 @@ TEST(MessagesTest, DdsTypeNamesAreExact) {
   EXPECT_STREQ(MessageTraits<LowCmd>::descriptor()->m_typename, "unitree_go::msg::dds_::LowCmd_");
   EXPECT_STREQ(MessageTraits<WirelessController>::descriptor()->m_typename,
                "unitree_go::msg::dds_::WirelessController_");
-  EXPECT_STREQ(MessageTraits<SportModeState>::descriptor()->m_typename, "unitree_go::msg::dds_::SportModeState_");
+  EXPECT_STREQ(MessageTraits<SportModeState>::descriptor()->m_typename,
+               "unitree_go::msg::dds_::SportModeState_");
   EXPECT_STREQ(MessageTraits<Request>::descriptor()->m_typename, "unitree_api::msg::dds_::Request_");
   EXPECT_STREQ(MessageTraits<Response>::descriptor()->m_typename, "unitree_api::msg::dds_::Response_");
   EXPECT_STREQ(unitree_go_msg_dds__MotorState__desc.m_typename, "unitree_go::msg::dds_::MotorState_");

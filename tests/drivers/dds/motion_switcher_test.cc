@@ -2,14 +2,14 @@
 
 #include "drivers/dds/motion_switcher.h"
 
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <chrono>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "tests/drivers/dds/peer_process.h"
 
@@ -32,7 +32,8 @@ class FakeMotionSwitcher {
   FakeMotionSwitcher(const Participant& participant, Behaviour behaviour)
       : behaviour_(std::move(behaviour)),
         mode_name_(behaviour_.mode_name),
-        request_topic_(participant.CreateTopic(kTopicMotionSwitcherRequest, MessageTraits<Request>::descriptor())),
+        request_topic_(
+            participant.CreateTopic(kTopicMotionSwitcherRequest, MessageTraits<Request>::descriptor())),
         requests_(participant.CreateReader(request_topic_, kRpcReaderQos, nullptr)),
         responses_(participant, kTopicMotionSwitcherResponse, kRpcWriterQos),
         thread_([this] { Serve(); }) {}
@@ -147,7 +148,8 @@ TEST_F(MotionSwitcherTest, SilentServiceTimesOut) {
     client.CheckMode(300ms);
     FAIL() << "expected DdsError";
   } catch (const DdsError& e) {
-    EXPECT_NE(std::string(e.what()).find("CheckMode: no response within 300 ms"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("CheckMode: no response within 300 ms"), std::string::npos)
+        << e.what();
   }
   EXPECT_LT(std::chrono::steady_clock::now() - start, 10s) << "must not hang";
 }
@@ -169,7 +171,8 @@ TEST_F(MotionSwitcherTest, ErrorStatusCodeIsReported) {
     client.ReleaseMode(2000ms);
     FAIL() << "expected DdsError";
   } catch (const DdsError& e) {
-    EXPECT_NE(std::string(e.what()).find("ReleaseMode failed with status code 3203"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ReleaseMode failed with status code 3203"), std::string::npos)
+        << e.what();
   }
 }
 

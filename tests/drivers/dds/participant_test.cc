@@ -1,15 +1,16 @@
 #include "drivers/dds/participant.h"
 
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace burrow::drivers::dds {
 namespace {
 
 TEST(ParticipantConfigTest, XmlNamesInterfaceLikeUnitreeSdk) {
   const std::string xml = CycloneConfigXml(ParticipantConfig{1, "lo"});
-  EXPECT_NE(xml.find("<NetworkInterface name=\"lo\" priority=\"default\" multicast=\"default\"/>"), std::string::npos)
+  EXPECT_NE(xml.find("<NetworkInterface name=\"lo\" priority=\"default\" multicast=\"default\"/>"),
+            std::string::npos)
       << xml;
   EXPECT_NE(xml.find("<Domain Id=\"any\">"), std::string::npos) << xml;
 }

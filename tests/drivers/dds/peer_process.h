@@ -1,18 +1,18 @@
 #pragma once
 // Test/bench helpers: a DDS domain id unique to this process, and the dds_loopback_peer child.
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "common/domain_lease.h"
 
@@ -81,7 +81,8 @@ class PeerProcess {
   int Wait(std::string* output) {
     char buffer[4096];
     ssize_t n;
-    while ((n = read(out_fd_, buffer, sizeof(buffer))) > 0) output->append(buffer, static_cast<std::size_t>(n));
+    while ((n = read(out_fd_, buffer, sizeof(buffer))) > 0)
+      output->append(buffer, static_cast<std::size_t>(n));
     int status = 0;
     waitpid(pid_, &status, 0);
     pid_ = -1;

@@ -1,13 +1,13 @@
 #include "drivers/dds/validation.h"
 
-#include <dds/ddsi/ddsi_cdrstream.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
+
+#include <dds/ddsi/ddsi_cdrstream.h>
+#include <gtest/gtest.h>
 
 #include "drivers/dds/crc.h"
 #include "drivers/dds/low_cmd.h"
@@ -74,7 +74,8 @@ TEST(ValidationTest, LowCmdHeaderAndCrcAreChecked) {
   LowCmd bad_crc = cmd;
   bad_crc.crc += 1;
   EXPECT_EQ(CheckSample(bad_crc, CheckOptions{}), SampleCheck::kBadCrc);
-  EXPECT_EQ(CheckSample(bad_crc, CheckOptions{false}), SampleCheck::kBadCrc) << "LowCmd CRC is always checked";
+  EXPECT_EQ(CheckSample(bad_crc, CheckOptions{false}), SampleCheck::kBadCrc)
+      << "LowCmd CRC is always checked";
   LowCmd bad_head = cmd;
   bad_head.level_flag = 0xEE;
   bad_head.crc = LowCmdCrc(bad_head);
@@ -140,7 +141,8 @@ TEST(ValidationTest, TruncatedSamplesAreDroppedByDecoder) {
   const auto bytes = SerializeLikeCyclone(PlausibleState());
   for (std::size_t size = 0; size < bytes.size(); size += 7) {
     LowState got{};
-    EXPECT_FALSE(DecodeLikeCyclone(std::vector<unsigned char>(bytes.begin(), bytes.begin() + size), &got)) << size;
+    EXPECT_FALSE(DecodeLikeCyclone(std::vector<unsigned char>(bytes.begin(), bytes.begin() + size), &got))
+        << size;
   }
   const auto cmd_bytes = SerializeLikeCyclone(LowCmdBuilder().Build());
   EXPECT_EQ(cmd_bytes.size(), 808u);

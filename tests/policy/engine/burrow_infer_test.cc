@@ -35,7 +35,12 @@ Result Invoke(const std::string& args) {
 
 class BurrowInfer : public ::testing::Test {
  protected:
+  // ctest runs these tests in parallel processes: each gets files of its own.
   void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    model_ = kDir + name + ".onnx";
+    inputs_ = kDir + name + ".in.json";
+    outputs_ = kDir + name + ".out.json";
     ASSERT_EQ(std::system(("mkdir -p " + kDir).c_str()), 0);
     std::ofstream(model_, std::ios::binary) << test_models::TinyGemmReluModel();
   }
@@ -45,9 +50,9 @@ class BurrowInfer : public ::testing::Test {
     return "run --model " + model_ + " --inputs " + inputs_ + " --outputs " + outputs_;
   }
 
-  const std::string model_ = kDir + "tiny.onnx";
-  const std::string inputs_ = kDir + "in.json";
-  const std::string outputs_ = kDir + "out.json";
+  std::string model_;
+  std::string inputs_;
+  std::string outputs_;
 };
 
 nlohmann::json Tensor(std::vector<int64_t> shape, std::vector<float> data) {

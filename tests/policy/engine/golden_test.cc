@@ -170,8 +170,8 @@ INSTANTIATE_TEST_SUITE_P(Engine, GoldenTest, ::testing::ValuesIn(kCases),
 // GRU, Pad, Expand): every mutant is a LoadError or a model that runs.
 TEST(GoldenModelsMutated, AreRejectedOrRun) {
   std::mt19937 rng(4);
-  for (const char* name : {"shape_arithmetic", "expand", "normalize", "avgpool2d_include_pad", "gru_multistep",
-                           "family_e_history_actor"}) {
+  for (const char* name : {"shape_arithmetic", "expand", "normalize", "avgpool2d_include_pad",
+                           "gru_multistep", "family_e_history_actor"}) {
     std::ifstream file(kGoldenDir + name + ".onnx", std::ios::binary);
     ASSERT_TRUE(file) << name;
     const std::string original((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

@@ -1,0 +1,197 @@
+// burrow-eval with real processes: burrow-sim and burrow-controller from this build, real Cyclone
+// DDS on loopback, real MuJoCo. Each test keeps to one or two short trials (the CPU is shared).
+#include <dirent.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tools/burrow_eval/suite.h"
+#include "tools/burrow_eval/trial.h"
+
+namespace burrow::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBin = BURROW_BINARY_DIR "/bin/";
+const std::string kSuiteName = BURROW_SOURCE_DIR "/config/eval/sil_test.yaml";  // for relative paths
+
+// Pids whose parent is this process (from /proc/<pid>/stat).
+std::vector<int> OwnChildren() {
+  std::vector<int> children;
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return children;
+  while (dirent* entry = readdir(proc)) {
+    const int pid = std::atoi(entry->d_name);
+    if (pid <= 0) continue;
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    // pid (comm) state ppid ...: comm may hold spaces, so parse after the last ')'.
+    const std::size_t close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    char state = 0;
+    int ppid = 0;
+    if (std::sscanf(line.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == getpid()) {
+      children.push_back(pid);
+    }
+  }
+  closedir(proc);
+  return children;
+}
+
+Row RowFrom(const std::string& row_yaml) {
+  const std::string text = "name: t\ndeploy: ../deploy/sim.yaml\nrows:\n  - " + row_yaml + "\n";
+  return Suite::FromString(text, kSuiteName).rows.at(0);
+}
+
+class EvalSilTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kBin + "burrow-sim") || !fs::exists(kBin + "burrow-controller")) {
+      GTEST_SKIP() << "needs burrow-sim and burrow-controller in " << kBin;
+    }
+    out_ = fs::temp_directory_path() / ("burrow_eval_sil_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(out_);
+  }
+  void TearDown() override {
+    EXPECT_TRUE(OwnChildren().empty()) << "a child process outlived its trial";
+    std::error_code ignored;
+    fs::remove_all(out_, ignored);
+  }
+
+  TrialSpec Spec(const Row& row, const std::string& name) const {
+    TrialSpec spec;
+    spec.row = &row;
+    spec.seed = row.seed;
+    spec.deploy = BURROW_SOURCE_DIR "/config/deploy/sim.yaml";
+    spec.directory = (out_ / name).string();
+    spec.programs = {kBin + "burrow-sim", kBin + "burrow-controller"};
+    return spec;
+  }
+
+  fs::path out_;
+  std::atomic<bool> stop_{false};
+};
+
+const char* kFlatWalk =
+    "{name: flat, world: flat, scenario: ../scenarios/flat.yaml, finish_x: 5.0, timeout_s: 40, stuck_s: 5, "
+    "command: {vx: 0.5, heading_hold: true}}";
+const char* kFlatStand =
+    "{name: stand, world: flat, scenario: ../scenarios/flat.yaml, finish_x: 5.0, timeout_s: 40, stuck_s: 3, "
+    "command: {mode: stand}}";
+
+TEST_F(EvalSilTest, FlatWalkToAFinishLineIsSuccessWithAPlausibleTime) {
+  const Row row = RowFrom(kFlatWalk);
+  const TrialResult r = RunTrial(Spec(row, "flat"), stop_);
+  ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.detail;
+  // The blind walker makes ~0.45 m/s of the 0.5 m/s asked: 5 m in 5..25 s.
+  EXPECT_GT(r.metrics.time_s, 5.0);
+  EXPECT_LT(r.metrics.time_s, 25.0);
+  EXPECT_GT(r.metrics.mean_speed_mps, 0.2);
+  EXPECT_LT(r.metrics.mean_speed_mps, 1.0);
+  EXPECT_EQ(r.controller.policy_name, "go2_robot_lab");
+  EXPECT_TRUE(fs::exists(out_ / "flat" / "trajectory.jsonl"));
+}
+
+TEST_F(EvalSilTest, StandingWithoutWalkingIsStuck) {
+  const Row row = RowFrom(kFlatStand);
+  const TrialResult r = RunTrial(Spec(row, "stand"), stop_);
+  EXPECT_EQ(r.outcome, Outcome::kStuck) << r.detail;
+  EXPECT_LT(std::abs(r.metrics.distance_m), 0.1);
+  EXPECT_EQ(r.controller.final_mode, "Stand");
+}
+
+TEST_F(EvalSilTest, ImpossiblyLowPipeIsAFailure) {
+  // A 0.19 m pipe (0.38 m across, about the smallest burrow-sim builds) behind the paper's 0.1 m
+  // entrance step: the blind walker walks upright and does not get through. (Smaller radii are
+  // rejected when the suite loads: suite_test.cc.)
+  const Row row = RowFrom(
+      "{name: low, world: pipe, scenario: ../scenarios/pipe.yaml, radius: 0.19, length: 3.0, obstacles: 0, "
+      "timeout_s: 30, stuck_s: 5, command: {vx: 0.5, heading_hold: true}}");
+  const TrialResult r = RunTrial(Spec(row, "low"), stop_);
+  EXPECT_TRUE(r.outcome == Outcome::kFell || r.outcome == Outcome::kStuck || r.outcome == Outcome::kTimeout)
+      << ToString(r.outcome) << ": " << r.detail;
+  EXPECT_LT(r.metrics.distance_m + 1.0, 3.0);  // nowhere near the exit
+}
+
+TEST_F(EvalSilTest, ASimulatorThatCannotStartIsAnErrorNamingIt) {
+  const Row row = RowFrom(kFlatWalk);
+  TrialSpec spec = Spec(row, "nosim");
+  spec.programs.sim = "/bin/false";
+  const TrialResult r = RunTrial(spec, stop_);
+  EXPECT_EQ(r.outcome, Outcome::kError);
+  EXPECT_NE(r.detail.find("burrow-sim exited early"), std::string::npos) << r.detail;
+}
+
+TEST_F(EvalSilTest, InterruptStopsTheTrialAndItsChildren) {
+  // 50 m: far longer than the interrupt leaves it (lockstep walks 5 m in ~3 s of wall time).
+  const Row row = RowFrom(
+      "{name: far, world: flat, scenario: ../scenarios/flat.yaml, finish_x: 50.0, timeout_s: 200, "
+      "command: {vx: 0.5, heading_hold: true}}");
+  std::thread interrupter([this] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    stop_.store(true);
+  });
+  const TrialResult r = RunTrial(Spec(row, "interrupted"), stop_);
+  interrupter.join();
+  EXPECT_EQ(r.outcome, Outcome::kError);
+  EXPECT_EQ(r.detail, "interrupted");
+  EXPECT_LT(r.wall_time_s, 20.0);  // stopped, not run to the end (generous: shared CPU)
+}
+
+TEST_F(EvalSilTest, ParallelTrialsOnTheirOwnDomainsDoNotSeeEachOther) {
+  // One robot walks while the other stands still: if either saw the other's DDS traffic, the
+  // standing one would move (or the walker would stop).
+  const Row walk = RowFrom(kFlatWalk);
+  const Row stand = RowFrom(kFlatStand);
+  TrialResult walked, stood;
+  std::thread other([&] { stood = RunTrial(Spec(stand, "stand"), stop_); });
+  walked = RunTrial(Spec(walk, "walk"), stop_);
+  other.join();
+  EXPECT_NE(walked.domain, stood.domain);
+  EXPECT_EQ(walked.outcome, Outcome::kSuccess) << walked.detail;
+  EXPECT_EQ(stood.outcome, Outcome::kStuck) << stood.detail;
+  EXPECT_LT(std::abs(stood.metrics.distance_m), 0.1);
+}
+
+TEST_F(EvalSilTest, SmokeSuiteRunsAndWritesItsReport) {
+  const std::string command = kBin + "burrow-eval run " BURROW_SOURCE_DIR "/config/eval/smoke.yaml --jobs 2 --out " +
+                              out_.string() + " > " + out_.string() + ".log 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << command;
+  std::ifstream in(out_ / "results.json");
+  ASSERT_TRUE(in.good());
+  const nlohmann::json results = nlohmann::json::parse(in);
+  ASSERT_EQ(results["trials"].size(), 2u);
+  for (const nlohmann::json& trial : results["trials"]) {
+    const std::string outcome = trial["outcome"];
+    EXPECT_NE(outcome, "error") << trial["detail"];
+  }
+  EXPECT_EQ(results["rows"][0]["name"], "flat_5m");
+  EXPECT_EQ(results["rows"][0]["success_rate"], 1.0);
+  EXPECT_EQ(results["policy"]["name"], "go2_robot_lab");
+  EXPECT_TRUE(fs::exists(out_ / "report.md"));
+  EXPECT_TRUE(fs::exists(out_ / "trajectories.png"));
+  // smoke.yaml records its pipe row's first trial.
+  EXPECT_EQ(results["trials"][1]["video"], "trials/pipe_r0.5_3m-0/depth.mp4");
+  EXPECT_GT(fs::file_size(out_ / "trials" / "pipe_r0.5_3m-0" / "depth.mp4"), 1000u);
+  fs::remove(out_.string() + ".log");
+}
+
+}  // namespace
+}  // namespace burrow::eval

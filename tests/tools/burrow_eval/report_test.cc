@@ -1,0 +1,130 @@
+#include "tools/burrow_eval/report.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace burrow::eval {
+namespace {
+
+Suite TwoRows() {
+  Suite suite;
+  suite.name = "t";
+  Row pipe;
+  pipe.name = "r0.2_obstacles";
+  pipe.world = WorldKind::kPipe;
+  pipe.radius_m = 0.2;
+  pipe.obstacles = 4;
+  pipe.command.keyframes.push_back(CommandKeyframe{0.0, 0.5, 0.0, 0.0});
+  Row flat;
+  flat.name = "flat";
+  flat.world = WorldKind::kFlat;
+  flat.finish_x_m = 5.0;
+  flat.command.keyframes.push_back(CommandKeyframe{0.0, 0.5, 0.0, 0.0});
+  suite.rows = {pipe, flat};
+  return suite;
+}
+
+TrialResult Trial(const std::string& row, Outcome outcome, double time_s, double speed) {
+  TrialResult t;
+  t.row = row;
+  t.outcome = outcome;
+  t.metrics.time_s = time_s;
+  t.metrics.mean_speed_mps = speed;
+  t.metrics.max_centerline_dist_m = speed / 10.0;
+  t.metrics.centerline_samples = outcome == Outcome::kFell ? 0 : 10;  // the fall came before the pipe
+  t.detail = "why";
+  return t;
+}
+
+std::vector<TrialResult> Trials() {
+  return {Trial("r0.2_obstacles", Outcome::kSuccess, 20.0, 0.8), Trial("r0.2_obstacles", Outcome::kSuccess, 30.0, 0.6),
+          Trial("r0.2_obstacles", Outcome::kStuck, 12.0, 0.1), Trial("r0.2_obstacles", Outcome::kError, 0.0, 9.0),
+          Trial("flat", Outcome::kFell, 3.0, 0.4)};
+}
+
+TEST(PaperFigureTest, MatchesTheTableRowsTheIssueQuotes) {
+  const auto obstacles = PaperFigureFor(WorldKind::kPipe, 0.2, true);
+  ASSERT_TRUE(obstacles);
+  EXPECT_DOUBLE_EQ(obstacles->success_rate, 0.9375);
+  EXPECT_DOUBLE_EQ(obstacles->time_s, 25.32);
+  EXPECT_DOUBLE_EQ(PaperFigureFor(WorldKind::kPipe, 0.3, false)->time_s, 18.74);
+  EXPECT_DOUBLE_EQ(PaperFigureFor(WorldKind::kPipe, 0.217, false)->speed_mps, 0.150);
+  EXPECT_FALSE(PaperFigureFor(WorldKind::kPipe, 0.25, false));
+  EXPECT_FALSE(PaperFigureFor(WorldKind::kPipe, 0.3, true));  // not quoted: no number invented
+  EXPECT_FALSE(PaperFigureFor(WorldKind::kFlat, 0.0, false));
+}
+
+TEST(SummarizeTest, RatesOverAllTrialsTimesOverSuccessesErrorsNotMeasured) {
+  const Suite suite = TwoRows();
+  const std::vector<RowSummary> rows = Summarize(suite, Trials());
+  ASSERT_EQ(rows.size(), 2u);
+  const RowSummary& pipe = rows[0];
+  EXPECT_EQ(pipe.trials, 4);
+  EXPECT_EQ(pipe.successes, 2);
+  EXPECT_EQ(pipe.stuck, 1);
+  EXPECT_EQ(pipe.errors, 1);
+  EXPECT_DOUBLE_EQ(pipe.success_rate, 0.5);
+  ASSERT_TRUE(pipe.mean_time_s);
+  EXPECT_DOUBLE_EQ(*pipe.mean_time_s, 25.0);
+  EXPECT_NEAR(pipe.mean_speed_mps, 0.5, 1e-12);  // the error trial's 9 m/s is not a measurement
+  ASSERT_TRUE(pipe.max_centerline_dist_m);
+  EXPECT_NEAR(*pipe.max_centerline_dist_m, 0.08, 1e-12);
+  EXPECT_FALSE(rows[1].max_centerline_dist_m);  // its only trial never got there
+  ASSERT_TRUE(pipe.paper);
+  EXPECT_FALSE(rows[1].mean_time_s);
+  EXPECT_EQ(rows[1].fell, 1);
+}
+
+TEST(ResultsJsonTest, HasEveryFieldTheIssueNames) {
+  const Suite suite = TwoRows();
+  const std::vector<TrialResult> trials = Trials();
+  const nlohmann::json json = ResultsJson(suite, RunInfo{}, Summarize(suite, trials), trials);
+  ASSERT_EQ(json["rows"].size(), 2u);
+  for (const char* key : {"name", "radius_m", "obstacles", "trials", "success_rate", "mean_time_s"}) {
+    EXPECT_TRUE(json["rows"][0].contains(key)) << key;
+  }
+  EXPECT_EQ(json["rows"][0]["obstacles"], true);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["mean_time_s"].get<double>(), 25.0);
+  EXPECT_TRUE(json["rows"][1]["mean_time_s"].is_null());
+  ASSERT_EQ(json["trials"].size(), 5u);
+  for (const char* key :
+       {"row", "seed", "outcome", "success", "time_s", "mean_speed_mps", "max_centerline_dist_m", "collisions"}) {
+    EXPECT_TRUE(json["trials"][0].contains(key)) << key;
+  }
+  EXPECT_EQ(json["trials"][0]["outcome"], "success");
+  EXPECT_EQ(json["trials"][0]["success"], true);
+  EXPECT_EQ(json["trials"][2]["outcome"], "stuck");
+  EXPECT_EQ(json["trials"][3]["outcome"], "error");
+  EXPECT_TRUE(json["trials"][4]["max_centerline_dist_m"].is_null());
+}
+
+TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
+  const Suite suite = TwoRows();
+  const std::vector<TrialResult> trials = Trials();
+  RunInfo info;
+  info.policy_name = "go2_robot_lab";
+  info.policy_description = "Not a pipe policy.";
+  const std::string md = ReportMarkdown(suite, info, Summarize(suite, trials), trials);
+  EXPECT_NE(md.find("go2_robot_lab"), std::string::npos);
+  EXPECT_NE(md.find("Not a pipe policy."), std::string::npos);
+  const std::size_t pipe_line = md.find("| r0.2_obstacles |");
+  ASSERT_NE(pipe_line, std::string::npos);
+  const std::string line = md.substr(pipe_line, md.find('\n', pipe_line) - pipe_line);
+  EXPECT_NE(line.find("50 %"), std::string::npos) << line;
+  EXPECT_NE(line.find("25.00"), std::string::npos) << line;        // this run's time
+  EXPECT_NE(line.find("93.75 % in 25.32 s"), std::string::npos) << line;  // the paper's
+  const std::size_t flat_line = md.find("| flat |");
+  ASSERT_NE(flat_line, std::string::npos);
+  EXPECT_NE(md.substr(flat_line, md.find('\n', flat_line) - flat_line).find("| — |"), std::string::npos);
+  EXPECT_EQ(md.find("## Videos"), std::string::npos);  // none recorded
+
+  std::vector<TrialResult> with_video = trials;
+  with_video[0].video_file = "trials/r0.2_obstacles-0/depth.mp4";
+  const std::string md_video = ReportMarkdown(suite, info, Summarize(suite, with_video), with_video);
+  EXPECT_NE(md_video.find("(trials/r0.2_obstacles-0/depth.mp4)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace burrow::eval

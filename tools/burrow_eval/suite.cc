@@ -1,0 +1,241 @@
+#include "tools/burrow_eval/suite.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "common/yaml_reader.h"
+#include "sim_bridge/scenario.h"
+#include "sim_bridge/dds_bridge.h"
+#include "sim_bridge/sim_robot.h"
+
+namespace burrow::eval {
+
+namespace {
+
+using common::ConfigError;
+using common::YamlReader;
+
+// A row's value of a key: the row's own, else the suite's `defaults`, else the built-in one.
+class RowFields {
+ public:
+  RowFields(const YamlReader& row, const YamlReader* defaults) : row_(row), defaults_(defaults) {}
+
+  const YamlReader* Source(const std::string& key) const {
+    if (row_.Has(key)) return &row_;
+    if (defaults_ != nullptr && defaults_->Has(key)) return defaults_;
+    return nullptr;
+  }
+  template <typename T>
+  T InRange(const std::string& key, T lo, T hi, const T& fallback) const {
+    const YamlReader* source = Source(key);
+    return source == nullptr ? fallback : source->GetInRange<T>(key, lo, hi);
+  }
+  template <typename T>
+  T Required(const std::string& key, T lo, T hi) const {
+    const YamlReader* source = Source(key);
+    if (source == nullptr) row_.Fail(key, "required (in the row or in defaults)");
+    return source->GetInRange<T>(key, lo, hi);
+  }
+  std::string Path(const std::string& key, const std::string& fallback) const {
+    const YamlReader* source = Source(key);
+    if (source == nullptr) return fallback;
+    // Absolute, so trial files written elsewhere still point at the right place.
+    return std::filesystem::absolute(source->ResolvePath(source->Get<std::string>(key))).lexically_normal().string();
+  }
+  const YamlReader& row() const { return row_; }
+
+ private:
+  const YamlReader& row_;
+  const YamlReader* defaults_;
+};
+
+constexpr double kHuge = 1e6;
+
+CommandProfile ReadCommand(const YamlReader& yaml) {
+  CommandProfile command;
+  const std::string mode = yaml.Get<std::string>("mode", "walk");
+  if (mode != "walk" && mode != "stand") yaml.Fail("mode", "expected 'walk' or 'stand', got '" + mode + "'");
+  command.walk = mode == "walk";
+  if (yaml.Has("keyframes")) {
+    if (yaml.Has("vx") || yaml.Has("vy") || yaml.Has("wz")) {
+      yaml.Fail("keyframes", "give either a constant vx/vy/wz or keyframes, not both");
+    }
+    for (const YamlReader& entry : yaml.ChildList("keyframes")) {
+      CommandKeyframe frame;
+      frame.t = entry.GetInRange("t", 0.0, kHuge);
+      frame.vx = entry.GetInRange("vx", -5.0, 5.0, 0.0);
+      frame.vy = entry.GetInRange("vy", -5.0, 5.0, 0.0);
+      frame.wz = entry.GetInRange("wz", -5.0, 5.0, 0.0);
+      entry.RejectUnknownKeys();
+      if (command.keyframes.empty() && frame.t != 0.0) entry.Fail("t", "the first keyframe must be at t = 0");
+      if (!command.keyframes.empty() && frame.t <= command.keyframes.back().t) {
+        entry.Fail("t", "keyframe times must increase");
+      }
+      command.keyframes.push_back(frame);
+    }
+    if (command.keyframes.empty()) yaml.Fail("keyframes", "needs at least one keyframe");
+  } else {
+    CommandKeyframe frame;
+    frame.vx = yaml.GetInRange("vx", -5.0, 5.0, command.walk ? 0.5 : 0.0);
+    frame.vy = yaml.GetInRange("vy", -5.0, 5.0, 0.0);
+    frame.wz = yaml.GetInRange("wz", -5.0, 5.0, 0.0);
+    command.keyframes.push_back(frame);
+  }
+  command.heading_hold = yaml.Get<bool>("heading_hold", command.heading_hold);
+  command.heading_gain = yaml.GetInRange("heading_gain", 0.0, 20.0, command.heading_gain);
+  command.heading_max_rate = yaml.GetInRange("heading_max_rate", 0.0, 5.0, command.heading_max_rate);
+  command.centering_gain = yaml.GetInRange("centering_gain", 0.0, 20.0, command.centering_gain);
+  yaml.RejectUnknownKeys();
+  return command;
+}
+
+Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
+  const RowFields fields(yaml, defaults);
+  Row row;
+  row.name = yaml.Get<std::string>("name");
+  const YamlReader* world_source = fields.Source("world");
+  const std::string world = world_source == nullptr ? "pipe" : world_source->Get<std::string>("world");
+  if (world != "flat" && world != "pipe") {
+    (world_source != nullptr ? *world_source : yaml).Fail("world", "expected 'flat' or 'pipe', got '" + world + "'");
+  }
+  row.world = world == "flat" ? WorldKind::kFlat : WorldKind::kPipe;
+  row.scenario = fields.Path("scenario", "");
+  if (row.scenario.empty()) yaml.Fail("scenario", "required (in the row or in defaults): the base scenario YAML");
+  row.policy = fields.Path("policy", "");
+  if (row.world == WorldKind::kPipe) {
+    row.radius_m = fields.Required("radius", 0.05, 5.0);
+    row.length_m = fields.InRange("length", 0.5, 100.0, row.length_m);
+    row.obstacles = fields.InRange("obstacles", 0, 4, row.obstacles);
+    row.entrance_height_m = fields.InRange("entrance_height", 0.0, 1.0, row.entrance_height_m);
+    row.friction = fields.InRange("wall_friction", 0.0, 5.0, row.friction);
+  } else {
+    row.finish_x_m = fields.Required("finish_x", 0.1, 1000.0);
+    row.friction = fields.InRange("floor_friction", 0.0, 5.0, 0.8);
+  }
+  if (const YamlReader* source = fields.Source("pushes")) {
+    const YamlReader pushes = source->Child("pushes");
+    row.push_interval_s = pushes.GetInRange("interval_s", 0.0, kHuge);
+    row.push_max_velocity = pushes.GetInRange("max_velocity", 0.0, 10.0, row.push_max_velocity);
+    pushes.RejectUnknownKeys();
+  }
+  row.trials = fields.InRange("trials", 1, 10000, row.trials);
+  row.seed = static_cast<std::uint64_t>(
+      fields.InRange<std::int64_t>("seed", 0, std::numeric_limits<std::int32_t>::max(), 1));
+  row.timeout_s = fields.InRange("timeout_s", 1.0, kHuge, row.timeout_s);
+  row.stuck_s = fields.InRange("stuck_s", 0.5, kHuge, row.stuck_s);
+  row.stuck_progress_m = fields.InRange("stuck_progress_m", 0.0, 10.0, row.stuck_progress_m);
+  row.fall_height_m = fields.InRange("fall_height", 0.0, 1.0, sim::kFallHeight);
+  row.fall_tilt_rad = fields.InRange("fall_tilt", 0.0, M_PI, sim::kFallTilt);
+  if (const YamlReader* source = fields.Source("video")) row.video = source->Get<bool>("video");
+  if (const YamlReader* source = fields.Source("command")) {
+    row.command = ReadCommand(source->Child("command"));
+  } else {
+    row.command.keyframes.push_back(CommandKeyframe{0.0, 0.5, 0.0, 0.0});
+  }
+  yaml.RejectUnknownKeys();
+  return row;
+}
+
+Suite Read(const YamlReader& yaml) {
+  Suite suite;
+  suite.source = yaml.file();
+  suite.name = yaml.Get<std::string>("name");
+  suite.description = yaml.Get<std::string>("description", "");
+  suite.deploy = std::filesystem::absolute(yaml.ResolvePath(yaml.Get<std::string>("deploy"))).lexically_normal().string();
+  const std::string mode = yaml.Get<std::string>("mode", "lockstep");
+  if (mode != "lockstep" && mode != "realtime") {
+    yaml.Fail("mode", "expected 'lockstep' or 'realtime', got '" + mode + "'");
+  }
+  suite.pace = mode == "realtime" ? SimPace::kRealtime : SimPace::kLockstep;
+  std::unique_ptr<YamlReader> defaults;
+  if (yaml.Has("defaults")) defaults = std::make_unique<YamlReader>(yaml.Child("defaults"));
+  const std::vector<YamlReader> rows = yaml.ChildList("rows");
+  if (rows.empty()) yaml.Fail("rows", "needs at least one row");
+  for (const YamlReader& entry : rows) {
+    Row row = ReadRow(entry, defaults.get());
+    for (const Row& other : suite.rows) {
+      if (other.name == row.name) entry.Fail("name", "'" + row.name + "' names two rows");
+    }
+    // The simulator's own checks (obstacles taller than the pipe, a pipe the robot cannot fit in,
+    // ...) before anything is spawned: the world is built once here.
+    try {
+      const sim::SimRobot world(sim::Scenario::FromString(TrialScenarioYaml(row, row.seed), row.scenario));
+    } catch (const std::exception& e) {  // ConfigError, or MuJoCo refusing the generated model
+      entry.Fail("name", "row '" + row.name + "' makes a scenario burrow-sim rejects: " + e.what());
+    }
+    suite.rows.push_back(std::move(row));
+  }
+  if (defaults) defaults->RejectUnknownKeys();
+  yaml.RejectUnknownKeys();
+  return suite;
+}
+
+std::string Absolute(const std::string& path, const std::string& base_dir) {
+  const std::filesystem::path p(path);
+  return (p.is_absolute() ? p : std::filesystem::path(base_dir) / p).lexically_normal().string();
+}
+
+}  // namespace
+
+CommandKeyframe CommandProfile::At(double t) const {
+  CommandKeyframe current = keyframes.front();
+  for (const CommandKeyframe& frame : keyframes) {
+    if (frame.t > t) break;
+    current = frame;
+  }
+  return current;
+}
+
+Suite Suite::FromFile(const std::string& path) { return Read(YamlReader::FromFile(path)); }
+
+Suite Suite::FromString(const std::string& text, const std::string& name) {
+  return Read(YamlReader::FromString(text, name));
+}
+
+std::string TrialScenarioYaml(const Row& row, std::uint64_t seed) {
+  YAML::Node scenario;
+  try {
+    scenario = YAML::LoadFile(row.scenario);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(row.scenario + ": cannot read the base scenario: " + e.what());
+  }
+  const std::string base_dir = std::filesystem::path(row.scenario).parent_path().string();
+  scenario["seed"] = seed;
+  if (scenario["robot"] && scenario["robot"]["description"]) {
+    scenario["robot"]["description"] = Absolute(scenario["robot"]["description"].as<std::string>(), base_dir);
+  }
+  YAML::Node world = scenario["world"];
+  if (row.world == WorldKind::kFlat) {
+    world = YAML::Node(YAML::NodeType::Map);
+    world["type"] = "flat";
+    world["friction"] = row.friction;
+  } else {
+    if (!world || !world["type"] || world["type"].as<std::string>() != "pipe") {
+      world = YAML::Node(YAML::NodeType::Map);
+      world["type"] = "pipe";
+    }
+    world["radius"] = row.radius_m;
+    world["length"] = row.length_m;
+    // The paper's wall: 0.2 static / 0.1 dynamic; MuJoCo uses one coefficient (docs/sim.md).
+    world["friction_static"] = row.friction;
+    world["friction_dynamic"] = row.friction / 2.0;
+    world["obstacles"]["count"] = row.obstacles;
+    if (row.entrance_height_m >= 0.0) world["entrance_height"] = row.entrance_height_m;
+  }
+  scenario["world"] = world;
+  if (row.push_interval_s > 0.0) {
+    scenario["pushes"]["interval_s"] = row.push_interval_s;
+    scenario["pushes"]["max_velocity"] = row.push_max_velocity;
+  } else {
+    scenario.remove("pushes");
+  }
+  YAML::Emitter out;
+  out << scenario;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace burrow::eval

@@ -1,0 +1,69 @@
+#include "tools/burrow_eval/truth_recorder.h"
+
+#include "sim_bridge/sim_messages.h"
+
+namespace burrow::eval {
+
+namespace {
+
+// Enough history that a slow receive thread does not lose samples of a fast lockstep run.
+constexpr drivers::dds::EndpointQos kTruthReaderQos{true, 256};
+
+TruthSample FromMessage(const sim::GroundTruthMsg& msg) {
+  TruthSample s;
+  s.time_s = msg.time;
+  s.x = msg.position[0];
+  s.y = msg.position[1];
+  s.z = msg.position[2];
+  s.yaw = YawOf(msg.quaternion);
+  s.vx = msg.linear_velocity[0];
+  s.vy = msg.linear_velocity[1];
+  s.progress_x = msg.progress_x;
+  s.height = msg.height_above_ground;
+  s.tilt = msg.tilt;
+  s.body_contacts = msg.body_contacts;
+  s.sim_failed = msg.failed;
+  return s;
+}
+
+}  // namespace
+
+TruthRecorder::TruthRecorder(const drivers::dds::ParticipantConfig& config)
+    : participant_(config),
+      topic_(participant_.CreateTopic(sim::kTopicTruth,
+                                      drivers::dds::MessageTraits<sim::GroundTruthMsg>::descriptor())) {
+  dds_listener_t* listener = dds_create_listener(this);
+  dds_lset_data_available(listener, &TruthRecorder::OnDataAvailable);
+  try {
+    reader_ = participant_.CreateReader(topic_, kTruthReaderQos, listener);
+  } catch (...) {
+    dds_delete_listener(listener);
+    throw;
+  }
+  dds_delete_listener(listener);
+}
+
+// Deleting the reader first guarantees no callback runs into a destroyed object.
+TruthRecorder::~TruthRecorder() { reader_ = drivers::dds::Entity(); }
+
+void TruthRecorder::OnDataAvailable(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<TruthRecorder*>(arg);
+  sim::GroundTruthMsg msg{};
+  void* samples[1] = {&msg};
+  dds_sample_info_t info[1];
+  while (dds_take(reader, samples, info, 1, 1) > 0) {
+    if (!info[0].valid_data) continue;
+    const TruthSample sample = FromMessage(msg);
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    self->queue_.push_back(sample);
+  }
+}
+
+std::vector<TruthSample> TruthRecorder::Take() {
+  std::vector<TruthSample> out;
+  std::lock_guard<std::mutex> lock(mutex_);
+  out.swap(queue_);
+  return out;
+}
+
+}  // namespace burrow::eval
