@@ -36,10 +36,10 @@ void BM_JoystickUpdate(benchmark::State& state) {
   input::Joystick joystick(source, config);
   double yaw = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(joystick.Update(input::MonotonicNowNs(), yaw).command.vx);
+    benchmark::DoNotOptimize(joystick.Update(burrow::common::MonotonicNs(), yaw).command.vx);
     yaw += 1e-6;
   }
-  state.SetLabel(input::ToString(joystick.Update(input::MonotonicNowNs(), yaw).status));
+  state.SetLabel(input::ToString(joystick.Update(burrow::common::MonotonicNs(), yaw).status));
   close(fds[1]);
 }
 BENCHMARK(BM_JoystickUpdate);

@@ -7,24 +7,10 @@
 
 #include <time.h>
 
+#include "common/monotonic_clock.h"
+
 namespace burrow::controller {
-namespace {
-
-std::int64_t MonotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
-}
-
-void SleepUntil(std::int64_t deadline_ns) {
-  timespec t{};
-  t.tv_sec = deadline_ns / 1000000000LL;
-  t.tv_nsec = deadline_ns % 1000000000LL;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
-  }
-}
-
-}  // namespace
+namespace {}  // namespace
 
 ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot,
                          policy::PolicyRuntime* policy, DdsRobot* robot_io, OperatorInput* operator_input,
@@ -55,18 +41,18 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
   if (!options_.lockstep) {
     const std::int64_t period_ns = static_cast<std::int64_t>(period_s_ * 1e9);
     *deadline_ns += period_ns;
-    const std::int64_t now = MonotonicNs();
+    const std::int64_t now = common::MonotonicNs();
     if (now > *deadline_ns + period_ns) {  // a whole period late: count it, skip ahead
       const std::int64_t missed = (now - *deadline_ns) / period_ns;
       summary->overruns += static_cast<std::uint64_t>(missed);
       *deadline_ns += missed * period_ns;
     }
-    SleepUntil(*deadline_ns);
+    common::SleepUntilMonotonicNs(*deadline_ns);
     return true;
   }
   // Lockstep: the next LowState is the clock. Poll with short sleeps; give up after 1 s of wall
   // time so a dead simulator shows up as stale state (and Damping), not a hang.
-  const std::int64_t give_up = MonotonicNs() + 1000000000LL;
+  const std::int64_t give_up = common::MonotonicNs() + 1000000000LL;
   common::RobotState state;
   std::int64_t receive_ns = 0;
   std::uint64_t sequence = 0;
@@ -75,8 +61,8 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
       *last_sequence = sequence;
       return true;
     }
-    if (MonotonicNs() > give_up) return false;
-    SleepUntil(MonotonicNs() + 50000);
+    if (common::MonotonicNs() > give_up) return false;
+    common::SleepUntilMonotonicNs(common::MonotonicNs() + 50000);
   }
   return false;
 }
@@ -91,7 +77,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
   StatusSnapshot status;
   bool have_state = false;
   std::uint64_t last_sequence = 0;
-  const std::int64_t start_ns = MonotonicNs();
+  const std::int64_t start_ns = common::MonotonicNs();
   std::int64_t deadline_ns = start_ns;
   std::int64_t previous_start_ns = start_ns;
   double stop_since_s = -1.0;
@@ -99,7 +85,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
 
   for (std::uint32_t index = 0;; ++index) {
     const bool got_cycle = WaitForCycle(&deadline_ns, &last_sequence, stop, &summary);
-    const std::int64_t cycle_start_ns = MonotonicNs();
+    const std::int64_t cycle_start_ns = common::MonotonicNs();
 
     std::int64_t receive_ns = 0;
     std::uint64_t sequence = 0;
@@ -126,7 +112,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     cycle_.Step(in, &command, &record.cycle);
     robot_io_->Publish(command, have_state ? state.tick : 0);
 
-    const std::int64_t end_ns = MonotonicNs();
+    const std::int64_t end_ns = common::MonotonicNs();
     record.index = index;
     record.compute_us = static_cast<float>(end_ns - cycle_start_ns) * 1e-3f;
     record.period_us = static_cast<float>(cycle_start_ns - previous_start_ns) * 1e-3f;

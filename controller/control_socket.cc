@@ -12,6 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "common/monotonic_clock.h"
+
 namespace burrow::controller {
 namespace {
 
@@ -22,12 +24,6 @@ sockaddr_un Address(const std::string& path) {
     throw std::runtime_error("control socket path too long: " + path);
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   return address;
-}
-
-std::int64_t MonotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
 }
 
 }  // namespace
@@ -74,7 +70,7 @@ std::string ControlSocket::Handle(const std::string& line) {
         !std::isfinite(v.velocity.wz)) {
       return "error: expected 'velocity <vx> <vy> <wz>' with three finite numbers";
     }
-    v.receive_ns = MonotonicNs();
+    v.receive_ns = common::MonotonicNs();
     velocity_.Write(v);
     return "ok";
   }
@@ -120,7 +116,8 @@ std::string SendControlCommand(const std::string& path, const std::string& comma
   // Bind to an abstract address so the controller can reply.
   sockaddr_un self{};
   self.sun_family = AF_UNIX;
-  const std::string name = "burrow-ctl-" + std::to_string(getpid()) + "-" + std::to_string(MonotonicNs());
+  const std::string name =
+      "burrow-ctl-" + std::to_string(getpid()) + "-" + std::to_string(common::MonotonicNs());
   std::memcpy(self.sun_path + 1, name.c_str(), name.size());
   const socklen_t self_size = static_cast<socklen_t>(sizeof(sa_family_t) + 1 + name.size());
   std::string reply;

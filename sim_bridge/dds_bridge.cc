@@ -11,6 +11,7 @@
 
 #include <time.h>
 
+#include "common/monotonic_clock.h"
 #include "drivers/dds/state_conversion.h"
 
 namespace burrow::sim {
@@ -29,20 +30,6 @@ constexpr std::int64_t kPollNs = 50000;
 constexpr int kFinalRepeats = 4;
 // Real time: this far behind the wall clock, the sim stops catching up and re-bases its clock.
 constexpr std::int64_t kMaxLagNs = 100000000;
-
-std::int64_t MonotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
-}
-
-void SleepUntil(std::int64_t deadline_ns) {
-  timespec t{};
-  t.tv_sec = deadline_ns / 1000000000LL;
-  t.tv_nsec = deadline_ns % 1000000000LL;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
-  }
-}
 
 // Physics steps per period of `rate_hz`; throws unless the period is a whole number of steps.
 int StepsPer(double rate_hz, double timestep, const char* what) {
@@ -247,7 +234,7 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
 
 DdsBridge::Wait DdsBridge::AwaitAnswer(std::uint32_t tick, const std::atomic<bool>& stop, bool first,
                                        RunSummary* summary) {
-  const std::int64_t start = MonotonicNs();
+  const std::int64_t start = common::MonotonicNs();
   const std::int64_t republish_ns = static_cast<std::int64_t>(options_.republish_period_s * 1e9);
   // Before the first answer the controller may still be starting: wait as long as it takes.
   const std::int64_t give_up = first ? std::numeric_limits<std::int64_t>::max()
@@ -256,19 +243,19 @@ DdsBridge::Wait DdsBridge::AwaitAnswer(std::uint32_t tick, const std::atomic<boo
   for (;;) {
     if (TakeCommand(&tick, summary)) return Wait::kAnswered;
     if (stop.load(std::memory_order_relaxed)) return Wait::kStopped;
-    const std::int64_t now = MonotonicNs();
+    const std::int64_t now = common::MonotonicNs();
     if (now >= give_up) return Wait::kTimedOut;
     if (now >= next_republish) {
       RepublishAll(summary);
       next_republish = now + republish_ns;
     }
-    SleepUntil(now + kPollNs);
+    common::SleepUntilMonotonicNs(now + kPollNs);
   }
 }
 
 RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
   RunSummary summary;
-  const std::int64_t start = MonotonicNs();
+  const std::int64_t start = common::MonotonicNs();
   std::int64_t first_answer = 0;
   for (;;) {
     // Remote and depth before the LowState, so both are there when the controller wakes on it.
@@ -288,17 +275,19 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
       break;
     }
     if (first_answer == 0) {
-      first_answer = MonotonicNs();
+      first_answer = common::MonotonicNs();
       summary.startup_wait_s = static_cast<double>(first_answer - start) * 1e-9;
     }
     robot_->Step(steps_per_period_);
   }
-  if (first_answer != 0) summary.wall_time_s = static_cast<double>(MonotonicNs() - first_answer) * 1e-9;
+  if (first_answer != 0)
+    summary.wall_time_s = static_cast<double>(common::MonotonicNs() - first_answer) * 1e-9;
   if (summary.failure.empty() && !stop.load(std::memory_order_relaxed)) {
     // The last instant is never answered, so nothing would repeat it if it were lost (it can be,
     // when the process exits right after writing): repeat it a few times before leaving.
     for (int repeat = 0; repeat < kFinalRepeats; ++repeat) {
-      SleepUntil(MonotonicNs() + static_cast<std::int64_t>(options_.republish_period_s * 1e9));
+      common::SleepUntilMonotonicNs(common::MonotonicNs() +
+                                    static_cast<std::int64_t>(options_.republish_period_s * 1e9));
       RepublishAll(&summary);
     }
   }
@@ -308,7 +297,7 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
 RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
   RunSummary summary;
   const std::int64_t step_ns = std::llround(robot_->scenario().timestep * 1e9);
-  const std::int64_t start = MonotonicNs();
+  const std::int64_t start = common::MonotonicNs();
   std::int64_t origin = start;
   PublishPeriodic();
   PublishDepthIfDue(&summary);
@@ -321,15 +310,15 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
     PublishDepthIfDue(&summary);
     if (step % steps_per_state_ == 0) PublishState(&summary);
     const std::int64_t deadline = origin + step * step_ns;
-    const std::int64_t now = MonotonicNs();
+    const std::int64_t now = common::MonotonicNs();
     if (now > deadline + kMaxLagNs) {
       ++summary.realtime_overruns;
       origin = now - step * step_ns;
     } else {
-      SleepUntil(deadline);
+      common::SleepUntilMonotonicNs(deadline);
     }
   }
-  summary.wall_time_s = static_cast<double>(MonotonicNs() - start) * 1e-9;
+  summary.wall_time_s = static_cast<double>(common::MonotonicNs() - start) * 1e-9;
   return summary;
 }
 

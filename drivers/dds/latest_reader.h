@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "common/monotonic_clock.h"
 #include "common/seqlock.h"
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
@@ -105,9 +106,7 @@ class LatestReader {
     dds_sample_info_t info[1];
     while (dds_take(reader, samples, info, 1, 1) > 0) {
       if (!info[0].valid_data) continue;
-      scratch_.receive_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                std::chrono::steady_clock::now().time_since_epoch())
-                                .count();
+      scratch_.receive_ns = common::MonotonicNs();
       Accept();
     }
   }

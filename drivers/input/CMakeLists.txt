@@ -3,7 +3,6 @@
 add_library(burrow_drivers_input
   command_shaper.cc
   evdev_gamepad_source.cc
-  gamepad.cc
   go2_remote.cc
   internal/evdev_decoder.cc
   joystick_events.cc

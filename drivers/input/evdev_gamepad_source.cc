@@ -153,7 +153,7 @@ void EvdevGamepadSource::Run() {
   std::int64_t last_event_ns = 0;
   input_event events[64];
   while (!stop_.load(std::memory_order_relaxed)) {
-    std::int64_t now = MonotonicNowNs();
+    std::int64_t now = common::MonotonicNs();
     if (device.fd < 0) {
       if (now >= next_scan_ns) {
         next_scan_ns = now + rescan_interval_ns_;
@@ -182,7 +182,7 @@ void EvdevGamepadSource::Run() {
             lost = true;
             break;
           }
-          last_event_ns = MonotonicNowNs();
+          last_event_ns = common::MonotonicNs();
           const std::size_t count = static_cast<std::size_t>(n) / sizeof(input_event);
           for (std::size_t i = 0; i < count; ++i) {
             decoder.Feed(events[i]);
@@ -193,7 +193,7 @@ void EvdevGamepadSource::Run() {
         lost = true;
       }
     }
-    now = MonotonicNowNs();
+    now = common::MonotonicNs();
     if (lost) {
       close(device.fd);
       device.fd = -1;

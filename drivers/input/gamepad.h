@@ -13,6 +13,8 @@
 
 #include <cstdint>
 
+#include "common/monotonic_clock.h"  // the clock of GamepadState::receive_ns
+
 namespace burrow::drivers::input {
 
 // Bits of GamepadState::buttons (bit i of the little-endian uint16 in wireless_remote[2..3]).
@@ -59,8 +61,5 @@ class GamepadSource {
   // attempt. Real-time safe: lock-free, bounded, no allocation.
   virtual bool Read(GamepadState* out) const = 0;
 };
-
-// CLOCK_MONOTONIC in ns, the clock of GamepadState::receive_ns. Real-time safe.
-std::int64_t MonotonicNowNs();
 
 }  // namespace burrow::drivers::input

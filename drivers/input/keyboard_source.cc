@@ -101,7 +101,7 @@ void KeyboardSource::Run() {
       if (poll(&pfd, 1, kHeartbeatMs) > 0) {
         const ssize_t n = read(fd_, keys, sizeof(keys));
         if (n > 0) {
-          const std::int64_t now = MonotonicNowNs();
+          const std::int64_t now = common::MonotonicNs();
           for (ssize_t i = 0; i < n; ++i) HandleKey(keys[i], now);
         } else if ((pfd.revents & (POLLHUP | POLLERR | POLLNVAL)) ||
                    (n < 0 && errno != EAGAIN && errno != EINTR)) {
@@ -111,7 +111,7 @@ void KeyboardSource::Run() {
     } else {
       poll(nullptr, 0, kHeartbeatMs);
     }
-    const std::int64_t now = MonotonicNowNs();
+    const std::int64_t now = common::MonotonicNs();
     if (state_.buttons != 0 && now >= release_at_ns_) state_.buttons = 0;
     GamepadState out = open ? state_ : GamepadState{};
     out.active = open;

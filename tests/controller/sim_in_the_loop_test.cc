@@ -8,13 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <dds/dds.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <signal.h>
@@ -25,9 +23,9 @@
 #include "controller/run_log.h"
 #include "drivers/dds/participant.h"
 #include "policy/bundle.h"
-#include "sim_bridge/sim_messages.h"
 #include "tests/drivers/dds/peer_process.h"
 #include "tools/allocation_counter/allocation_counter.h"
+#include "tools/burrow_eval/truth_recorder.h"
 
 namespace burrow::controller {
 namespace {
@@ -46,56 +44,6 @@ std::string ReadFile(const std::string& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-// Truth samples of one run, collected by a DDS listener.
-class TruthRecorder {
- public:
-  explicit TruthRecorder(const drivers::dds::Participant& participant)
-      : topic_(participant.CreateTopic(sim::kTopicTruth,
-                                       drivers::dds::MessageTraits<sim::GroundTruthMsg>::descriptor())) {
-    dds_listener_t* listener = dds_create_listener(this);
-    dds_lset_data_available(listener, &TruthRecorder::OnData);
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-    reader_ = drivers::dds::Entity(dds_create_reader(participant.handle(), topic_.get(), qos, listener));
-    dds_delete_qos(qos);
-    dds_delete_listener(listener);
-  }
-  ~TruthRecorder() { reader_ = drivers::dds::Entity(); }
-
-  std::vector<sim::GroundTruthMsg> samples() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_;
-  }
-  // The last sample at or before simulated time `t`.
-  sim::GroundTruthMsg At(double t) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sim::GroundTruthMsg found{};
-    for (const auto& s : samples_) {
-      if (s.time <= t) found = s;
-    }
-    return found;
-  }
-
- private:
-  static void OnData(dds_entity_t reader, void* arg) {
-    auto* self = static_cast<TruthRecorder*>(arg);
-    sim::GroundTruthMsg msg{};
-    void* samples[1] = {&msg};
-    dds_sample_info_t info[1];
-    while (dds_take(reader, samples, info, 1, 1) > 0) {
-      if (!info[0].valid_data) continue;
-      std::lock_guard<std::mutex> lock(self->mutex_);
-      self->samples_.push_back(msg);
-    }
-  }
-
-  drivers::dds::Entity topic_;
-  drivers::dds::Entity reader_;
-  mutable std::mutex mutex_;
-  std::vector<sim::GroundTruthMsg> samples_;
-};
 
 // The flat scenario with a remote script appended (paths made absolute for the temp copy).
 std::string WriteScenario(const std::string& remote_yaml) {
@@ -124,7 +72,7 @@ struct RunResult {
   nlohmann::json sim;             // burrow-sim's exit line
   std::string controller_stderr;  // summary and log path
   std::vector<LogRecord> log;     // every cycle
-  std::vector<sim::GroundTruthMsg> truth;
+  std::vector<eval::TruthSample> truth;
 };
 
 std::vector<LogRecord> ReadLog(const std::string& stderr_text) {
@@ -148,8 +96,7 @@ RunResult RunTrial(const std::string& scenario, double sim_seconds,
                    const std::vector<std::string>& controller_extra = {}, bool rogue_writer = false) {
   common::DomainLease lease;
   const std::string domain = std::to_string(lease.id());
-  drivers::dds::Participant participant({lease.id(), "lo"});
-  TruthRecorder truth(participant);
+  eval::TruthRecorder truth({lease.id(), "lo"});
   std::unique_ptr<PeerProcess> rogue;
   if (rogue_writer) {
     rogue =
@@ -177,7 +124,7 @@ RunResult RunTrial(const std::string& scenario, double sim_seconds,
   const auto brace = sim_out.rfind('{');
   if (brace != std::string::npos) result.sim = nlohmann::json::parse(sim_out.substr(brace), nullptr, false);
   result.log = ReadLog(result.controller_stderr);
-  result.truth = truth.samples();
+  result.truth = truth.Take();
   return result;
 }
 
@@ -188,10 +135,10 @@ const LogRecord* FirstWith(const std::vector<LogRecord>& log, std::uint32_t flag
   return nullptr;
 }
 
-double TruthHeightAt(const std::vector<sim::GroundTruthMsg>& truth, double t) {
+double TruthHeightAt(const std::vector<eval::TruthSample>& truth, double t) {
   double h = NAN;
   for (const auto& s : truth) {
-    if (s.time <= t) h = s.height_above_ground;
+    if (s.time_s <= t) h = s.height;
   }
   return h;
 }
@@ -207,8 +154,8 @@ TEST(SimInTheLoopTest, StandUpThenStandHoldsTenSeconds) {
   ASSERT_TRUE(std::isfinite(reference)) << "no truth samples";
   EXPECT_GT(reference, 0.25);  // standing, not lying (lying is ~0.1 m)
   for (const auto& s : r.truth) {
-    if (s.time < 3.5 || s.time > 13.0) continue;
-    EXPECT_NEAR(s.height_above_ground, reference, 0.03) << "t=" << s.time;
+    if (s.time_s < 3.5 || s.time_s > 13.0) continue;
+    EXPECT_NEAR(s.height, reference, 0.03) << "t=" << s.time_s;
   }
   int standing = 0;
   for (const LogRecord& rec : r.log) standing += rec.mode == static_cast<std::uint8_t>(Mode::kStand);

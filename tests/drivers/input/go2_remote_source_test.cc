@@ -55,7 +55,7 @@ TEST(Go2RemoteSourceTest, DeliversWirelessControllerSamples) {
   msg.rx = -0.5f;
   msg.ry = 0.125f;
   msg.keys = kButtonL2 | kButtonB;
-  const std::int64_t sent_ns = MonotonicNowNs();
+  const std::int64_t sent_ns = common::MonotonicNs();
   ASSERT_TRUE(writer.Write(msg));
   s = ReadNewerThan(source, 0);
   EXPECT_TRUE(s.active);
