@@ -57,3 +57,14 @@ if(TARGET burrow_drivers_input)
   burrow_target_defaults(input_bench)
   target_link_libraries(input_bench PRIVATE burrow_drivers_input benchmark::benchmark)
 endif()
+
+# Controller latency (state received -> command published) and period jitter in real time against
+# burrow-sim. Run: build/bin/controller_bench [seconds]
+if(TARGET burrow-sim AND TARGET burrow_controller)
+  add_executable(controller_bench controller_bench.cc)
+  burrow_target_defaults(controller_bench)
+  target_link_libraries(controller_bench PRIVATE burrow_controller)
+  target_compile_definitions(controller_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(controller_bench burrow-sim)
+endif()

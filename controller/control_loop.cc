@@ -113,6 +113,8 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     robot_io_->Publish(command, have_state ? state.tick : 0);
 
     const std::int64_t end_ns = common::MonotonicNs();
+    if (have_state && !options_.lockstep)
+      summary.state_to_publish.Add(static_cast<double>(end_ns - receive_ns) * 1e-3);
     record.index = index;
     record.compute_us = static_cast<float>(end_ns - cycle_start_ns) * 1e-3f;
     record.period_us = static_cast<float>(cycle_start_ns - previous_start_ns) * 1e-3f;
@@ -154,6 +156,7 @@ std::string FormatSummary(const LoopSummary& s) {
   line("compute  ", s.compute);
   line("jitter   ", s.jitter);
   line("state age", s.state_age);
+  if (s.state_to_publish.count() > 0) line("state->cmd", s.state_to_publish);
   out << "  safety interventions:";
   bool any = false;
   for (int bit = 0; bit < kSafetyFlagCount; ++bit) {

@@ -40,9 +40,10 @@ struct LoopOptions {
 struct LoopSummary {
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;
-  TimingHistogram compute;    // cycle compute time
-  TimingHistogram jitter;     // |period - nominal|
-  TimingHistogram state_age;  // age of the state used
+  TimingHistogram compute;           // cycle compute time
+  TimingHistogram jitter;            // |period - nominal|
+  TimingHistogram state_age;         // age of the state used
+  TimingHistogram state_to_publish;  // state received -> command handed to the publisher
   std::array<std::uint64_t, kSafetyFlagCount> safety_counters{};
   Mode final_mode = Mode::kPassive;
 };

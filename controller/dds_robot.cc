@@ -4,6 +4,7 @@
 
 #include <time.h>
 
+#include "common/monotonic_clock.h"
 #include "drivers/dds/crc.h"
 #include "drivers/dds/state_conversion.h"
 
@@ -35,7 +36,7 @@ bool DdsRobot::ReadState(common::RobotState* state, std::int64_t* receive_ns, st
 }
 
 void DdsRobot::Publish(const common::JointCommand& command, std::uint32_t state_tick) {
-  pending_.Write({command, state_tick});
+  pending_.Write({command, state_tick, common::MonotonicNs()});
   sem_post(&wake_);
 }
 
@@ -80,6 +81,7 @@ void DdsRobot::PublisherMain() {
         message.crc = dds::LowCmdCrc(message);
       }
       if (writer_.Write(message)) written_.fetch_add(1, std::memory_order_relaxed);
+      if (fresh) handoff_.Add(static_cast<double>(common::MonotonicNs() - pending.published_ns) * 1e-3);
     }
     if (stopping) return;
   }

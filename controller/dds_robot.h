@@ -26,6 +26,7 @@
 #include "common/robot_state.h"
 #include "common/seqlock.h"
 #include "controller/deploy_config.h"
+#include "controller/realtime.h"
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/low_cmd.h"
 #include "drivers/dds/participant.h"
@@ -57,6 +58,8 @@ class DdsRobot {
   drivers::dds::ReaderCounters state_counters() const { return state_reader_.counters(); }
   std::uint64_t commands_written() const { return written_.load(std::memory_order_relaxed); }
   std::uint64_t commands_refused() const { return refused_.load(std::memory_order_relaxed); }
+  // Publish() -> LowCmd written, per fresh command (the publisher's hand-off). Only after Stop().
+  const TimingHistogram& handoff() const { return handoff_; }
 
   const drivers::dds::Participant& participant() const { return participant_; }
 
@@ -72,6 +75,7 @@ class DdsRobot {
   struct Pending {
     common::JointCommand command;
     std::uint32_t state_tick = 0;
+    std::int64_t published_ns = 0;  // when Publish() was called
   };
   common::SeqLock<Pending> pending_;
   sem_t wake_;
@@ -79,6 +83,7 @@ class DdsRobot {
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> refused_{0};
+  TimingHistogram handoff_;  // written by the publisher thread
   std::thread publisher_;
 };
 

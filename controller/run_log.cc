@@ -87,7 +87,7 @@ LogRecord ToLogRecord(const TimedRecord& r) {
   CopyFloats(out.q_target, c.command.q);
   CopyFloats(out.kp, c.command.kp);
   CopyFloats(out.kd, c.command.kd);
-  out.observation_size = static_cast<std::uint16_t>(c.observation_size);
+  out.observation_size = static_cast<std::uint32_t>(c.observation_size);
   CopyFloats(out.observation, c.observation);
   return out;
 }

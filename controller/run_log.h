@@ -25,7 +25,8 @@
 
 namespace burrow::controller {
 
-#pragma pack(push, 1)
+// Every field is naturally aligned and the sizes add up without padding (checked below against
+// kLogFields), so the struct is its own file layout without #pragma pack.
 struct LogRecord {
   double time_s;         // loop clock, s
   std::uint32_t cycle;   // cycle counter since start
@@ -49,10 +50,9 @@ struct LogRecord {
   float q_target[12];          // SDK order, rad
   float kp[12];                // N*m/rad
   float kd[12];                // N*m*s/rad
-  std::uint16_t observation_size;
+  std::uint32_t observation_size;
   float observation[kLoggedObservation];
 };
-#pragma pack(pop)
 
 // LogRecord's layout for readers of the file (tools/plot_log.py): the header lists these, so a
 // reader never hard-codes offsets. Type codes are numpy's: f8 double, f4 float, u4/u2/u1 unsigned.
@@ -85,7 +85,7 @@ inline constexpr LogField kLogFields[] = {
     {"q_target", "f4", 12, 4},
     {"kp", "f4", 12, 4},
     {"kd", "f4", 12, 4},
-    {"observation_size", "u2", 1, 2},
+    {"observation_size", "u4", 1, 4},
     {"observation", "f4", kLoggedObservation, 4},
 };
 constexpr int LogFieldBytes() {

@@ -222,7 +222,12 @@ TEST(PolicyRuntimeTest, RobotLabMatchesPythonRecipe) {
     common::JointCommand command;
     ASSERT_EQ(runtime.Step(state, {cmd[0], cmd[1], cmd[2]}, &command), StepStatus::kOk);
     const std::vector<float>& obs = runtime.observation(0);
-    for (int i = 0; i < 45; ++i) EXPECT_NEAR(obs[i], expected_obs[i], 1e-5) << "step " << k << " obs " << i;
+    // 1e-5 absolute + 1e-5 relative: the last-action terms are the float32 engine's output against
+    // the float64 reference MLP.
+    for (int i = 0; i < 45; ++i) {
+      EXPECT_NEAR(obs[i], expected_obs[i], 1e-5 + 1e-5 * std::fabs(expected_obs[i]))
+          << "step " << k << " obs " << i;
+    }
     for (int i = 0; i < common::kNumJoints; ++i) {
       EXPECT_NEAR(command.q[i], expected_target[i], 1e-4) << "step " << k << " joint " << i;
       EXPECT_DOUBLE_EQ(command.kp[i], 20.0);
