@@ -1,11 +1,10 @@
 #include "controller/control_loop.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <thread>
-
-#include <time.h>
 
 #include "common/monotonic_clock.h"
 
@@ -81,7 +80,6 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
   std::int64_t deadline_ns = start_ns;
   std::int64_t previous_start_ns = start_ns;
   double stop_since_s = -1.0;
-  bool timed_out_last = false;
 
   for (std::uint32_t index = 0;; ++index) {
     const bool got_cycle = WaitForCycle(&deadline_ns, &last_sequence, stop, &summary);
@@ -91,11 +89,11 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     std::uint64_t sequence = 0;
     have_state = robot_io_->ReadState(&state, &receive_ns, &sequence) || have_state;
     if (options_.lockstep) {
-      // Simulated time: the tick of the state this cycle answers (a missing state keeps the clock
-      // running on the wall so staleness is still judged).
-      in.now_s = have_state && got_cycle && !timed_out_last ? state.tick * 1e-3 : in.now_s + period_s_;
+      // Simulated time: the tick of the state this cycle answers. Without one the clock advances a
+      // period per cycle so staleness is still judged, and it never runs backwards when the
+      // simulator answers again.
+      in.now_s = got_cycle && have_state ? std::max(in.now_s, state.tick * 1e-3) : in.now_s + period_s_;
       in.state_age_s = got_cycle ? 0.0 : in.state_age_s + period_s_;
-      timed_out_last = !got_cycle;
     } else {
       in.now_s = static_cast<double>(cycle_start_ns - start_ns) * 1e-9;
       in.state_age_s = have_state ? static_cast<double>(cycle_start_ns - receive_ns) * 1e-9 : 0.0;
