@@ -45,6 +45,19 @@ class YamlReader {
   // Optional scalar within [lo, hi].
   template <typename T>
   T GetInRange(const std::string& key, T lo, T hi, const T& fallback) const;
+  // Optional enum given by name: `names` is a sequence of (name, value) pairs; an unknown name is
+  // an error listing the known ones; `fallback` when the key is absent.
+  template <typename Enum, typename Names>
+  Enum GetEnum(const std::string& key, const Names& names, Enum fallback) const {
+    if (!Has(key)) return fallback;
+    const std::string value = Get<std::string>(key);
+    std::string allowed;
+    for (const auto& [name, e] : names) {
+      if (value == name) return e;
+      allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+    }
+    Fail(key, "unknown value '" + value + "' (expected one of: " + allowed + ")");
+  }
   // Required sequence of scalars; `expected_size` < 0 accepts any length.
   template <typename T>
   std::vector<T> GetList(const std::string& key, int expected_size = -1) const;

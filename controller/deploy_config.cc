@@ -11,19 +11,6 @@ namespace {
 
 using common::YamlReader;
 
-template <typename Enum>
-Enum ParseEnum(const YamlReader& reader, const std::string& key,
-               const std::vector<std::pair<const char*, Enum>>& names, Enum fallback) {
-  if (!reader.Has(key)) return fallback;
-  const std::string value = reader.Get<std::string>(key);
-  std::string allowed;
-  for (const auto& [name, e] : names) {
-    if (value == name) return e;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
-  }
-  reader.Fail(key, "unknown value '" + value + "' (expected one of: " + allowed + ")");
-}
-
 const std::vector<std::pair<const char*, CameraSource>> kCameraSources = {
     {"none", CameraSource::kNone},
     {"v4l2", CameraSource::kV4l2},
@@ -48,7 +35,7 @@ DdsConfig LoadDds(const YamlReader& r) {
 
 CameraConfig LoadCamera(const YamlReader& r) {
   CameraConfig c;
-  c.source = ParseEnum(r, "source", kCameraSources, c.source);
+  c.source = r.GetEnum("source", kCameraSources, c.source);
   c.device = r.Get<std::string>("device", c.device);
   c.width = r.GetInRange<int>("width", 16, 4096, c.width);
   c.height = r.GetInRange<int>("height", 16, 4096, c.height);
@@ -59,7 +46,7 @@ CameraConfig LoadCamera(const YamlReader& r) {
 
 JoystickConfig LoadJoystick(const YamlReader& r) {
   JoystickConfig c;
-  c.source = ParseEnum(r, "source", kJoystickSources, c.source);
+  c.source = r.GetEnum("source", kJoystickSources, c.source);
   c.device = r.Get<std::string>("device", c.device);
   c.profile = r.Get<std::string>("profile", c.profile);
   c.deadzone = r.GetInRange<double>("deadzone", 0.0, 0.9, c.deadzone);

@@ -30,19 +30,12 @@ constexpr std::pair<const char*, TermType> kTermNames[] = {
 };
 static_assert(std::size(kTermNames) == static_cast<std::size_t>(TermType::kCount),
               "every term type needs a name");
-
-template <typename Enum, std::size_t N>
-Enum ParseName(const YamlReader& r, const std::string& key, const std::pair<const char*, Enum> (&names)[N],
-               Enum fallback) {
-  if (!r.Has(key)) return fallback;
-  const std::string value = r.Get<std::string>(key);
-  std::string allowed;
-  for (const auto& [name, e] : names) {
-    if (value == name) return e;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
-  }
-  r.Fail(key, "unknown value '" + value + "' (expected one of: " + allowed + ")");
-}
+constexpr std::pair<const char*, HistoryOrder> kHistoryOrders[] = {
+    {"oldest_first", HistoryOrder::kOldestFirst}, {"newest_first", HistoryOrder::kNewestFirst}};
+constexpr std::pair<const char*, HistoryLayout> kHistoryLayouts[] = {{"by_frame", HistoryLayout::kByFrame},
+                                                                     {"by_term", HistoryLayout::kByTerm}};
+constexpr std::pair<const char*, HistoryInit> kHistoryInits[] = {{"zeros", HistoryInit::kZeros},
+                                                                 {"first_frame", HistoryInit::kFirstFrame}};
 
 // The joint's type from its name: "<leg>_<hip|thigh|calf>_joint".
 std::string JointType(const std::string& joint) {
@@ -100,7 +93,7 @@ std::pair<std::string, std::string> SplitReference(const YamlReader& r, const st
 
 TermSpec ParseTerm(const YamlReader& r) {
   TermSpec term;
-  term.type = ParseName(r, "type", kTermNames, TermType::kCount);
+  term.type = r.GetEnum("type", kTermNames, TermType::kCount);
   if (term.type == TermType::kCount) r.Fail("type", "required key is missing");
   switch (term.type) {
     case TermType::kBaseAngVel:
@@ -162,15 +155,9 @@ ObservationSpec ParseObservation(const YamlReader& r) {
   if (r.Has("history")) {
     const YamlReader h = r.Child("history");
     obs.history_length = h.GetInRange<int>("length", 1, 1000);
-    obs.order = ParseName(
-        h, "order",
-        {{"oldest_first", HistoryOrder::kOldestFirst}, {"newest_first", HistoryOrder::kNewestFirst}},
-        obs.order);
-    obs.layout =
-        ParseName(h, "layout", {{"by_frame", HistoryLayout::kByFrame}, {"by_term", HistoryLayout::kByTerm}},
-                  obs.layout);
-    obs.init = ParseName(
-        h, "init", {{"zeros", HistoryInit::kZeros}, {"first_frame", HistoryInit::kFirstFrame}}, obs.init);
+    obs.order = h.GetEnum("order", kHistoryOrders, obs.order);
+    obs.layout = h.GetEnum("layout", kHistoryLayouts, obs.layout);
+    obs.init = h.GetEnum("init", kHistoryInits, obs.init);
     h.RejectUnknownKeys();
   }
   r.RejectUnknownKeys();

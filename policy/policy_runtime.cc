@@ -77,8 +77,11 @@ struct PolicyRuntime::Impl {
   Impl(common::JointOrder sdk_to_policy_order, common::JointOrder policy_to_sdk_order)
       : sdk_to_policy(sdk_to_policy_order), policy_to_sdk(policy_to_sdk_order) {}
 
-  const float* FindOutput(const PolicyBundle& b, const std::string& stage, const std::string& output,
-                          int expected_size, const std::string& where) const {
+  // The buffer of `stage`'s graph output `output` (its size is the output's); throws naming
+  // `where` if there is none or `expected_size` (>= 0) differs.
+  const std::vector<float>& FindOutput(const PolicyBundle& b, const std::string& stage,
+                                       const std::string& output, int expected_size,
+                                       const std::string& where) const {
     for (const Stage& s : stages) {
       if (s.spec->name != stage) continue;
       const int index = s.model->OutputIndex(output);
@@ -89,7 +92,7 @@ struct PolicyRuntime::Impl {
         throw ConfigError(b.file + ": " + where + ": output '" + stage + "." + output + "' has " +
                           std::to_string(size) + " values, expected " + std::to_string(expected_size));
       }
-      return s.outputs[index].data();
+      return s.outputs[index];
     }
     throw ConfigError(b.file + ": " + where + ": no stage named '" + stage + "'");
   }
@@ -140,8 +143,10 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
       const TermSpec& term = obs.spec->terms[t];
       obs.stage_sources.push_back(
           term.type == TermType::kStageOutput
-              ? impl_->FindOutput(b, term.stage, term.output, term.size,
-                                  "observations[" + std::to_string(i) + "].terms[" + std::to_string(t) + "]")
+              ? impl_
+                    ->FindOutput(b, term.stage, term.output, term.size,
+                                 "observations[" + std::to_string(i) + "].terms[" + std::to_string(t) + "]")
+                    .data()
               : nullptr);
       if (term.type == TermType::kFootContact) {
         for (int leg : impl_->foot_of_leg) {
@@ -174,13 +179,8 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
                                      [&](const Observation& o) { return o.spec->name == in.observation; });
         bind(in.input, it->stacked.data(), it->stacked.size(), "observation '" + in.observation + "'");
       } else {
-        const float* data = impl_->FindOutput(b, in.stage, in.output, -1, where);
-        int64_t size = 0;
-        for (const Stage& other : impl_->stages) {
-          if (other.spec->name == in.stage)
-            size = other.model->outputs()[other.model->OutputIndex(in.output)].size;
-        }
-        bind(in.input, data, static_cast<std::size_t>(size), "output '" + in.stage + "." + in.output + "'");
+        const std::vector<float>& source = impl_->FindOutput(b, in.stage, in.output, -1, where);
+        bind(in.input, source.data(), source.size(), "output '" + in.stage + "." + in.output + "'");
       }
     }
     stage.carries.resize(stage.spec->recurrent.size());
@@ -201,7 +201,7 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
       }
     }
   }
-  impl_->action = impl_->FindOutput(b, b.action.stage, b.action.output, kNumJoints, "action.from");
+  impl_->action = impl_->FindOutput(b, b.action.stage, b.action.output, kNumJoints, "action.from").data();
   Reset();
 }
 

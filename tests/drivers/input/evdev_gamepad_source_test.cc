@@ -24,24 +24,12 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "tests/drivers/input/wait_for.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::input {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-// Polls the source until `done` holds for a state (or 5 s pass); returns that state.
-GamepadState WaitFor(const GamepadSource& source, const std::function<bool(const GamepadState&)>& done) {
-  GamepadState s;
-  const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while (Clock::now() < deadline) {
-    if (source.Read(&s) && done(s)) return s;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  ADD_FAILURE() << "condition not reached";
-  return s;
-}
 
 // Pipes standing in for event nodes: Plug() makes one available to the opener.
 class FakeDevices {

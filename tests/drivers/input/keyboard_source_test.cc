@@ -15,22 +15,12 @@
 #include <unistd.h>
 
 #include "drivers/input/joystick_events.h"
+#include "tests/drivers/input/wait_for.h"
 
 namespace burrow::drivers::input {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-GamepadState WaitFor(const GamepadSource& source, const std::function<bool(const GamepadState&)>& done) {
-  GamepadState s;
-  const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while (Clock::now() < deadline) {
-    if (source.Read(&s) && done(s)) return s;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  ADD_FAILURE() << "condition not reached";
-  return s;
-}
 
 class KeyboardSourceTest : public ::testing::Test {
  protected:
