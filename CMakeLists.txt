@@ -48,13 +48,29 @@ if(BURROW_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# Install (docs/deploy-go2.md): executables to bin/ (each folder installs its own), the whole
+# config tree to share/burrow/config, so deploy files find the robot description and policies by
+# the same relative paths as in the source tree, docs to share/doc/burrow, and the unit to
+# lib/systemd/system.
 include(GNUInstallDirs)
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/burrow/config PATTERN "*.in" EXCLUDE)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
-# The systemd unit, with the install paths filled in.
-set(BURROW_BIN_DIR ${CMAKE_INSTALL_FULL_BINDIR})
-set(BURROW_CONFIG_DIR ${CMAKE_INSTALL_FULL_DATADIR}/burrow/config)
-set(BURROW_DOC_DIR ${CMAKE_INSTALL_FULL_DOCDIR})
-configure_file(config/systemd/burrow.service.in ${CMAKE_BINARY_DIR}/systemd/burrow.service @ONLY)
+# The systemd unit is filled in at install time, so it points at the prefix actually installed
+# to (`cmake --install build --prefix P` gives P/bin/burrow-controller, not the configured prefix).
+foreach(_burrow_dir BINDIR DATADIR DOCDIR)
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_${_burrow_dir}}")
+    set(_burrow_install_${_burrow_dir} "${CMAKE_INSTALL_${_burrow_dir}}")
+  else()
+    set(_burrow_install_${_burrow_dir} "\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_${_burrow_dir}}")
+  endif()
+endforeach()
+install(CODE "
+  set(BURROW_BIN_DIR \"${_burrow_install_BINDIR}\")
+  set(BURROW_CONFIG_DIR \"${_burrow_install_DATADIR}/burrow/config\")
+  set(BURROW_DOC_DIR \"${_burrow_install_DOCDIR}\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/config/systemd/burrow.service.in\"
+                 \"${CMAKE_BINARY_DIR}/systemd/burrow.service\" @ONLY)
+")
 install(FILES ${CMAKE_BINARY_DIR}/systemd/burrow.service DESTINATION lib/systemd/system)

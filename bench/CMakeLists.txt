@@ -29,6 +29,15 @@ if(TARGET burrow_sim)
   add_dependencies(sim_lockstep_bench burrow-sim)
 endif()
 
+# Batch environment throughput (policy steps per second in the pipe world, docs/sim.md "Batch
+# environment"). Run: build/bin/batch_env_bench
+if(TARGET burrow_sim)
+  add_executable(batch_env_bench batch_env_bench.cc)
+  burrow_target_defaults(batch_env_bench)
+  target_link_libraries(batch_env_bench PRIVATE burrow_sim benchmark::benchmark)
+  target_compile_definitions(batch_env_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # Engine latency per network family (burrow vs OpenCV dnn vs libtorch, single thread, batch 1)
 # plus the bandwidth / FMA ceilings; docs/benchmarks.md records its table. Models come from the
 # golden test fixture (ctest -R engine_golden_generate). Run: build/bin/engine_bench
@@ -67,4 +76,23 @@ if(TARGET burrow-sim AND TARGET burrow_controller)
   target_compile_definitions(controller_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(controller_bench burrow-sim)
+endif()
+
+# Depth preprocessing per frame, every interpolation x invalid fill (docs/depth.md).
+# Run: build/bin/depth_bench
+if(TARGET burrow_policy)
+  add_executable(depth_bench depth_bench.cc)
+  burrow_target_defaults(depth_bench)
+  target_link_libraries(depth_bench PRIVATE burrow_policy benchmark::benchmark)
+endif()
+
+# Depth pipeline latency with the reference pipe student: DDS frame written -> depth-stage output
+# visible to the loop, and its compute time (docs/depth.md). Run: build/bin/depth_pipeline_bench [seconds]
+if(TARGET burrow_controller)
+  add_executable(depth_pipeline_bench depth_pipeline_bench.cc)
+  burrow_target_defaults(depth_pipeline_bench)
+  target_link_libraries(depth_pipeline_bench PRIVATE burrow_controller)
+  target_compile_definitions(depth_pipeline_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(depth_pipeline_bench pipe_student_reference)
 endif()

@@ -5,11 +5,14 @@
 //   hand-off       Publish() -> LowCmd written by the publisher thread
 //   compute        the control cycle itself
 //   jitter         |period - 20 ms|
-// Run: build/bin/controller_bench [seconds]   (numbers only; nothing is asserted)
+// Run: build/bin/controller_bench [seconds] [fifo-priority]   (numbers only; nothing is asserted)
+// With a priority (needs root or CAP_SYS_NICE) the loop and the publisher thread run SCHED_FIFO,
+// as realtime.sched_fifo_priority makes them on the robot.
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -18,6 +21,7 @@
 #include "common/domain_lease.h"
 #include "common/robot_model.h"
 #include "controller/control_loop.h"
+#include "controller/realtime.h"
 #include "policy/bundle.h"
 #include "tests/drivers/dds/peer_process.h"
 
@@ -50,6 +54,7 @@ void Line(const char* name, const controller::TimingHistogram& h) {
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 12.0;
+  const int fifo_priority = argc > 2 ? std::atoi(argv[2]) : 0;
   common::DomainLease lease;
   drivers::dds::testing::PeerProcess sim(
       BURROW_BINARY_DIR "/bin/burrow-sim",
@@ -59,7 +64,9 @@ int main(int argc, char** argv) {
   config.dds.domain = static_cast<int>(lease.id());
   const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
   policy::PolicyRuntime policy(policy::LoadPolicyBundle(config.policy, robot), robot);
-  controller::DdsRobot robot_io(config.dds, {});
+  controller::DdsRobot::Options io_options;
+  io_options.publisher_fifo_priority = fifo_priority;
+  controller::DdsRobot robot_io(config.dds, io_options);
   common::RobotState first;
   std::int64_t receive_ns = 0;
   std::uint64_t sequence = 0;
@@ -70,13 +77,17 @@ int main(int argc, char** argv) {
   controller::LoopOptions options;
   options.duration_s = seconds;
   options.shutdown_damping_s = 0.2;
-  controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, nullptr, nullptr, options);
+  controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, nullptr, nullptr, nullptr,
+                               options);
   std::atomic<bool> stop{false};
+  config.realtime.sched_fifo_priority = fifo_priority;
+  for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime))
+    std::printf("controller_bench: WARNING: %s\n", warning.c_str());
   const controller::LoopSummary summary = loop.Run(stop);
   robot_io.Stop();
-  std::printf(
-      "controller_bench: %.0f s real time, robot_lab policy, 50 Hz, LowState 500 Hz, normal scheduling\n",
-      seconds);
+  std::printf("controller_bench: %.0f s real time, robot_lab policy, 50 Hz, LowState 500 Hz, %s, %s\n",
+              seconds, fifo_priority > 0 ? "SCHED_FIFO" : "normal scheduling",
+              config.rates.start_on_state ? "cycles start on LowState arrival" : "clock-paced cycles");
   std::printf("%s", controller::FormatSummary(summary).c_str());
   Line("hand-off", robot_io.handoff());
   return 0;

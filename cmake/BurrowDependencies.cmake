@@ -82,19 +82,45 @@ if(BURROW_BUILD_SIM)
   endif()
 endif()
 
-if(BURROW_BUILD_TESTS)
-  find_package(GTest QUIET)
-  if(NOT GTest_FOUND)
-    burrow_missing("GoogleTest" "libgtest-dev libgmock-dev")
-  endif()
-  # Tests and tools use Debian's python3 (python3-torch, python3-onnx, python3-numpy live there),
-  # not whatever interpreter comes first on PATH.
+if(BURROW_BUILD_TESTS OR BURROW_BUILD_SIM)
+  # Tests, tools and the simulator's Python module use Debian's python3 (python3-torch,
+  # python3-onnx, python3-numpy live there), not whatever interpreter comes first on PATH.
   find_program(BURROW_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(NOT BURROW_PYTHON)
     find_program(BURROW_PYTHON python3)
   endif()
   if(NOT BURROW_PYTHON)
-    burrow_missing("Python 3 (tests and tools only)" "python3")
+    burrow_missing("Python 3 (tests, tools and the simulator's Python module)" "python3")
+  endif()
+endif()
+
+if(BURROW_BUILD_SIM)
+  # The batch environment's Python module (sim_bridge/python) is built for BURROW_PYTHON with
+  # pybind11's classic Python lookup, which works with CMake 3.16. Built and tested with Debian 12's
+  # pybind11 2.10.3; 2.4 (Ubuntu 20.04's) has every API the module uses but is untested.
+  execute_process(COMMAND ${BURROW_PYTHON} -c "import sysconfig; print(sysconfig.get_paths()['include'])"
+    OUTPUT_VARIABLE _burrow_python_include OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT EXISTS "${_burrow_python_include}/Python.h")
+    burrow_missing("Python 3 headers for ${BURROW_PYTHON} (the simulator's Python module)" "python3-dev")
+  endif()
+  set(PYTHON_EXECUTABLE ${BURROW_PYTHON} CACHE FILEPATH "Python the simulator's module is built for")
+  find_package(pybind11 2.4 QUIET CONFIG)
+  if(NOT pybind11_FOUND)
+    burrow_missing("pybind11 (the simulator's Python module)" "pybind11-dev")
+  endif()
+endif()
+
+if(BURROW_BUILD_TESTS)
+  find_package(GTest QUIET)
+  if(NOT GTest_FOUND)
+    burrow_missing("GoogleTest" "libgtest-dev libgmock-dev")
+  endif()
+  # The depth reference (tools/depth_reference.py) reads PNG frames and is cross-checked against
+  # cv2.resize.
+  execute_process(COMMAND ${BURROW_PYTHON} -c "import cv2" RESULT_VARIABLE _burrow_python_cv2
+    OUTPUT_QUIET ERROR_QUIET)
+  if(NOT _burrow_python_cv2 EQUAL 0)
+    burrow_missing("OpenCV for ${BURROW_PYTHON} (depth reference tests)" "python3-opencv")
   endif()
 endif()
 

@@ -6,6 +6,7 @@ add_library(burrow_controller
   control_socket.cc
   dds_robot.cc
   deploy_config.cc
+  depth_worker.cc
   operator_input.cc
   preflight_check.cc
   realtime.cc
@@ -14,7 +15,8 @@ add_library(burrow_controller
 )
 burrow_target_defaults(burrow_controller)
 target_include_directories(burrow_controller PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(burrow_controller PUBLIC burrow_common burrow_policy burrow_drivers_dds burrow_drivers_input)
+target_link_libraries(burrow_controller PUBLIC burrow_common burrow_policy burrow_drivers_dds burrow_drivers_input
+  burrow_drivers_camera)
 
 add_executable(burrow-controller main.cc)
 burrow_target_defaults(burrow-controller)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace burrow::controller {
 namespace {
@@ -32,9 +33,9 @@ bool HoldsTorque(Mode mode) {
 
 const char* SafetyFlagName(int bit) {
   static const char* const kNames[kSafetyFlagCount] = {
-      "state_missing", "state_stale",       "state_non_finite", "tilt_limit",
-      "torque_limit",  "policy_non_finite", "joint_clamped",    "target_rate_limited",
-      "joystick_lost", "request_refused",   "other_writer",     "estop"};
+      "state_missing",     "state_stale",   "state_non_finite",    "tilt_limit",    "torque_limit",
+      "policy_non_finite", "joint_clamped", "target_rate_limited", "joystick_lost", "request_refused",
+      "other_writer",      "estop",         "depth_stale",         "depth_dead"};
   return bit >= 0 && bit < kSafetyFlagCount ? kNames[bit] : "?";
 }
 
@@ -45,7 +46,8 @@ ControlCycle::ControlCycle(const DeployConfig& config, const common::RobotModel&
       limits_(robot.limits()),
       stand_pose_(robot.Pose("stand")),
       lie_down_pose_(robot.Pose("lie_down")),
-      policy_(policy) {}
+      policy_(policy),
+      depth_required_(policy->depth_stage() != nullptr) {}
 
 void ControlCycle::OnEnter(Mode mode, const CycleInputs& in) {
   // Interpolation starts where the previous command left off when that one held torque (no jump
@@ -83,6 +85,11 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
   record->request = in.request;
   record->request_accepted = true;
   record->state_age_s = in.state_age_s;
+  const policy::DepthSnapshot& depth = *policy_->depth_input();
+  record->depth_age_s = depth_required_ ? in.depth_age_s : std::numeric_limits<double>::infinity();
+  record->depth_valid_fraction = depth.valid_fraction;
+  record->depth_compute_ms = static_cast<float>(depth.compute_ns * 1e-6);
+  record->depth_sequence = depth.frame_sequence;
   record->state = in.state ? *in.state : common::RobotState{};
   record->action.fill(0.0f);
   record->observation_size = 0;
@@ -96,6 +103,8 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
   if (have_state && !fresh) flags |= kStateStale;
   if (have_state && !finite) flags |= kStateNonFinite;
   if (in.other_writer) flags |= kOtherWriter;
+  const bool depth_fresh = !depth_required_ || in.depth_age_s <= safety_.depth_stale_s;
+  const bool depth_dead = depth_required_ && !(in.depth_age_s <= safety_.depth_dead_s);
 
   // Requests.
   if (in.shutting_down) {
@@ -107,6 +116,8 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
     record->request_accepted = false;
   } else if (in.request == Request::kStand && fsm_.mode() == Mode::kWalk) {
     if (walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;  // zero command first, then Stand
+  } else if (in.request == Request::kWalk && !depth_fresh) {
+    record->request_accepted = false;  // never start walking blind
   } else {
     record->request_accepted = fsm_.Apply(in.request, in.now_s);
   }
@@ -134,6 +145,10 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
     torque_over_cycles_ = 0;
   }
 
+  if (fsm_.mode() == Mode::kWalk && !depth_fresh) {
+    flags |= depth_dead ? kDepthDead : kDepthStale;
+    if (depth_dead && walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;
+  }
   if (fsm_.mode() == Mode::kWalk && walk_exit_since_s_ >= 0 &&
       in.now_s - walk_exit_since_s_ >= posture_.walk_exit_s) {
     fsm_.Apply(Request::kStand, in.now_s);

@@ -12,6 +12,9 @@
 //  - a non-finite observation or action from the policy -> Damping
 //  - joystick silent -> zero velocity command; a stand_up request while another writer is on
 //    rt/lowcmd or without fresh state -> refused
+//  - for a policy with depth stages: depth output older than safety.depth_stale_s -> the last
+//    output is held (and a walk request refused); older than safety.depth_dead_s while walking ->
+//    the command goes to zero for posture.walk_exit_s, then Stand
 //  - position targets clamped to the URDF limits minus safety.joint_limit_margin_rad; posture
 //    targets move at most safety.max_target_step_rad per cycle
 // Each intervention sets a SafetyFlag in the cycle record and counts in counters().
@@ -21,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "common/robot_model.h"
 #include "common/robot_state.h"
@@ -44,8 +48,10 @@ enum SafetyFlag : uint32_t {
   kRequestRefused = 1u << 9,     // a request the current mode or state does not allow
   kOtherWriter = 1u << 10,       // another participant writes rt/lowcmd
   kEstop = 1u << 11,             // damp request (e-stop)
+  kDepthStale = 1u << 12,        // depth output older than depth_stale_s: the last one is held
+  kDepthDead = 1u << 13,         // depth output older than depth_dead_s: slow to a stop, then Stand
 };
-inline constexpr int kSafetyFlagCount = 12;
+inline constexpr int kSafetyFlagCount = 14;
 const char* SafetyFlagName(int bit);
 
 // Everything the loop gathered for this cycle.
@@ -58,6 +64,9 @@ struct CycleInputs {
   Request request = Request::kNone;           // FSM request from the joystick or control socket
   bool other_writer = false;                  // another writer on rt/lowcmd was seen
   bool shutting_down = false;                 // the process is stopping: damp (not an e-stop)
+  // now - capture time of the depth frame behind policy->depth_input(), s; infinite if none.
+  // Ignored for a policy without depth stages.
+  double depth_age_s = std::numeric_limits<double>::infinity();
 };
 
 // Values of the policy's first observation kept per cycle for the log.
@@ -71,6 +80,10 @@ struct CycleRecord {
   bool request_accepted = true;
   uint32_t safety_flags = 0;
   double state_age_s = 0.0;
+  double depth_age_s = 0.0;           // as in CycleInputs; infinite without depth
+  float depth_valid_fraction = 0.0f;  // of the depth frame in use
+  float depth_compute_ms = 0.0f;      // its preprocessing + graphs
+  std::uint64_t depth_sequence = 0;   // its camera sequence number; 0: none
   common::RobotState state;
   common::VelocityCommand velocity;                     // as given to the policy
   std::array<float, common::kNumJoints> action{};       // policy order; zeros outside Walk
@@ -110,6 +123,7 @@ class ControlCycle {
   common::JointVector last_target_{};  // previous cycle's position targets
   double walk_exit_since_s_ = -1.0;    // >= 0 while leaving Walk with a zero command
   int torque_over_cycles_ = 0;
+  bool depth_required_;  // the policy has depth stages
   std::array<uint64_t, kSafetyFlagCount> counters_{};
 };
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "common/monotonic_clock.h"
@@ -13,15 +15,20 @@ namespace {}  // namespace
 
 ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot,
                          policy::PolicyRuntime* policy, DdsRobot* robot_io, OperatorInput* operator_input,
-                         ControlSocket* socket, RunLog* log, const LoopOptions& options)
+                         ControlSocket* socket, RunLog* log, DepthWorker* depth, const LoopOptions& options)
     : config_(config),
+      policy_(policy),
       cycle_(config, robot, policy),
+      depth_(depth),
       robot_io_(robot_io),
       operator_(operator_input),
       socket_(socket),
       log_(log),
       options_(options),
       period_s_(1.0 / policy->bundle().control_hz) {
+  if (policy->depth_stage() && !depth)
+    throw std::invalid_argument("policy '" + policy->bundle().name +
+                                "' has depth stages but no camera is configured");
   monitor_ = std::thread([this] {
     while (!monitor_stop_.load()) {
       other_writer_.store(robot_io_->other_writers() > 0);
@@ -46,7 +53,24 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
       summary->overruns += static_cast<std::uint64_t>(missed);
       *deadline_ns += missed * period_ns;
     }
-    common::SleepUntilMonotonicNs(*deadline_ns);
+    if (!config_.rates.start_on_state) {
+      common::SleepUntilMonotonicNs(*deadline_ns);
+      return true;
+    }
+    // Wake half a LowState interval early and start on the first state that arrives: the cycle
+    // then computes on a state microseconds old, and since the schedule is re-based on that
+    // arrival, the loop stays phase-locked to the robot's stream (period jitter = its jitter).
+    const std::int64_t guard_ns = std::min<std::int64_t>(1000000, state_interval_ns_ / 2);
+    common::SleepUntilMonotonicNs(*deadline_ns - guard_ns);
+    const std::uint64_t before = robot_io_->state_sequence();
+    const std::int64_t give_up =
+        *deadline_ns + static_cast<std::int64_t>(config_.rates.max_state_wait_s * 1e9);
+    if (robot_io_->WaitForState(before, give_up)) {
+      *deadline_ns = common::MonotonicNs();
+    } else {
+      ++summary->state_waits_timed_out;  // no state: run on the clock; staleness is judged in the cycle
+    }
+    *last_sequence = robot_io_->state_sequence();
     return true;
   }
   // Lockstep: the next LowState is the clock. Poll with short sleeps; give up after 1 s of wall
@@ -97,8 +121,29 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     } else {
       in.now_s = static_cast<double>(cycle_start_ns - start_ns) * 1e-9;
       in.state_age_s = have_state ? static_cast<double>(cycle_start_ns - receive_ns) * 1e-9 : 0.0;
+      // The LowState interval, smoothed over cycles, sets how early the next cycle wakes.
+      if (have_state && interval_sequence_ != 0 && sequence > interval_sequence_) {
+        const double interval = static_cast<double>(receive_ns - interval_receive_ns_) /
+                                static_cast<double>(sequence - interval_sequence_);
+        state_interval_ns_ =
+            static_cast<std::int64_t>(0.9 * static_cast<double>(state_interval_ns_) + 0.1 * interval);
+      }
+      if (have_state) {
+        interval_sequence_ = sequence;
+        interval_receive_ns_ = receive_ns;
+      }
     }
     in.state = have_state ? &state : nullptr;
+    if (depth_) {
+      if (options_.lockstep) depth_->PollInline();
+      depth_->ReadLatest(policy_->depth_input());
+      const policy::DepthSnapshot& snapshot = *policy_->depth_input();
+      const double now_clock_s = options_.lockstep ? in.now_s : static_cast<double>(cycle_start_ns) * 1e-9;
+      in.depth_age_s = snapshot.frame_sequence == 0
+                           ? std::numeric_limits<double>::infinity()
+                           : now_clock_s - static_cast<double>(snapshot.capture_time_ns) * 1e-9;
+      if (snapshot.frame_sequence != 0) summary.depth_age.Add(in.depth_age_s * 1e6);
+    }
     in.other_writer = other_writer_.load(std::memory_order_relaxed);
     operator_->Read(cycle_start_ns, have_state ? state.imu_rpy[2] : 0.0, cycle_.mode(), &in);
 
@@ -131,6 +176,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
       status.safety_flags = record.cycle.safety_flags;
       if (record.cycle.safety_flags & ~static_cast<std::uint32_t>(kJoystickLost)) ++status.interventions;
       status.state_age_s = in.state_age_s;
+      status.depth_age_s = depth_ ? in.depth_age_s : std::numeric_limits<double>::infinity();
       status.velocity = record.cycle.velocity;
       status.compute_us_max = summary.compute.max_us();
       status.overruns = summary.overruns;
@@ -154,7 +200,10 @@ std::string FormatSummary(const LoopSummary& s) {
   line("compute  ", s.compute);
   line("jitter   ", s.jitter);
   line("state age", s.state_age);
+  if (s.state_waits_timed_out > 0)
+    out << "  cycles without a new LowState in time: " << s.state_waits_timed_out << "\n";
   if (s.state_to_publish.count() > 0) line("state->cmd", s.state_to_publish);
+  if (s.depth_age.count() > 0) line("depth age", s.depth_age);
   out << "  safety interventions:";
   bool any = false;
   for (int bit = 0; bit < kSafetyFlagCount; ++bit) {

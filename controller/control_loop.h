@@ -2,8 +2,9 @@
 // ControlLoop: the 50 Hz real-time loop of burrow-controller.
 //
 // Each cycle: wait for the period (clock_nanosleep on an absolute CLOCK_MONOTONIC deadline; an
-// overrun is counted and the schedule skips ahead), read the latest robot state and operator
-// input, run ControlCycle, publish the command, hand the cycle record to the logger and the status
+// overrun is counted and the schedule skips ahead; with rates.start_on_state the cycle then starts
+// on the first LowState to arrive, and the schedule is re-based on it), read the latest robot state and
+// operator input, run ControlCycle, publish the command, hand the cycle record to the logger and the status
 // snapshot to the control socket. Nothing in a cycle allocates, locks or does I/O; the only
 // system calls are the clock, the sleep and the publisher's semaphore post.
 //
@@ -24,6 +25,7 @@
 #include "controller/control_socket.h"
 #include "controller/dds_robot.h"
 #include "controller/deploy_config.h"
+#include "controller/depth_worker.h"
 #include "controller/operator_input.h"
 #include "controller/realtime.h"
 #include "controller/run_log.h"
@@ -40,20 +42,23 @@ struct LoopOptions {
 struct LoopSummary {
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;
-  TimingHistogram compute;           // cycle compute time
-  TimingHistogram jitter;            // |period - nominal|
-  TimingHistogram state_age;         // age of the state used
-  TimingHistogram state_to_publish;  // state received -> command handed to the publisher
+  std::uint64_t state_waits_timed_out = 0;  // start_on_state: cycles that ran without a new LowState
+  TimingHistogram compute;                  // cycle compute time
+  TimingHistogram jitter;                   // |period - nominal|
+  TimingHistogram state_age;                // age of the state used
+  TimingHistogram state_to_publish;         // state received -> command handed to the publisher
+  TimingHistogram depth_age;                // age of the depth output used (policies with depth)
   std::array<std::uint64_t, kSafetyFlagCount> safety_counters{};
   Mode final_mode = Mode::kPassive;
 };
 
 class ControlLoop {
  public:
-  // All pointers must outlive the loop; `log` may be null. Not real-time.
+  // All pointers must outlive the loop; `log` may be null, and so may `depth` for a policy without
+  // depth stages (it is required for one with). Not real-time.
   ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
               DdsRobot* robot_io, OperatorInput* operator_input, ControlSocket* socket, RunLog* log,
-              const LoopOptions& options);
+              DepthWorker* depth, const LoopOptions& options);
 
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
@@ -70,13 +75,19 @@ class ControlLoop {
                     LoopSummary* summary);
 
   DeployConfig config_;
+  policy::PolicyRuntime* policy_;
   ControlCycle cycle_;
+  DepthWorker* depth_;
   DdsRobot* robot_io_;
   OperatorInput* operator_;
   ControlSocket* socket_;  // for the status snapshot; may be null
   RunLog* log_;
   LoopOptions options_;
   double period_s_;
+  // start_on_state: the LowState interval (smoothed) and the state it was last measured from.
+  std::int64_t state_interval_ns_ = 2000000;
+  std::uint64_t interval_sequence_ = 0;
+  std::int64_t interval_receive_ns_ = 0;
   std::atomic<bool> other_writer_{false};
   std::atomic<std::uint64_t> cycles_{0};
   // rt/lowcmd writer discovery takes Cyclone's locks, so a side thread watches it for the loop.

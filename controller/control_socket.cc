@@ -1,7 +1,9 @@
 #include "controller/control_socket.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +15,7 @@
 #include <unistd.h>
 
 #include "common/monotonic_clock.h"
+#include "controller/control_cycle.h"
 
 namespace burrow::controller {
 namespace {
@@ -82,11 +85,36 @@ std::string ControlSocket::Handle(const std::string& line) {
         << "\", \"cycles\": " << s.cycles << ", \"safety_flags\": " << s.safety_flags
         << ", \"interventions\": " << s.interventions << ", \"state_age_s\": " << s.state_age_s
         << ", \"velocity\": [" << s.velocity.vx << ", " << s.velocity.vy << ", " << s.velocity.wz
-        << "], \"compute_us_max\": " << s.compute_us_max << ", \"overruns\": " << s.overruns << "}";
+        << "], \"compute_us_max\": " << s.compute_us_max << ", \"overruns\": " << s.overruns
+        << ", \"depth_age_s\": ";
+    if (std::isfinite(s.depth_age_s)) {
+      out << s.depth_age_s;
+    } else {
+      out << "null";
+    }
+    out << "}";
     return out.str();
   }
   return "error: unknown command '" + verb +
          "' (expected stand_up, walk, stand, lie_down, damp, passive, velocity, status)";
+}
+
+std::string FormatStatusLine(const StatusSnapshot& s) {
+  char text[256];
+  int n = std::snprintf(text, sizeof text, "%7.1f s  %-8s v %5.2f %5.2f %5.2f  state %5.1f ms", s.time_s,
+                        ToString(s.mode), s.velocity.vx, s.velocity.vy, s.velocity.wz, s.state_age_s * 1e3);
+  if (std::isfinite(s.depth_age_s))
+    n += std::snprintf(text + n, sizeof text - n, "  depth %4.0f ms", s.depth_age_s * 1e3);
+  std::string line(text,
+                   static_cast<std::size_t>(std::max(0, std::min(n, static_cast<int>(sizeof text) - 1))));
+  line += "  interventions " + std::to_string(s.interventions);
+  std::string flags;
+  for (int bit = 0; bit < kSafetyFlagCount; ++bit) {
+    if (s.safety_flags & (1u << bit)) flags += (flags.empty() ? "" : ",") + std::string(SafetyFlagName(bit));
+  }
+  if (!flags.empty()) line += " (" + flags + ")";
+  std::snprintf(text, sizeof text, "  cycle max %.0f us", s.compute_us_max);
+  return line + text;
 }
 
 void ControlSocket::SocketMain() {

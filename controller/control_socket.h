@@ -16,6 +16,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <thread>
 
@@ -37,7 +38,13 @@ struct StatusSnapshot {
   common::VelocityCommand velocity;  // given to the policy in the latest cycle
   double compute_us_max = 0.0;
   std::uint64_t overruns = 0;  // cycles that started late by more than a period
+  double depth_age_s = std::numeric_limits<double>::infinity();  // of the depth output in use; inf: none
 };
+
+// One human-readable line of a status, for the live status on a terminal:
+// "12.3 s  Walk  v 0.50 0.00 0.00  state 0.1 ms  depth 45 ms  interventions 3 (joint_clamped)  cycle max 120
+// us"
+std::string FormatStatusLine(const StatusSnapshot& status);
 
 struct TimedVelocity {
   common::VelocityCommand velocity;
@@ -59,6 +66,8 @@ class ControlSocket {
   bool ReadVelocity(TimedVelocity* out) const { return velocity_.Read(out) != 0; }
   // Loop side, real-time safe.
   void PublishStatus(const StatusSnapshot& status) { status_.Write(status); }
+  // The latest published status; false before the first. Any thread.
+  bool ReadStatus(StatusSnapshot* status) const { return status_.Read(status) != 0; }
 
   const std::string& path() const { return path_; }
 

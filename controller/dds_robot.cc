@@ -2,6 +2,8 @@
 
 #include <cerrno>
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include "common/monotonic_clock.h"
@@ -48,6 +50,11 @@ void DdsRobot::Stop() {
 }
 
 void DdsRobot::PublisherMain() {
+  if (options_.publisher_fifo_priority > 0) {
+    sched_param param{};
+    param.sched_priority = options_.publisher_fifo_priority;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  }
   dds::LowCmdBuilder builder;
   Pending pending;
   bool have_command = false;

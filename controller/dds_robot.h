@@ -38,6 +38,10 @@ class DdsRobot {
   struct Options {
     double repeat_period_s = 0.0;  // > 0: republish the latest command this often
     bool lockstep = false;         // tag each LowCmd with the answered tick, never repeat
+    // > 0: the publisher thread runs SCHED_FIFO at this priority (the loop's, realtime.*), so the
+    // hand-off of a command is not delayed behind ordinary threads; ignored without the rights
+    // (the loop's own settings report that).
+    int publisher_fifo_priority = 0;
   };
   // Throws drivers::dds::DdsError naming the interface or the Cyclone error. Not real-time.
   DdsRobot(const DdsConfig& config, const Options& options);
@@ -48,6 +52,13 @@ class DdsRobot {
   // Newest valid LowState as a RobotState, its monotonic receive time and its sequence number
   // (+1 per accepted sample); false if none arrived yet. Real-time safe.
   bool ReadState(common::RobotState* state, std::int64_t* receive_ns, std::uint64_t* sequence) const;
+  // The sequence number of the newest accepted LowState (0: none yet). Real-time safe.
+  std::uint64_t state_sequence() const { return state_reader_.version(); }
+  // Blocks until a LowState newer than `sequence` arrives or CLOCK_MONOTONIC reaches
+  // `deadline_ns`; true if one did. Real-time safe.
+  bool WaitForState(std::uint64_t sequence, std::int64_t deadline_ns) const {
+    return state_reader_.WaitForNewer(sequence, deadline_ns);
+  }
   // Hands a command, computed from the state of `state_tick`, to the publisher thread.
   // Real-time safe.
   void Publish(const common::JointCommand& command, std::uint32_t state_tick);

@@ -66,6 +66,8 @@ JoystickConfig LoadJoystick(const YamlReader& r) {
 RatesConfig LoadRates(const YamlReader& r) {
   RatesConfig c;
   c.publish_hz = r.GetInRange<double>("publish_hz", 1.0, 1000.0, c.publish_hz);
+  c.start_on_state = r.Get<bool>("start_on_state", c.start_on_state);
+  c.max_state_wait_s = r.GetInRange<double>("max_state_wait_s", 0.0, 0.05, c.max_state_wait_s);
   r.RejectUnknownKeys();
   return c;
 }

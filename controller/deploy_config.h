@@ -45,6 +45,10 @@ struct JoystickConfig {
 // The control loop runs at the policy bundle's control_hz; only publishing is set here.
 struct RatesConfig {
   double publish_hz = 50.0;  // rt/lowcmd publish rate, Hz; an integer multiple of the bundle's rate
+  // Real time: start each cycle when the first LowState after the nominal time arrives (the loop
+  // phase-locks to the robot's state stream), rather than on the clock with the newest state.
+  bool start_on_state = true;
+  double max_state_wait_s = 0.005;  // how long a cycle waits for that state before running anyway, s
 };
 
 struct SafetyConfig {

@@ -74,6 +74,10 @@ LogRecord ToLogRecord(const TimedRecord& r) {
   out.state_age_s = static_cast<float>(c.state_age_s);
   out.compute_us = r.compute_us;
   out.period_us = r.period_us;
+  out.depth_age_s = static_cast<float>(c.depth_age_s);
+  out.depth_valid_fraction = c.depth_valid_fraction;
+  out.depth_compute_ms = c.depth_compute_ms;
+  out.depth_sequence = static_cast<std::uint32_t>(c.depth_sequence);
   CopyFloats(out.q, c.state.q);
   CopyFloats(out.dq, c.state.dq);
   CopyFloats(out.tau_est, c.state.tau_est);

@@ -33,23 +33,27 @@ struct LogRecord {
   std::uint8_t mode;     // controller::Mode
   std::uint8_t request;  // controller::Request of this cycle
   std::uint8_t request_accepted;
-  std::uint8_t policy_status;  // policy::StepStatus
-  std::uint32_t safety_flags;  // SafetyFlag bits
-  float state_age_s;           // s
-  float compute_us;            // time spent in the cycle, us
-  float period_us;             // time since the previous cycle started, us
-  float q[12];                 // measured joint positions, SDK order, rad
-  float dq[12];                // measured joint velocities, rad/s
-  float tau_est[12];           // estimated joint torques, N*m
-  float imu_quaternion[4];     // w, x, y, z
-  float imu_gyroscope[3];      // rad/s
-  float imu_rpy[3];            // rad
-  float foot_force[4];         // sensor units
-  float velocity[3];           // command given to the policy: vx, vy (m/s), wz (rad/s)
-  float action[12];            // policy order
-  float q_target[12];          // SDK order, rad
-  float kp[12];                // N*m/rad
-  float kd[12];                // N*m*s/rad
+  std::uint8_t policy_status;    // policy::StepStatus
+  std::uint32_t safety_flags;    // SafetyFlag bits
+  float state_age_s;             // s
+  float compute_us;              // time spent in the cycle, us
+  float period_us;               // time since the previous cycle started, us
+  float depth_age_s;             // age of the depth output in use, s; inf without depth
+  float depth_valid_fraction;    // of its frame's region of interest
+  float depth_compute_ms;        // its preprocessing + depth graphs, ms
+  std::uint32_t depth_sequence;  // its camera sequence number; 0: none
+  float q[12];                   // measured joint positions, SDK order, rad
+  float dq[12];                  // measured joint velocities, rad/s
+  float tau_est[12];             // estimated joint torques, N*m
+  float imu_quaternion[4];       // w, x, y, z
+  float imu_gyroscope[3];        // rad/s
+  float imu_rpy[3];              // rad
+  float foot_force[4];           // sensor units
+  float velocity[3];             // command given to the policy: vx, vy (m/s), wz (rad/s)
+  float action[12];              // policy order
+  float q_target[12];            // SDK order, rad
+  float kp[12];                  // N*m/rad
+  float kd[12];                  // N*m*s/rad
   std::uint32_t observation_size;
   float observation[kLoggedObservation];
 };
@@ -73,6 +77,10 @@ inline constexpr LogField kLogFields[] = {
     {"state_age_s", "f4", 1, 4},
     {"compute_us", "f4", 1, 4},
     {"period_us", "f4", 1, 4},
+    {"depth_age_s", "f4", 1, 4},
+    {"depth_valid_fraction", "f4", 1, 4},
+    {"depth_compute_ms", "f4", 1, 4},
+    {"depth_sequence", "u4", 1, 4},
     {"q", "f4", 12, 4},
     {"dq", "f4", 12, 4},
     {"tau_est", "f4", 12, 4},

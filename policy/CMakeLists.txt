@@ -5,6 +5,9 @@ add_subdirectory(engine)
 
 add_library(burrow_policy
   bundle.cc
+  depth_preprocessor.cc
+  depth_stage.cc
+  internal/stage_graph.cc
   policy_runtime.cc
 )
 burrow_target_defaults(burrow_policy)

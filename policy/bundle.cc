@@ -1,6 +1,8 @@
 #include "policy/bundle.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <utility>
 
@@ -169,17 +171,12 @@ bool IsRegularFile(const std::string& path) {
   return stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
 }
 
-StageSpec ParseStage(const YamlReader& r, double control_hz) {
+StageSpec ParseStage(const YamlReader& r) {
   StageSpec stage;
   stage.name = r.Get<std::string>("name");
   const std::string model = r.Get<std::string>("model");
   stage.model_path = r.ResolvePath(model);
   if (!IsRegularFile(stage.model_path)) r.Fail("model", "no such file '" + stage.model_path + "'");
-  stage.rate_hz = r.GetInRange<double>("rate_hz", 0.1, control_hz, control_hz);
-  const double ratio = control_hz / stage.rate_hz;
-  if (std::fabs(ratio - std::round(ratio)) > 1e-9) {
-    r.Fail("rate_hz", "must divide the control rate " + std::to_string(control_hz) + " Hz evenly");
-  }
   const YamlReader inputs = r.Child("inputs");
   for (const std::string& input : inputs.Keys()) {
     InputBinding binding;
@@ -189,6 +186,9 @@ StageSpec ParseStage(const YamlReader& r, double control_hz) {
     if (head == "observation") {
       binding.source = InputBinding::Source::kObservation;
       binding.observation = tail;
+    } else if (head == "depth") {
+      if (tail != "image") inputs.Fail(input, "the depth input is 'depth.image', got '" + source + "'");
+      binding.source = InputBinding::Source::kDepthImage;
     } else {
       binding.source = InputBinding::Source::kStageOutput;
       binding.stage = head;
@@ -197,6 +197,8 @@ StageSpec ParseStage(const YamlReader& r, double control_hz) {
     stage.inputs.push_back(binding);
   }
   if (stage.inputs.empty()) r.Fail("inputs", "a stage needs at least one input");
+  // 0: not given; Validate sets the default once it knows where the stage runs.
+  stage.rate_hz = r.GetInRange<double>("rate_hz", 0.1, 1000.0, 0.0);
   if (r.Has("recurrent")) {
     for (const YamlReader& pair : r.ChildList("recurrent")) {
       stage.recurrent.push_back({pair.Get<std::string>("input"), pair.Get<std::string>("output")});
@@ -207,25 +209,115 @@ StageSpec ParseStage(const YamlReader& r, double control_hz) {
   return stage;
 }
 
-// Cross-references: names unique, every source exists, stage inputs come from earlier stages.
-void Validate(const YamlReader& root, const PolicyBundle& b) {
+constexpr std::pair<const char*, DepthInterpolation> kInterpolations[] = {
+    {"nearest", DepthInterpolation::kNearest},
+    {"linear", DepthInterpolation::kLinear},
+    {"area", DepthInterpolation::kArea}};
+constexpr std::pair<const char*, InvalidFill> kInvalidFills[] = {
+    {"far_clip", InvalidFill::kFarClip},
+    {"near_clip", InvalidFill::kNearClip},
+    {"farthest_neighbour", InvalidFill::kFarthestNeighbour}};
+
+// The `depth:` block: the camera model, region of interest and value mapping (docs/depth.md).
+DepthSpec ParseDepth(const YamlReader& r) {
+  DepthSpec d;
+  const YamlReader camera = r.Child("camera");
+  d.camera_width = camera.GetInRange<int>("width", 1, 4096);
+  d.camera_height = camera.GetInRange<int>("height", 1, 4096);
+  d.horizontal_fov_deg = camera.GetInRange<double>("horizontal_fov_deg", 0.0, 179.0, 0.0);
+  d.fov_tolerance_deg = camera.GetInRange<double>("fov_tolerance_deg", 0.0, 90.0, d.fov_tolerance_deg);
+  camera.RejectUnknownKeys();
+  if (r.Has("crop")) {
+    const YamlReader crop = r.Child("crop");
+    d.crop_top = crop.GetInRange<int>("top", 0, d.camera_height - 1, 0);
+    d.crop_bottom = crop.GetInRange<int>("bottom", 0, d.camera_height - 1, 0);
+    d.crop_left = crop.GetInRange<int>("left", 0, d.camera_width - 1, 0);
+    d.crop_right = crop.GetInRange<int>("right", 0, d.camera_width - 1, 0);
+    if (d.crop_top + d.crop_bottom >= d.camera_height)
+      crop.Fail("", "top + bottom leaves no rows of the " + std::to_string(d.camera_height) + "-row image");
+    if (d.crop_left + d.crop_right >= d.camera_width)
+      crop.Fail("",
+                "left + right leaves no columns of the " + std::to_string(d.camera_width) + "-column image");
+    crop.RejectUnknownKeys();
+  }
+  const YamlReader size = r.Child("size");
+  d.output_height = size.GetInRange<int>("height", 1, 4096);
+  d.output_width = size.GetInRange<int>("width", 1, 4096);
+  size.RejectUnknownKeys();
+  d.interpolation = r.GetEnum("interpolation", kInterpolations, d.interpolation);
+  d.invalid_fill = r.GetEnum("invalid_fill", kInvalidFills, d.invalid_fill);
+  const auto clip = r.GetList<double>("clip_m", 2);
+  if (!(clip[0] >= 0.0 && clip[1] > clip[0])) r.Fail("clip_m", "expected [near, far] with 0 <= near < far");
+  d.near_m = clip[0];
+  d.far_m = clip[1];
+  if (r.Has("output_range")) {
+    const auto range = r.GetList<double>("output_range", 2);
+    if (!(range[1] != range[0])) r.Fail("output_range", "expected [value at near, value at far], not equal");
+    d.output_min = range[0];
+    d.output_max = range[1];
+  }
+  d.temporal_alpha = r.GetInRange<double>("temporal_alpha", 1e-3, 1.0, d.temporal_alpha);
+  d.delay_frames = r.GetInRange<int>("delay_frames", 0, 10, d.delay_frames);
+  r.RejectUnknownKeys();
+  return d;
+}
+
+// Cross-references: names unique, every source exists, stage inputs come from earlier stages,
+// and the split between the control loop and the depth thread is consistent.
+void Validate(const YamlReader& root, PolicyBundle* bundle) {
+  PolicyBundle& b = *bundle;
   std::set<std::string> observations;
   for (const auto& obs : b.observations) {
     if (!observations.insert(obs.name).second) root.Fail("observations", "duplicate name '" + obs.name + "'");
   }
-  std::set<std::string> stages;
+  std::map<std::string, const StageSpec*> stages;
   for (std::size_t s = 0; s < b.stages.size(); ++s) {
-    const StageSpec& stage = b.stages[s];
-    const std::string where = "stages[" + std::to_string(s) + "].inputs";
+    StageSpec& stage = b.stages[s];
+    const std::string at = "stages[" + std::to_string(s) + "]";
+    bool reads_image = false, reads_depth_stage = false;
+    std::string loop_source;  // a loop input of this stage, for the error message
     for (const auto& in : stage.inputs) {
-      if (in.source == InputBinding::Source::kObservation && !observations.count(in.observation)) {
-        root.Fail(where + "." + in.input, "no observation named '" + in.observation + "'");
-      }
-      if (in.source == InputBinding::Source::kStageOutput && !stages.count(in.stage)) {
-        root.Fail(where + "." + in.input, "no earlier stage named '" + in.stage + "'");
+      const std::string where = at + ".inputs." + in.input;
+      switch (in.source) {
+        case InputBinding::Source::kObservation:
+          if (!observations.count(in.observation))
+            root.Fail(where, "no observation named '" + in.observation + "'");
+          loop_source = "observation." + in.observation;
+          break;
+        case InputBinding::Source::kStageOutput: {
+          const auto found = stages.find(in.stage);
+          if (found == stages.end()) root.Fail(where, "no earlier stage named '" + in.stage + "'");
+          if (found->second->on_depth_thread) {
+            reads_depth_stage = true;
+          } else {
+            loop_source = in.stage + "." + in.output;
+          }
+          break;
+        }
+        case InputBinding::Source::kDepthImage:
+          if (!b.has_depth) root.Fail(where, "'depth.image' needs a depth: block in policy.yaml");
+          reads_image = true;
+          break;
       }
     }
-    if (!stages.insert(stage.name).second) root.Fail("stages", "duplicate stage name '" + stage.name + "'");
+    if (reads_image && !loop_source.empty()) {
+      root.Fail(at + ".inputs",
+                "stage '" + stage.name +
+                    "' reads the depth image, so it runs on the depth thread, and cannot also read '" +
+                    loop_source +
+                    "' from the control loop; move that part into a loop stage (docs/depth.md)");
+    }
+    stage.on_depth_thread = reads_image || (reads_depth_stage && loop_source.empty());
+    if (!stage.on_depth_thread) {
+      if (stage.rate_hz == 0.0) stage.rate_hz = b.control_hz;
+      const double ratio = b.control_hz / stage.rate_hz;
+      if (ratio < 1.0 - 1e-9 || std::fabs(ratio - std::round(ratio)) > 1e-9) {
+        root.Fail(at + ".rate_hz",
+                  "must divide the control rate " + std::to_string(b.control_hz) + " Hz evenly");
+      }
+    }
+    if (!stages.emplace(stage.name, &stage).second)
+      root.Fail("stages", "duplicate stage name '" + stage.name + "'");
   }
   for (std::size_t o = 0; o < b.observations.size(); ++o) {
     for (std::size_t t = 0; t < b.observations[o].terms.size(); ++t) {
@@ -236,7 +328,11 @@ void Validate(const YamlReader& root, const PolicyBundle& b) {
       }
     }
   }
-  if (!stages.count(b.action.stage)) root.Fail("action.from", "no stage named '" + b.action.stage + "'");
+  const auto action = stages.find(b.action.stage);
+  if (action == stages.end()) root.Fail("action.from", "no stage named '" + b.action.stage + "'");
+  if (action->second->on_depth_thread)
+    root.Fail("action.from", "stage '" + b.action.stage +
+                                 "' runs on the depth thread; the action must come from a loop stage");
 }
 
 }  // namespace
@@ -315,10 +411,11 @@ PolicyBundle LoadPolicyBundle(const std::string& directory, const common::RobotM
   for (const YamlReader& obs : root.ChildList("observations"))
     b.observations.push_back(ParseObservation(obs));
   if (b.observations.empty()) root.Fail("observations", "a bundle needs at least one observation");
-  for (const YamlReader& stage : root.ChildList("stages"))
-    b.stages.push_back(ParseStage(stage, b.control_hz));
+  for (const YamlReader& stage : root.ChildList("stages")) b.stages.push_back(ParseStage(stage));
   if (b.stages.empty()) root.Fail("stages", "a bundle needs at least one stage");
-  Validate(root, b);
+  b.has_depth = root.Has("depth");
+  if (b.has_depth) b.depth = ParseDepth(root.Child("depth"));
+  Validate(root, &b);
   root.RejectUnknownKeys();
   return b;
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/robot_model.h"
+#include "policy/depth_spec.h"
 
 namespace burrow::policy {
 
@@ -66,8 +67,8 @@ struct ObservationSpec {
 
 // Where a stage's graph input comes from.
 struct InputBinding {
-  enum class Source { kObservation, kStageOutput };
-  std::string input;  // graph input name
+  enum class Source { kObservation, kStageOutput, kDepthImage };  // kDepthImage: `depth.image`
+  std::string input;                                              // graph input name
   Source source = Source::kObservation;
   std::string observation;  // kObservation: observation name
   std::string stage;        // kStageOutput: producing stage
@@ -80,10 +81,14 @@ struct RecurrentPair {
   std::string output;
 };
 
+// A stage runs either in the control loop (every control_hz / rate_hz steps) or, when it reads the
+// depth image or another depth stage's output, on the depth thread for each camera frame (at
+// most rate_hz; 0: every frame). A depth stage cannot read observations: those live in the loop.
 struct StageSpec {
   std::string name;
   std::string model_path;  // resolved ONNX file
   double rate_hz = 0.0;
+  bool on_depth_thread = false;
   std::vector<InputBinding> inputs;
   std::vector<RecurrentPair> recurrent;
 };
@@ -120,6 +125,8 @@ struct PolicyBundle {
   ActionSpec action;
   std::vector<ObservationSpec> observations;
   std::vector<StageSpec> stages;  // run in this order
+  bool has_depth = false;         // a `depth:` block is present (needed by depth.image)
+  DepthSpec depth;
 };
 
 // Loads <directory>/policy.yaml; throws common::ConfigError naming file, key path and value.

@@ -8,8 +8,7 @@
 #include <string>
 
 #include "common/yaml_reader.h"
-#include "policy/engine/model.h"
-#include "policy/engine/session.h"
+#include "policy/internal/stage_graph.h"
 
 namespace burrow::policy {
 namespace {
@@ -50,23 +49,18 @@ struct Observation {
   std::vector<const float*> stage_sources;  // per term: kStageOutput buffer, else nullptr
 };
 
+// A loop stage: its graph and how often it runs.
 struct Stage {
-  const StageSpec* spec = nullptr;
-  std::unique_ptr<engine::Model> model;
-  std::unique_ptr<engine::Session> session;
-  std::vector<std::vector<float>> outputs;  // per graph output
-  struct Carry {
-    std::vector<float> state;     // bound as the graph input
-    const float* next = nullptr;  // the graph output copied into `state` after each run
-  };
-  std::vector<Carry> carries;
+  internal::StageGraph graph;
   int divider = 1;  // runs every `divider` control steps
 };
 
 struct PolicyRuntime::Impl {
   std::vector<Observation> observations;
-  std::vector<Stage> stages;
-  const float* action = nullptr;  // 12 floats, policy order
+  std::vector<Stage> stages;                // loop stages, in bundle order
+  std::unique_ptr<DepthStage> depth_stage;  // the depth thread's stages, if any
+  DepthSnapshot depth_input;                // their latest outputs, as handed over by the caller
+  const float* action = nullptr;            // 12 floats, policy order
   common::JointOrder sdk_to_policy;
   common::JointOrder policy_to_sdk;
   std::array<int, common::kNumFeet> foot_of_leg{};  // policy leg k -> SDK foot index
@@ -77,24 +71,38 @@ struct PolicyRuntime::Impl {
   Impl(common::JointOrder sdk_to_policy_order, common::JointOrder policy_to_sdk_order)
       : sdk_to_policy(sdk_to_policy_order), policy_to_sdk(policy_to_sdk_order) {}
 
-  // The buffer of `stage`'s graph output `output` (its size is the output's); throws naming
-  // `where` if there is none or `expected_size` (>= 0) differs.
-  const std::vector<float>& FindOutput(const PolicyBundle& b, const std::string& stage,
-                                       const std::string& output, int expected_size,
-                                       const std::string& where) const {
+  // The buffer of `stage`'s graph output `output` (a loop stage's buffer, or the depth snapshot's
+  // slot of a depth stage); throws naming `where` if there is none or `expected_size` (>= 0) differs.
+  std::pair<const float*, int> FindOutput(const PolicyBundle& b, const std::string& stage,
+                                          const std::string& output, int expected_size,
+                                          const std::string& where) const {
+    const float* data = nullptr;
+    int size = 0;
+    bool found_stage = false;
     for (const Stage& s : stages) {
-      if (s.spec->name != stage) continue;
-      const int index = s.model->OutputIndex(output);
-      if (index < 0)
-        throw ConfigError(b.file + ": " + where + ": stage '" + stage + "' has no output '" + output + "'");
-      const auto size = s.model->outputs()[index].size;
-      if (expected_size >= 0 && size != expected_size) {
-        throw ConfigError(b.file + ": " + where + ": output '" + stage + "." + output + "' has " +
-                          std::to_string(size) + " values, expected " + std::to_string(expected_size));
+      if (s.graph.spec().name != stage) continue;
+      found_stage = true;
+      if (const std::vector<float>* buffer = s.graph.FindOutput(output)) {
+        data = buffer->data();
+        size = static_cast<int>(buffer->size());
       }
-      return s.outputs[index];
     }
-    throw ConfigError(b.file + ": " + where + ": no stage named '" + stage + "'");
+    if (depth_stage) {
+      for (const StageSpec& spec : b.stages)
+        found_stage = found_stage || (spec.on_depth_thread && spec.name == stage);
+      if (const DepthOutputSlot* slot = depth_stage->FindSlot(stage, output)) {
+        data = depth_input.values.data() + slot->offset;
+        size = slot->size;
+      }
+    }
+    if (!found_stage) throw ConfigError(b.file + ": " + where + ": no stage named '" + stage + "'");
+    if (!data)
+      throw ConfigError(b.file + ": " + where + ": stage '" + stage + "' has no output '" + output + "'");
+    if (expected_size >= 0 && size != expected_size) {
+      throw ConfigError(b.file + ": " + where + ": output '" + stage + "." + output + "' has " +
+                        std::to_string(size) + " values, expected " + std::to_string(expected_size));
+    }
+    return {data, size};
   }
 };
 
@@ -112,24 +120,13 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
   }
 
   // Stages first: observations may read their outputs, and later stages read earlier ones.
+  if (std::any_of(b.stages.begin(), b.stages.end(), [](const StageSpec& s) { return s.on_depth_thread; }))
+    impl_->depth_stage = std::make_unique<DepthStage>(b);
   impl_->stages.reserve(b.stages.size());
   for (std::size_t s = 0; s < b.stages.size(); ++s) {
-    const StageSpec& spec = b.stages[s];
-    const std::string where = "stages[" + std::to_string(s) + "] (" + spec.name + ")";
-    Stage stage;
-    stage.spec = &spec;
-    try {
-      stage.model = std::make_unique<engine::Model>(engine::Model::Load(spec.model_path));
-    } catch (const engine::LoadError& e) {
-      throw ConfigError(b.file + ": " + where + ": " + spec.model_path + ": " + e.what());
-    }
-    stage.session = std::make_unique<engine::Session>(*stage.model);
-    stage.divider = static_cast<int>(std::lround(b.control_hz / spec.rate_hz));
-    for (const auto& info : stage.model->outputs()) stage.outputs.emplace_back(info.size, 0.0f);
-    for (std::size_t o = 0; o < stage.outputs.size(); ++o) {
-      stage.session->BindOutput(static_cast<int>(o), {stage.outputs[o].data(), stage.outputs[o].size()});
-    }
-    impl_->stages.push_back(std::move(stage));
+    if (b.stages[s].on_depth_thread) continue;
+    impl_->stages.push_back(
+        {internal::StageGraph(b, s), static_cast<int>(std::lround(b.control_hz / b.stages[s].rate_hz))});
   }
 
   impl_->observations.resize(b.observations.size());
@@ -146,7 +143,7 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
               ? impl_
                     ->FindOutput(b, term.stage, term.output, term.size,
                                  "observations[" + std::to_string(i) + "].terms[" + std::to_string(t) + "]")
-                    .data()
+                    .first
               : nullptr);
       if (term.type == TermType::kFootContact) {
         for (int leg : impl_->foot_of_leg) {
@@ -157,55 +154,32 @@ PolicyRuntime::PolicyRuntime(PolicyBundle bundle, const common::RobotModel& robo
     }
   }
 
-  for (std::size_t s = 0; s < impl_->stages.size(); ++s) {
-    Stage& stage = impl_->stages[s];
-    const std::string where = "stages[" + std::to_string(s) + "] (" + stage.spec->name + ")";
-    std::vector<bool> bound(stage.model->inputs().size(), false);
-    auto bind = [&](const std::string& input, const float* data, std::size_t size, const std::string& what) {
-      const int index = stage.model->InputIndex(input);
-      if (index < 0) throw ConfigError(b.file + ": " + where + ": graph has no input '" + input + "'");
-      const auto expected = stage.model->inputs()[index].size;
-      if (static_cast<int64_t>(size) != expected) {
-        throw ConfigError(b.file + ": " + where + ".inputs." + input + ": " + what + " has " +
-                          std::to_string(size) + " values but graph input '" + input + "' of " +
-                          stage.spec->model_path + " expects " + std::to_string(expected));
-      }
-      stage.session->BindInput(index, {data, size});
-      bound[index] = true;
-    };
-    for (const InputBinding& in : stage.spec->inputs) {
+  for (Stage& stage : impl_->stages) {
+    internal::StageGraph& graph = stage.graph;
+    for (const InputBinding& in : graph.spec().inputs) {
       if (in.source == InputBinding::Source::kObservation) {
         const auto it = std::find_if(impl_->observations.begin(), impl_->observations.end(),
                                      [&](const Observation& o) { return o.spec->name == in.observation; });
-        bind(in.input, it->stacked.data(), it->stacked.size(), "observation '" + in.observation + "'");
+        graph.BindInput(in.input, it->stacked.data(), it->stacked.size(),
+                        "observation '" + in.observation + "'");
       } else {
-        const std::vector<float>& source = impl_->FindOutput(b, in.stage, in.output, -1, where);
-        bind(in.input, source.data(), source.size(), "output '" + in.stage + "." + in.output + "'");
+        const auto [data, size] = impl_->FindOutput(b, in.stage, in.output, -1, graph.where());
+        graph.BindInput(in.input, data, static_cast<std::size_t>(size),
+                        "output '" + in.stage + "." + in.output + "'");
       }
     }
-    stage.carries.resize(stage.spec->recurrent.size());
-    for (std::size_t r = 0; r < stage.spec->recurrent.size(); ++r) {
-      const RecurrentPair& pair = stage.spec->recurrent[r];
-      const int out = stage.model->OutputIndex(pair.output);
-      if (out < 0)
-        throw ConfigError(b.file + ": " + where + ".recurrent: graph has no output '" + pair.output + "'");
-      Stage::Carry& carry = stage.carries[r];
-      carry.state.assign(stage.outputs[out].size(), 0.0f);
-      carry.next = stage.outputs[out].data();
-      bind(pair.input, carry.state.data(), carry.state.size(), "recurrent output '" + pair.output + "'");
-    }
-    for (std::size_t i = 0; i < bound.size(); ++i) {
-      if (!bound[i]) {
-        throw ConfigError(b.file + ": " + where + ": graph input '" + stage.model->inputs()[i].name +
-                          "' is not bound (list it under inputs or recurrent)");
-      }
-    }
+    graph.BindRecurrent();
+    graph.CheckAllBound();
   }
-  impl_->action = impl_->FindOutput(b, b.action.stage, b.action.output, kNumJoints, "action.from").data();
+  impl_->action = impl_->FindOutput(b, b.action.stage, b.action.output, kNumJoints, "action.from").first;
   Reset();
 }
 
 PolicyRuntime::~PolicyRuntime() = default;
+
+DepthStage* PolicyRuntime::depth_stage() { return impl_->depth_stage.get(); }
+
+DepthSnapshot* PolicyRuntime::depth_input() { return &impl_->depth_input; }
 
 const std::vector<float>& PolicyRuntime::observation(int index) const {
   return impl_->observations.at(index).stacked;
@@ -216,10 +190,7 @@ void PolicyRuntime::Reset() noexcept {
     std::fill(obs.ring.begin(), obs.ring.end(), 0.0f);
     obs.newest = 0;
   }
-  for (Stage& stage : impl_->stages) {
-    for (Stage::Carry& carry : stage.carries) std::fill(carry.state.begin(), carry.state.end(), 0.0f);
-    for (auto& output : stage.outputs) std::fill(output.begin(), output.end(), 0.0f);
-  }
+  for (Stage& stage : impl_->stages) stage.graph.ResetState();
   last_action_.fill(0.0f);
   impl_->filtered_action.fill(0.0f);
   impl_->step = 0;
@@ -331,9 +302,7 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
 
   for (Stage& stage : m.stages) {
     if (m.step % stage.divider != 0) continue;
-    if (stage.session->Run() != engine::RunStatus::kOk) return StepStatus::kEngineError;
-    for (Stage::Carry& carry : stage.carries)
-      std::memcpy(carry.state.data(), carry.next, carry.state.size() * sizeof(float));
+    if (!stage.graph.Run()) return StepStatus::kEngineError;
   }
   ++m.step;
 

@@ -6,6 +6,9 @@
 // size against the graph, and allocates everything; Reset() and Step() then allocate nothing,
 // take no locks and do no I/O, so they run in the control loop.
 //
+// Stages that read the depth image run elsewhere (depth_stage(), on the depth thread); loop stages
+// and observation terms that read their outputs see the latest DepthSnapshot put in depth_input().
+//
 // Per step: build each observation (from the robot state, the command and the last action),
 // push it into its history, run every stage that is due (a stage at rate_hz runs every
 // control_hz / rate_hz steps, in bundle order), clip and filter the action, and map it to
@@ -18,6 +21,7 @@
 #include "common/robot_model.h"
 #include "common/robot_state.h"
 #include "policy/bundle.h"
+#include "policy/depth_stage.h"
 
 namespace burrow::policy {
 
@@ -48,6 +52,12 @@ class PolicyRuntime {
                   common::JointCommand* command) noexcept;
 
   const PolicyBundle& bundle() const { return bundle_; }
+  // The stages that run on the depth thread (nullptr if the bundle has none): that thread drives
+  // it and hands each DepthSnapshot it produces to the loop through depth_input().
+  DepthStage* depth_stage();
+  // The depth stages' outputs that Step reads. The loop thread copies the latest snapshot here
+  // before Step (e.g. SeqLock::Read); Reset leaves it alone.
+  DepthSnapshot* depth_input();
   // The latest stacked observation `index` of bundle().observations (size() floats).
   const std::vector<float>& observation(int index) const;
   // The latest clipped raw action, policy joint order.

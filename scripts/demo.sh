@@ -18,8 +18,14 @@ done
 "${BURROW_ROOT}/scripts/setup.sh"
 cd "${BURROW_ROOT}"
 echo
-echo "[burrow] pre-flight checks of the simulator deploy config:"
-build/bin/burrow-controller --check config/deploy/sim.yaml
+echo "[burrow] pre-flight checks of the simulator deploy config, against a burrow-sim on its domain:"
+build/bin/burrow-sim --scenario config/scenarios/flat.yaml --mode realtime --domain 1 > /dev/null 2>&1 &
+sim_pid=$!
+trap 'kill "${sim_pid}" 2>/dev/null || true' EXIT
+sleep 1  # the simulator builds its world first
+build/bin/burrow-controller --check config/deploy/sim.yaml --domain 1 2>/dev/null
+kill "${sim_pid}" && wait "${sim_pid}" || true
+trap - EXIT
 echo
 echo "[burrow] sim-in-the-loop run: $(basename "${suite}") -> ${out}"
 build/bin/burrow-eval run "${suite}" --out "${out}"

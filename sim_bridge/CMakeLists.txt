@@ -25,10 +25,13 @@ burrow_idl_c_sources(BURROW_SIM_GENERATED_SOURCES ${BURROW_SIM_GENERATED_DIR}/si
 
 add_library(burrow_sim
   ${BURROW_SIM_GENERATED_SOURCES}
+  batch_env.cc
   dds_bridge.cc
   depth_camera.cc
   depth_recorder.cc
   internal/mujoco_model.cc
+  internal/worker_pool.cc
+  ray_caster.cc
   remote.cc
   robot_mjcf.cc
   scenario.cc
@@ -37,11 +40,16 @@ add_library(burrow_sim
 )
 burrow_target_defaults(burrow_sim)
 target_include_directories(burrow_sim PUBLIC ${PROJECT_SOURCE_DIR} ${BURROW_SIM_GENERATED_DIR})
-target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds mujoco::mujoco
+target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds burrow_drivers_camera mujoco::mujoco
   PRIVATE PkgConfig::URDFDOM ${OpenCV_LIBS})
 target_include_directories(burrow_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The batch environment's worker pool (batch_env.h).
+target_link_libraries(burrow_sim PUBLIC Threads::Threads)
 
 add_executable(burrow-sim main.cc)
 burrow_target_defaults(burrow-sim)
 target_link_libraries(burrow-sim PRIVATE burrow_sim CLI11::CLI11)
 install(TARGETS burrow-sim RUNTIME DESTINATION bin)
+
+# burrow_sim_py: the batch environment as a Python module (pybind11), built into build/python/.
+add_subdirectory(python)

@@ -203,6 +203,10 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
   frame_is_current_ = false;
   if (!depth_writer_ || !robot_->depth_due()) return;
   const double time = robot_->data()->time;
+  const double fail_after = robot_->scenario().camera.fail_after_s;
+  // The camera "died" (scenario fault injection); half a step early so a frame due at the instant
+  // itself is not sent.
+  if (fail_after > 0.0 && time + 0.5 * robot_->model()->opt.timestep >= fail_after) return;
   const DepthCamera& camera = robot_->RenderDepth();
   const DepthIntrinsics& k = camera.intrinsics();
   DepthImageMsg& msg = depth_msg_;

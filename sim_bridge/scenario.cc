@@ -114,6 +114,7 @@ CameraOptions ReadCamera(const YamlReader& yaml) {
     yaml.Fail("max_range", "must be greater than min_range");
   }
   camera.noise_per_m2 = yaml.GetInRange("noise_per_m2", 0.0, 1.0, camera.noise_per_m2);
+  camera.fail_after_s = yaml.GetInRange("fail_after_s", 0.0, 1e6, camera.fail_after_s);
   yaml.RejectUnknownKeys();
   return camera;
 }
@@ -167,6 +168,9 @@ Scenario Read(const YamlReader& yaml) {
   if (yaml.Has("physics")) {
     const auto physics = yaml.Child("physics");
     scenario.timestep = physics.GetInRange("timestep", 1e-4, 0.01, scenario.timestep);
+    constexpr std::pair<const char*, Scenario::Solver> kSolvers[] = {
+        {"newton", Scenario::Solver::kNewton}, {"cg", Scenario::Solver::kConjugateGradient}};
+    scenario.solver = physics.GetEnum("solver", kSolvers, scenario.solver);
     physics.RejectUnknownKeys();
   }
   scenario.robot = ReadRobot(yaml.Child("robot"));

@@ -93,6 +93,9 @@ struct CameraOptions {
   double min_range = 0.11;    // m; nearer pixels read 0, as on the camera
   double max_range = 10.0;    // m; farther pixels (and misses) read 0
   double noise_per_m2 = 0.0;  // depth noise stddev = noise_per_m2 * z², m (stereo error ~ z²)
+  // Fault injection: > 0: burrow-sim publishes no depth frame from this simulated time on, as if
+  // the camera died (the controller must slow to a stop and stand). 0: never.
+  double fail_after_s = 0.0;
 };
 
 // One step of the simulated Go2 remote's script: from `time` until the next keyframe the sticks
@@ -110,6 +113,11 @@ struct Scenario {
   std::string source;       // file the scenario was read from (or the name given to FromString)
   std::uint64_t seed = 0;   // drives every random choice (obstacles, camera noise)
   double timestep = 0.002;  // s, physics step; the PD law runs every step
+  // MuJoCo's constraint solver: Newton (MuJoCo's default) or conjugate gradient, which solves the
+  // same problem to the same tolerance with more but cheaper iterations — about 3x cheaper for the
+  // Go2's condim-6 elliptic foot contacts (docs/sim.md "Batch environment"), with trajectories
+  // equal only to within that tolerance.
+  enum class Solver { kNewton, kConjugateGradient } solver = Solver::kNewton;
   RobotOptions robot;
   PushOptions pushes;
   WorldType world = WorldType::kFlat;

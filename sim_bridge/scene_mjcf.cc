@@ -25,35 +25,13 @@ std::string QuatAboutX(double angle) {
 }
 
 void EmitFlat(const FlatOptions& flat, std::ostringstream& out) {
-  out << "<geom name=\"floor\" type=\"plane\" size=\"0 0 0.05\" group=\"" << kGroupWorldVisible
+  out << "<geom name=\"" << kFloorGeom << "\" type=\"plane\" size=\"0 0 0.05\" group=\"" << kGroupWorldVisible
       << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact << " "
       << Friction(flat.friction) << "/>\n";
 }
 
-PipeLayout LayOutPipe(const PipeOptions& pipe, std::uint64_t seed) {
-  PipeLayout layout;
-  layout.radius = pipe.radius;
-  layout.axis_z = pipe.entrance_height + pipe.radius;
-  layout.x_start = pipe.platform_length / 2;
-  layout.x_end = layout.x_start + pipe.length;
-  layout.stave_count = StaveCount(pipe.radius, pipe.max_chord_error);
-  layout.floor_stave_count = layout.stave_count / 4 + 1;
-  internal::SeededRandom random(seed, internal::RandomStream::kWorldLayout);
-  const auto& o = pipe.obstacles;
-  for (int i = 0; i < o.count; ++i) {
-    Obstacle obstacle;
-    obstacle.height = random.Uniform(o.height_min, o.height_max);
-    obstacle.length = random.Uniform(o.length_min, o.length_max);
-    obstacle.width = o.width;
-    obstacle.x = random.Uniform(layout.x_start + obstacle.length / 2, layout.x_end - obstacle.length / 2);
-    obstacle.angle = random.Uniform(-kPi, kPi);
-    layout.obstacles.push_back(obstacle);
-  }
-  return layout;
-}
-
 void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstream& out) {
-  out << "<geom name=\"platform\" type=\"box\" pos=\"0 0 -0.05\" size=\""
+  out << "<geom name=\"" << kPlatformGeom << "\" type=\"box\" pos=\"0 0 -0.05\" size=\""
       << MjcfNumber(pipe.platform_length / 2) << " " << MjcfNumber(pipe.platform_width / 2)
       << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
       << "\" " << kWorldContact << " " << Friction(pipe.platform_friction) << "/>\n";
@@ -115,24 +93,60 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   }
 
   for (std::size_t i = 0; i < layout.obstacles.size(); ++i) {
-    const auto& o = layout.obstacles[i];
-    // The box reaches `sag` past the circle so that its flat base leaves no gap on the curved
-    // wall (sagitta of its width plus the polygon's chord error).
-    const double half_w = o.width / 2;
-    const double sag =
-        pipe.radius - std::sqrt(pipe.radius * pipe.radius - half_w * half_w) + pipe.max_chord_error;
-    const double centre = pipe.radius - o.height / 2 + sag / 2;
-    out << "<geom name=\"obstacle" << i << "\" type=\"box\" pos=\"" << MjcfNumber(o.x) << " "
-        << MjcfNumber(centre * std::sin(o.angle)) << " "
-        << MjcfNumber(layout.axis_z - centre * std::cos(o.angle)) << "\" " << QuatAboutX(o.angle + kPi)
-        << " size=\"" << MjcfNumber(o.length / 2) << " " << MjcfNumber(half_w) << " "
-        << MjcfNumber((o.height + sag) / 2) << "\" group=\"" << kGroupWorldVisible
-        << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact << " "
-        << Friction(pipe.friction_static) << "/>\n";
+    const ObstacleBox box = ObstacleBoxOf(pipe, layout, layout.obstacles[i]);
+    out << "<geom name=\"" << kObstacleGeomPrefix << i << "\" type=\"box\" pos=\"" << MjcfNumber(box.pos[0])
+        << " " << MjcfNumber(box.pos[1]) << " " << MjcfNumber(box.pos[2]) << "\" quat=\""
+        << MjcfNumber(box.quat[0]) << " " << MjcfNumber(box.quat[1]) << " " << MjcfNumber(box.quat[2]) << " "
+        << MjcfNumber(box.quat[3]) << "\" size=\"" << MjcfNumber(box.half_size[0]) << " "
+        << MjcfNumber(box.half_size[1]) << " " << MjcfNumber(box.half_size[2]) << "\" group=\""
+        << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" "
+        << kWorldContact << " " << Friction(pipe.friction_static) << "/>\n";
   }
 }
 
 }  // namespace
+
+PipeLayout LayOutPipe(const PipeOptions& pipe, std::uint64_t seed) {
+  PipeLayout layout;
+  layout.radius = pipe.radius;
+  layout.axis_z = pipe.entrance_height + pipe.radius;
+  layout.x_start = pipe.platform_length / 2;
+  layout.x_end = layout.x_start + pipe.length;
+  layout.stave_count = StaveCount(pipe.radius, pipe.max_chord_error);
+  layout.floor_stave_count = layout.stave_count / 4 + 1;
+  layout.obstacles.resize(pipe.obstacles.count);
+  DrawObstacles(pipe, seed, &layout);
+  return layout;
+}
+
+void DrawObstacles(const PipeOptions& pipe, std::uint64_t seed, PipeLayout* layout) {
+  internal::SeededRandom random(seed, internal::RandomStream::kWorldLayout);
+  const auto& o = pipe.obstacles;
+  for (Obstacle& obstacle : layout->obstacles) {
+    obstacle.height = random.Uniform(o.height_min, o.height_max);
+    obstacle.length = random.Uniform(o.length_min, o.length_max);
+    obstacle.width = o.width;
+    obstacle.x = random.Uniform(layout->x_start + obstacle.length / 2, layout->x_end - obstacle.length / 2);
+    obstacle.angle = random.Uniform(-kPi, kPi);
+  }
+}
+
+ObstacleBox ObstacleBoxOf(const PipeOptions& pipe, const PipeLayout& layout, const Obstacle& obstacle) {
+  // The box reaches `sag` past the circle so that its flat base leaves no gap on the curved
+  // wall (sagitta of its width plus the polygon's chord error).
+  const double half_w = obstacle.width / 2;
+  const double sag =
+      pipe.radius - std::sqrt(pipe.radius * pipe.radius - half_w * half_w) + pipe.max_chord_error;
+  const double centre = pipe.radius - obstacle.height / 2 + sag / 2;
+  // Its local z points radially outward: rotated by angle + pi about the pipe axis (world x).
+  const double half_turn = (obstacle.angle + kPi) / 2;
+  ObstacleBox box;
+  box.pos = {obstacle.x, centre * std::sin(obstacle.angle),
+             layout.axis_z - centre * std::cos(obstacle.angle)};
+  box.quat = {std::cos(half_turn), std::sin(half_turn), 0.0, 0.0};
+  box.half_size = {obstacle.length / 2, half_w, (obstacle.height + sag) / 2};
+  return box;
+}
 
 int StaveCount(double radius, double max_chord_error) {
   // Corner of a regular n-gon with inradius r lies at r / cos(pi / n).
@@ -157,7 +171,8 @@ SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& 
   // Menagerie go2.xml solver settings (elliptic cones, impratio 100).
   xml << "<mujoco model=\"burrow_go2\">\n"
       << "<compiler angle=\"radian\"/>\n"
-      << "<option timestep=\"" << MjcfNumber(scenario.timestep) << "\" cone=\"elliptic\" impratio=\"100\"/>\n"
+      << "<option timestep=\"" << MjcfNumber(scenario.timestep) << "\" cone=\"elliptic\" impratio=\"100\""
+      << (scenario.solver == Scenario::Solver::kConjugateGradient ? " solver=\"CG\"" : "") << "/>\n"
       << "<worldbody>\n"
       << world.str() << robot_mjcf.body << "</worldbody>\n"
       << "<actuator>\n"

@@ -18,6 +18,8 @@
 //         invisible to the camera; two exact cylinders in kGroupPipeDepth (inner and outer wall surface,
 //         colliding with nothing) are what the depth rays see (DepthCamera treats their caps as openings).
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,11 @@
 
 namespace burrow::sim {
 
+// The ground the robot spawns on: the flat world's plane, the pipe world's entry platform.
+inline constexpr const char* kFloorGeom = "floor";
+inline constexpr const char* kPlatformGeom = "platform";
+// Obstacle i's box geom is named kObstacleGeomPrefix + i.
+inline constexpr const char* kObstacleGeomPrefix = "obstacle";
 // Names of the depth-only pipe cylinders.
 inline constexpr const char* kPipeDepthInnerGeom = "pipe_depth_inner";
 inline constexpr const char* kPipeDepthOuterGeom = "pipe_depth_outer";
@@ -60,6 +67,21 @@ struct SceneMjcf {
 // circle by at most `max_chord_error` at its corners. Multiples of 8 put a face at the bottom and
 // faces centred at +-45 deg, where floor and wall staves meet.
 int StaveCount(double radius, double max_chord_error);
+
+// The pipe's layout (geometry, and obstacles drawn from `seed`, stream kWorldLayout), as
+// GenerateSceneMjcf lays it out. Load time only.
+PipeLayout LayOutPipe(const PipeOptions& pipe, std::uint64_t seed);
+// Redraws every obstacle of `layout` (keeping their number) as LayOutPipe does for `seed`, so a
+// compiled world can take another seed's obstacles without recompiling. Does not allocate.
+void DrawObstacles(const PipeOptions& pipe, std::uint64_t seed, PipeLayout* layout);
+
+// An obstacle's box geom in the world frame.
+struct ObstacleBox {
+  std::array<double, 3> pos;        // m
+  std::array<double, 4> quat;       // w, x, y, z
+  std::array<double, 3> half_size;  // m
+};
+ObstacleBox ObstacleBoxOf(const PipeOptions& pipe, const PipeLayout& layout, const Obstacle& obstacle);
 
 // Builds the scene. Throws common::ConfigError (from the robot generation). Load time only.
 SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& robot);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <vector>
@@ -68,11 +69,18 @@ SimRobot::SimRobot(const Scenario& scenario)
       robot_(common::RobotModel::FromConfig(scenario.robot.description_path)),
       scene_(GenerateSceneMjcf(scenario, robot_)),
       model_(internal::CompileMjcf(scene_.xml, scenario.source)),
+      compiled_model_(mj_copyModel(nullptr, model_.get())),
       push_random_(scenario.seed, internal::RandomStream::kPushes) {
   static std::once_flag install_warning_handler;
   std::call_once(install_warning_handler, [] { mju_user_warning = IgnoreMujocoWarning; });
   const mjModel* m = model_.get();
   data_.reset(mj_makeData(m));
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != 0 || m->geom_conaffinity[g] == 0) continue;  // robot, or depth-only
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    const bool ground = name && (std::strcmp(name, kFloorGeom) == 0 || std::strcmp(name, kPlatformGeom) == 0);
+    (ground ? ground_geoms_ : wall_geoms_).push_back(g);
+  }
 
   // Joint order of the compiled model, mapped to SDK order by name.
   std::vector<std::string> model_joints;
@@ -109,20 +117,25 @@ SimRobot::SimRobot(const Scenario& scenario)
   }
 
   if (scene_.has_pipe) CheckFitsPipe();
+  for (std::size_t i = 0; i < scene_.pipe.obstacles.size(); ++i) {
+    const std::string name = kObstacleGeomPrefix + std::to_string(i);
+    obstacle_geoms_.push_back(RequireId(m, mjOBJ_GEOM, name.c_str(), scenario.source));
+  }
+  PipeDepthGeoms pipe;
+  if (scene_.has_pipe) {
+    pipe.inner_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthInnerGeom, scenario.source);
+    pipe.outer_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthOuterGeom, scenario.source);
+    pipe.x_start = scene_.pipe.x_start;
+    pipe.x_end = scene_.pipe.x_end;
+    pipe.axis_z = scene_.pipe.axis_z;
+    pipe.radius = scene_.pipe.radius;
+  }
+  // World geoms and the pipe's depth cylinders; never the robot or the collision staves.
+  std::array<mjtByte, mjNGROUP> groups{};
+  groups[kGroupWorldVisible] = 1;
+  groups[kGroupPipeDepth] = 1;
+  surfaces_ = std::make_unique<RayCaster>(m, groups, pipe);
   if (scenario.camera.enabled) {
-    PipeDepthGeoms pipe;
-    if (scene_.has_pipe) {
-      pipe.inner_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthInnerGeom, scenario.source);
-      pipe.outer_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthOuterGeom, scenario.source);
-      pipe.x_start = scene_.pipe.x_start;
-      pipe.x_end = scene_.pipe.x_end;
-      pipe.axis_z = scene_.pipe.axis_z;
-      pipe.radius = scene_.pipe.radius;
-    }
-    // World geoms and the pipe's depth cylinders; never the robot or the collision staves.
-    std::array<mjtByte, mjNGROUP> groups{};
-    groups[kGroupWorldVisible] = 1;
-    groups[kGroupPipeDepth] = 1;
     camera_ = std::make_unique<DepthCamera>(m, camera_site_, groups, scenario.camera, scenario.seed, pipe);
   }
   Reset();
@@ -170,7 +183,11 @@ void SimRobot::SpawnAtRest() {
   d->qpos[free_qpos + 0] = scenario_.robot.spawn_x;
   d->qpos[free_qpos + 1] = 0.0;
   d->qpos[free_qpos + 2] = 0.0;
-  d->qpos[free_qpos + 3] = 1.0;  // identity quaternion, facing +x
+  // Yaw about world z; the identity quaternion (facing +x) when spawn_yaw is 0.
+  d->qpos[free_qpos + 3] = std::cos(variation_.spawn_yaw / 2);
+  d->qpos[free_qpos + 4] = 0.0;
+  d->qpos[free_qpos + 5] = 0.0;
+  d->qpos[free_qpos + 6] = std::sin(variation_.spawn_yaw / 2);
   for (int i = 0; i < kNumJoints; ++i) d->qpos[qpos_address_[i]] = spawn_pose_[i];
   mj_kinematics(m, d);
   const double z_axis[3] = {0, 0, 1};
@@ -185,7 +202,42 @@ void SimRobot::SpawnAtRest() {
   mj_forward(m, d);
 }
 
-void SimRobot::Reset() {
+EpisodeVariation SimRobot::NominalVariation() const {
+  EpisodeVariation nominal;
+  nominal.seed = scenario_.seed;
+  const bool pipe = scenario_.world == WorldType::kPipe;
+  nominal.ground_friction = pipe ? scenario_.pipe.platform_friction : scenario_.flat.friction;
+  nominal.wall_friction = scenario_.pipe.friction_static;
+  nominal.camera_noise_per_m2 = scenario_.camera.noise_per_m2;
+  return nominal;
+}
+
+void SimRobot::Reset() { Reset(NominalVariation()); }
+
+void SimRobot::Reset(const EpisodeVariation& variation) {
+  variation_ = variation;
+  mjModel* m = model_.get();
+  mj_copyModel(m, compiled_model_.get());  // same sizes: copies into the existing buffer
+  if (!obstacle_geoms_.empty()) {
+    DrawObstacles(scenario_.pipe, variation.seed, &scene_.pipe);
+    if (variation.seed != scenario_.seed) MoveObstacles();  // else they are where they were compiled
+  }
+  for (const int g : ground_geoms_) m->geom_friction[3 * g] = variation.ground_friction;
+  for (const int g : wall_geoms_) m->geom_friction[3 * g] = variation.wall_friction;
+  if (variation.added_base_mass != 0.0) {
+    m->body_mass[base_body_] += variation.added_base_mass;
+    mj_setConst(m, data_.get());  // subtree masses and the solver's inverse weights
+  }
+  for (int k = 0; k < 3; ++k) m->site_pos[3 * camera_site_ + k] += variation.camera_offset[k];
+  if (variation.camera_pitch_offset != 0.0) {
+    const double half = variation.camera_pitch_offset / 2;
+    const mjtNum pitch[4] = {std::cos(half), 0.0, std::sin(half), 0.0};  // about the site's own y
+    mjtNum* quat = m->site_quat + 4 * camera_site_;
+    mjtNum rotated[4];
+    mju_mulQuat(rotated, quat, pitch);
+    for (int k = 0; k < 4; ++k) quat[k] = rotated[k];
+  }
+
   SpawnAtRest();
   command_ = MotorCommand{};
   applied_tau_ = JointVector{};
@@ -193,13 +245,32 @@ void SimRobot::Reset() {
   commands_accepted_ = 0;
   commands_rejected_ = 0;
   next_depth_time_ = 0.0;
-  if (camera_) camera_->RestartNoise();
-  push_random_ = internal::SeededRandom(scenario_.seed, internal::RandomStream::kPushes);
+  if (camera_) camera_->RestartNoise(variation.seed, variation.camera_noise_per_m2);
+  push_random_ = internal::SeededRandom(variation.seed, internal::RandomStream::kPushes);
   next_push_time_ = scenario_.pushes.interval_s;
   pushes_applied_ = 0;
 }
 
-bool SimRobot::SetCommand(const MotorCommand& command) {
+void SimRobot::MoveObstacles() {
+  mjModel* m = model_.get();
+  for (std::size_t i = 0; i < obstacle_geoms_.size(); ++i) {
+    const int g = obstacle_geoms_[i];
+    const ObstacleBox box = ObstacleBoxOf(scenario_.pipe, scene_.pipe, scene_.pipe.obstacles[i]);
+    // The values the compiler would have stored: its quaternions are divided by their norm, and a
+    // box's bounding sphere reaches its corners.
+    const double norm = std::sqrt(box.quat[0] * box.quat[0] + box.quat[1] * box.quat[1] +
+                                  box.quat[2] * box.quat[2] + box.quat[3] * box.quat[3]);
+    for (int k = 0; k < 3; ++k) {
+      m->geom_pos[3 * g + k] = box.pos[k];
+      m->geom_size[3 * g + k] = box.half_size[k];
+    }
+    for (int k = 0; k < 4; ++k) m->geom_quat[4 * g + k] = box.quat[k] / norm;
+    m->geom_rbound[g] = std::sqrt(box.half_size[0] * box.half_size[0] + box.half_size[1] * box.half_size[1] +
+                                  box.half_size[2] * box.half_size[2]);
+  }
+}
+
+bool SimRobot::Accepts(const MotorCommand& command) const {
   const auto& bounds = scenario_.robot.motors;
   for (int i = 0; i < kNumJoints; ++i) {
     if (command.mode[i] == 0) continue;  // an off motor's fields are ignored, as on the robot
@@ -207,10 +278,15 @@ bool SimRobot::SetCommand(const MotorCommand& command) {
     const bool valid = Finite(t.q[i]) && Finite(t.dq[i]) && Finite(t.kp[i]) && Finite(t.kd[i]) &&
                        Finite(t.tau_ff[i]) && t.kp[i] >= 0.0 && t.kp[i] <= bounds.max_kp && t.kd[i] >= 0.0 &&
                        t.kd[i] <= bounds.max_kd && std::fabs(t.tau_ff[i]) <= bounds.max_feedforward;
-    if (!valid) {
-      ++commands_rejected_;
-      return false;
-    }
+    if (!valid) return false;
+  }
+  return true;
+}
+
+bool SimRobot::SetCommand(const MotorCommand& command) {
+  if (!Accepts(command)) {
+    ++commands_rejected_;
+    return false;
   }
   command_ = command;
   ++commands_accepted_;
@@ -225,7 +301,7 @@ void SimRobot::ApplyMotorLaw() {
       const double q = d->qpos[qpos_address_[i]];
       const double dq = d->qvel[dof_address_[i]];
       const common::JointCommand& t = command_.target;
-      tau = t.kp[i] * (t.q[i] - q) + t.kd[i] * (t.dq[i] - dq) + t.tau_ff[i];
+      tau = variation_.motor_strength[i] * (t.kp[i] * (t.q[i] - q) + t.kd[i] * (t.dq[i] - dq) + t.tau_ff[i]);
       double low = -torque_limits_[i], high = torque_limits_[i];
       const double speed_limit = scenario_.robot.motors.velocity_limit;
       if (speed_limit > 0.0) {
@@ -319,12 +395,23 @@ GroundTruth SimRobot::ReadTruth() const {
     for (const int foot_geom : foot_geoms_) foot = foot || robot_geom == foot_geom;
     if (!foot) ++truth.body_contacts;
   }
+  const auto& p = truth.base_position;
+  const auto& q = truth.base_quaternion;
+  const PipeLayout& pipe = scene_.pipe;
+  const bool over_pipe = scene_.has_pipe && p[0] >= pipe.x_start && p[0] <= pipe.x_end;
+  truth.height_above_ground = p[2] - (over_pipe ? pipe.axis_z - pipe.radius : 0.0);
+  // The world z component of the base's z axis is 1 - 2 (x² + y²).
+  truth.tilt = std::acos(std::clamp(1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]), -1.0, 1.0));
+  truth.progress_x = p[0] - (scene_.has_pipe ? pipe.x_start : scenario_.robot.spawn_x);
   return truth;
 }
 
 const DepthCamera& SimRobot::RenderDepth() {
   camera_->Render(data_.get());
-  next_depth_time_ = data_->time + 1.0 / scenario_.camera.rate_hz;
+  // The next instant of the camera's grid (k / rate_hz), so frames do not drift later by a
+  // control period whenever rounding puts a render just after its instant.
+  const double period = 1.0 / scenario_.camera.rate_hz;
+  next_depth_time_ = (std::floor(data_->time / period + 0.5) + 1.0) * period;
   return *camera_;
 }
 

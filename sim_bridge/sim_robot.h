@@ -18,19 +18,27 @@
 // Failure: MuJoCo's instability warnings (bad qpos/qvel/qacc, contact or constraint buffers full)
 // mark the episode failed; a failed SimRobot no longer advances until Reset().
 //
-// Memory model: everything is allocated in the constructor. SetCommand, Step, ReadState,
+// Episodes: Reset(EpisodeVariation) starts one with the parameters that change without
+// recompiling the model (domain randomisation: the seed of the obstacle layout, pushes and noise,
+// friction, added mass, motor strength, spawn yaw, camera pose and noise). The compiled model is
+// kept as it was compiled, and every reset starts from a copy of it, so an episode never inherits
+// the previous one's changes; Reset() is the scenario's own episode.
+//
+// Memory model: everything is allocated in the constructor. Reset, SetCommand, Step, ReadState,
 // ReadTruth and RenderDepth do not allocate, lock or do I/O; one thread drives one SimRobot.
 
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/robot_model.h"
 #include "common/robot_state.h"
 #include "sim_bridge/depth_camera.h"
 #include "sim_bridge/internal/mujoco_model.h"
 #include "sim_bridge/internal/seeded_random.h"
+#include "sim_bridge/ray_caster.h"
 #include "sim_bridge/scenario.h"
 #include "sim_bridge/scene_mjcf.h"
 
@@ -56,7 +64,27 @@ struct GroundTruth {
   std::array<double, 4> base_quaternion{};        // w, x, y, z, world
   std::array<double, 3> base_linear_velocity{};   // m/s, world
   std::array<double, 3> base_angular_velocity{};  // rad/s, base frame
-  int body_contacts = 0;  // contacts between the world and robot geoms other than the feet
+  int body_contacts = 0;             // contacts between the world and robot geoms other than the feet
+  double height_above_ground = 0.0;  // m, base above the ground below it (over the pipe: its inner bottom)
+  double tilt = 0.0;                 // rad between the base's z axis and world up
+  double progress_x = 0.0;           // m along +x from the pipe entrance (flat: from the spawn)
+};
+
+// One episode's parameters that change without recompiling the model (SimRobot::Reset). The
+// defaults are no change; SimRobot::NominalVariation() fills in the scenario's values.
+struct EpisodeVariation {
+  // Obstacle layout (stream 1: the obstacles are moved, their number stays), pushes (stream 3)
+  // and camera noise (stream 2).
+  std::uint64_t seed = 0;
+  double ground_friction = 0.8;  // sliding coefficient of the flat floor or the pipe's entry platform
+  double wall_friction = 0.2;    // of the pipe's staves, duct boxes and obstacles
+  double added_base_mass = 0.0;  // kg added to the base body at its centre of mass, inertia unchanged
+  // Factor on each motor's PD + feedforward torque before the clamp, SDK order.
+  JointVector motor_strength{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  double spawn_yaw = 0.0;                 // rad about world z (0 faces +x, into the pipe)
+  std::array<double, 3> camera_offset{};  // m, shift of the head camera in the base frame
+  double camera_pitch_offset = 0.0;       // rad about the camera's y axis; positive looks further down
+  double camera_noise_per_m2 = 0.0;       // depth noise stddev = k * Z², m
 };
 
 enum class StepStatus { kOk, kFailed };
@@ -69,13 +97,22 @@ class SimRobot {
   SimRobot(const SimRobot&) = delete;
   SimRobot& operator=(const SimRobot&) = delete;
 
-  // Back to the spawn state: time 0, spawn pose, all motors off, failure and counters cleared.
-  // Does not allocate.
+  // Back to the spawn state: time 0, spawn pose, all motors off, failure and counters cleared,
+  // with the scenario's own parameters (Reset(NominalVariation())). Does not allocate.
   void Reset();
+  // The same with `variation` applied to a fresh copy of the compiled model. Does not allocate.
+  void Reset(const EpisodeVariation& variation);
+  // The scenario's values: its seed, friction, no added mass, full strength, camera as built.
+  EpisodeVariation NominalVariation() const;
+  // The parameters of the current episode.
+  const EpisodeVariation& variation() const { return variation_; }
 
   // Takes a command for the following physics steps; false if rejected (and counted).
   // Real-time safe.
   bool SetCommand(const MotorCommand& command);
+  // Whether SetCommand would accept `command` (every enabled motor finite and within the
+  // scenario's bounds). Real-time safe.
+  bool Accepts(const MotorCommand& command) const;
 
   // Advances `physics_steps` steps of scenario.timestep, running the motor law before each.
   // Returns kFailed (and stops early) once the episode has failed. Real-time safe.
@@ -86,12 +123,16 @@ class SimRobot {
   GroundTruth ReadTruth() const;
 
   // Renders the head camera at the current state (the camera must be enabled) and schedules the
-  // next frame 1 / rate_hz later. Real-time safe.
+  // next frame at the next instant k / rate_hz. Real-time safe.
   const DepthCamera& RenderDepth();
-  // Whether simulated time has reached the next frame of the camera's rate.
-  bool depth_due() const { return camera_ && data_->time >= next_depth_time_; }
+  // Whether simulated time has reached the next frame of the camera's rate (within half a
+  // physics step, so a frame due at 0.1 s is due at the step that lands on 0.1 s).
+  bool depth_due() const { return camera_ && data_->time + 0.5 * model_->opt.timestep >= next_depth_time_; }
   // nullptr when the scenario disables the camera.
   const DepthCamera* camera() const { return camera_.get(); }
+  // Ray casts against the world surfaces the camera sees (floor, platform, obstacles, the exact
+  // pipe wall; never the robot or the collision staves), with or without a camera.
+  const RayCaster& surfaces() const { return *surfaces_; }
 
   bool failed() const { return failure_ != nullptr; }
   // Why the episode failed (a static string), or nullptr.
@@ -101,9 +142,17 @@ class SimRobot {
   std::uint64_t pushes_applied() const { return pushes_applied_; }
   // Per-motor torque bound in SDK order, N·m.
   const JointVector& torque_limits() const { return torque_limits_; }
+  // Torque each motor applied in the last physics step, SDK order, N·m (RobotState::tau_est).
+  const JointVector& applied_torque() const { return applied_tau_; }
+  // Geom ids of the feet in SDK foot order (FR, FL, RR, RL).
+  const std::array<int, kNumFeet>& foot_geoms() const { return foot_geoms_; }
+  // The model body of the base (floating base).
+  int base_body() const { return base_body_; }
 
   const Scenario& scenario() const { return scenario_; }
   const common::RobotModel& robot() const { return robot_; }
+  // The MJCF the model was compiled from, and the pipe as laid out for the current episode (its
+  // obstacles follow the episode's seed).
   const SceneMjcf& scene() const { return scene_; }
   const mjModel* model() const { return model_.get(); }
   const mjData* data() const { return data_.get(); }
@@ -114,12 +163,18 @@ class SimRobot {
   void CheckWarnings();
   void SpawnAtRest();
   void CheckFitsPipe() const;
+  // Writes scene_.pipe.obstacles into the model's obstacle geoms.
+  void MoveObstacles();
 
   const Scenario scenario_;
   const common::RobotModel robot_;
-  const SceneMjcf scene_;
+  SceneMjcf scene_;  // pipe.obstacles: the current episode's
   internal::ModelPtr model_;
+  internal::ModelPtr compiled_model_;  // as compiled; each Reset starts model_ from a copy of it
   internal::DataPtr data_;
+  std::vector<int> ground_geoms_;    // the floor or platform
+  std::vector<int> wall_geoms_;      // every other world geom that collides
+  std::vector<int> obstacle_geoms_;  // obstacle i's box
 
   // Addresses of the 12 motors' joints in SDK order (mapped by joint name).
   std::array<int, kNumJoints> qpos_address_{};
@@ -132,6 +187,7 @@ class SimRobot {
   std::array<int, kNumFeet> sensor_touch_{};
   std::array<int, kNumFeet> foot_geoms_{};
 
+  EpisodeVariation variation_{};
   MotorCommand command_{};
   JointVector applied_tau_{};
   const char* failure_ = nullptr;
@@ -141,6 +197,7 @@ class SimRobot {
   double next_push_time_ = 0.0;
   std::uint64_t pushes_applied_ = 0;
 
+  std::unique_ptr<RayCaster> surfaces_;
   std::unique_ptr<DepthCamera> camera_;
   double next_depth_time_ = 0.0;
 };

@@ -112,7 +112,24 @@ def main():
     fig.savefig(os.path.join(out, "safety.png"), dpi=90)
     plt.close(fig)
 
-    print(f"plot_log: {len(rec)} cycles over {t[-1]:.1f} s -> {out}/{{joints,command,timing,safety}}.png")
+    written = "joints,command,timing,safety"
+    names = rec.dtype.names
+    if "depth_age_s" in names and np.isfinite(rec["depth_age_s"]).any():
+        depth = np.isfinite(rec["depth_age_s"])
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(12, 6), sharex=True)
+        a1.plot(t[depth], rec["depth_age_s"][depth] * 1e3, lw=1)
+        a1.set_ylabel("depth age (ms)")
+        a2.plot(t[depth], rec["depth_valid_fraction"][depth], lw=1, label="valid pixel fraction")
+        a2.plot(t[depth], rec["depth_compute_ms"][depth] / max(1e-9, rec["depth_compute_ms"].max()), lw=1,
+                label=f"depth compute / {rec['depth_compute_ms'].max():.1f} ms")
+        a2.legend(fontsize=8)
+        a2.set_xlabel("time (s)")
+        fig.suptitle("Depth — " + title)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "depth.png"), dpi=90)
+        plt.close(fig)
+        written += ",depth"
+    print(f"plot_log: {len(rec)} cycles over {t[-1]:.1f} s -> {out}/{{{written}}}.png")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,8 @@ joystick:
 
 rates:
   publish_hz: 50        # rt/lowcmd rate; the loop runs at the policy bundle's control_hz
+  start_on_state: true  # start each cycle on the first LowState after its nominal time
+  max_state_wait_s: 0.005
 
 safety:
   lowstate_timeout_s: 0.05

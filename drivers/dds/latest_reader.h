@@ -7,13 +7,20 @@
 // in a SeqLock. The loop's ReadLatest() copies it out without locks or allocation. Rejected
 // samples only bump counters; the previous valid sample stays current.
 //
+// Arrival: every accepted sample also posts a semaphore, so the loop can start its cycle the moment
+// a new state arrives (WaitForNewer) instead of sampling an up to one-period-old one.
+//
 // Reordering: for messages with a tick (LowState), a sample whose tick is not newer than the
 // last accepted one is counted out_of_order and dropped — unless it is more than
 // kTickRestartWindow behind, which means the publisher restarted, and is accepted.
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
+
+#include <semaphore.h>
+#include <time.h>
 
 #include "common/monotonic_clock.h"
 #include "common/seqlock.h"
@@ -48,6 +55,7 @@ class LatestReader {
  public:
   LatestReader(const Participant& participant, const char* topic_name, const CheckOptions& options = {})
       : options_(options), topic_(participant.CreateTopic(topic_name, MessageTraits<Msg>::descriptor())) {
+    sem_init(&arrivals_, 0, 0);
     dds_listener_t* listener = dds_create_listener(this);
     dds_lset_data_available(listener, &LatestReader::OnDataAvailable);
     dds_lset_sample_lost(listener, &LatestReader::OnSampleLost);
@@ -63,12 +71,34 @@ class LatestReader {
   LatestReader(const LatestReader&) = delete;
   LatestReader& operator=(const LatestReader&) = delete;
   // Deleting the reader first guarantees no callback runs into a destroyed object.
-  ~LatestReader() { reader_ = Entity(); }
+  ~LatestReader() {
+    reader_ = Entity();
+    sem_destroy(&arrivals_);
+  }
 
   // Copies the newest accepted sample; false if none arrived yet or the receive thread is
   // mid-update (rare; keep the previous copy and judge staleness by receive_ns). Real-time safe,
   // lock-free, bounded.
   bool ReadLatest(Stamped<Msg>* out) const { return latest_.Read(out) != 0; }
+
+  // Stamped::sequence of the newest accepted sample (0: none yet). Any thread, real-time safe.
+  std::uint64_t version() const { return latest_.version(); }
+
+  // Blocks until a sample newer than `sequence` (Stamped::sequence) has been accepted or the
+  // CLOCK_MONOTONIC time `deadline_ns` has passed; true if one has. One waiting thread;
+  // real-time safe (a futex wait, no allocation).
+  bool WaitForNewer(std::uint64_t sequence, std::int64_t deadline_ns) const {
+    while (sem_trywait(&arrivals_) == 0) {
+    }  // forget arrivals nobody waited for
+    timespec deadline{};
+    deadline.tv_sec = deadline_ns / 1000000000LL;
+    deadline.tv_nsec = deadline_ns % 1000000000LL;
+    while (latest_.version() <= sequence) {
+      if (sem_clockwait(&arrivals_, CLOCK_MONOTONIC, &deadline) != 0 && errno == ETIMEDOUT)
+        return latest_.version() > sequence;
+    }
+    return true;
+  }
 
   // Snapshot of the counters. Any thread, real-time safe.
   ReaderCounters counters() const {
@@ -134,6 +164,7 @@ class LatestReader {
     }
     scratch_.sequence = latest_.version() + 1;
     latest_.Write(scratch_);
+    sem_post(&arrivals_);
   }
 
   CheckOptions options_;
@@ -143,6 +174,7 @@ class LatestReader {
   bool has_tick_ = false;
   std::uint32_t last_tick_ = 0;
   common::SeqLock<Stamped<Msg>> latest_;
+  mutable sem_t arrivals_;  // posted per accepted sample; WaitForNewer waits on it
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> invalid_{0};
   std::atomic<std::uint64_t> crc_failures_{0};

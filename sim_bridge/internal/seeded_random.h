@@ -11,16 +11,23 @@
 
 namespace burrow::sim::internal {
 
-// Independent random streams of one scenario seed.
-enum class RandomStream : std::uint64_t { kWorldLayout = 1, kCameraNoise = 2, kPushes = 3 };
+// Independent random streams of one scenario seed (append only: a seed's worlds must not change).
+// kEpisode: the batch environment's per-episode domain randomisation (batch_env.h).
+enum class RandomStream : std::uint64_t { kWorldLayout = 1, kCameraNoise = 2, kPushes = 3, kEpisode = 4 };
 
 class SeededRandom {
  public:
   SeededRandom(std::uint64_t seed, RandomStream stream)
       : engine_(seed ^ (0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(stream) + 1))) {}
 
-  // Uniform in [lo, hi).
+  // Uniform in [lo, hi); exactly lo when hi == lo.
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Unit(); }
+
+  // Uniform integer in [lo, hi].
+  int UniformInt(int lo, int hi) {
+    const int value = lo + static_cast<int>(Unit() * (hi - lo + 1));
+    return value > hi ? hi : value;
+  }
 
   // Standard normal (Box–Muller; the second value is discarded to keep the stream simple).
   double Normal() {

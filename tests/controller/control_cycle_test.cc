@@ -7,9 +7,9 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include "policy/bundle.h"
+#include "tests/policy/probe_bundles.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::controller {
@@ -28,23 +28,18 @@ const common::RobotModel& Robot() {
 // A probe bundle whose actor returns the first 12 observation values (base_ang_vel, gravity,
 // command, joint_pos...), so a test can drive the action through the state.
 std::string ProbeBundle(const std::string& model, double action_scale) {
-  const std::string dir =
-      ::testing::TempDir() + "/cycle_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  mkdir(dir.c_str(), 0755);
-  std::ofstream(dir + "/policy.yaml")
-      << "name: probe\ncontrol_hz: 50\n"
-         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint, FL_thigh_joint, "
-         "FL_calf_joint,\n"
-         "  RR_hip_joint, RR_thigh_joint, RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
-         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\nkp: 20\nkd: 0.5\n"
-         "action: {from: actor.actions, clip: 100, scale: "
-      << action_scale
-      << "}\nobservations:\n  - name: policy\n    terms:\n      - {type: base_ang_vel}\n"
-         "      - {type: projected_gravity}\n      - {type: command}\n      - {type: joint_pos}\n"
-         "      - {type: joint_vel}\n      - {type: last_action}\n"
-         "stages:\n  - name: actor\n    model: "
-      << kFixtures << "/" << model << "\n    inputs: {obs: observation.policy}\n";
-  return dir;
+  return policy::testing::WriteProbeBundle(
+      "cycle_", "action: {from: actor.actions, clip: 100, scale: " + std::to_string(action_scale) +
+                    "}\nobservations:\n  - name: policy\n    terms:\n      - {type: base_ang_vel}\n"
+                    "      - {type: projected_gravity}\n      - {type: command}\n      - {type: joint_pos}\n"
+                    "      - {type: joint_vel}\n      - {type: last_action}\n"
+                    "stages:\n  - name: actor\n    model: " +
+                    kFixtures + "/" + model + "\n    inputs: {obs: observation.policy}\n");
+}
+
+// A bundle with a depth stage (the depth probe of probe_bundles.h), its action scaled to zero.
+std::string DepthProbeBundle() {
+  return policy::testing::WriteProbeBundle("cycle_", policy::testing::DepthProbeBody(0.0));
 }
 
 class ControlCycleTest : public ::testing::Test {
@@ -296,6 +291,64 @@ TEST_F(ControlCycleTest, StepDoesNotAllocateInAnyMode) {
   Step(Request::kDamp);
   StepFor(0.2);
   EXPECT_EQ(counter.count(), 0);
+}
+
+class DepthControlCycleTest : public ControlCycleTest {
+ protected:
+  void SetUp() override { Load(DepthProbeBundle()); }
+};
+
+TEST_F(DepthControlCycleTest, WalkIsRefusedWithoutFreshDepth) {
+  StandUpAndSettle();
+  in_.depth_age_s = std::numeric_limits<double>::infinity();  // no frame yet
+  const CycleRecord& r = Step(Request::kWalk);
+  EXPECT_FALSE(r.request_accepted);
+  EXPECT_TRUE(r.safety_flags & kRequestRefused);
+  EXPECT_EQ(r.mode, Mode::kStand);
+  in_.depth_age_s = config_.safety.depth_stale_s + 0.01;
+  EXPECT_EQ(Step(Request::kWalk).mode, Mode::kStand);
+  in_.depth_age_s = 0.05;
+  EXPECT_EQ(Step(Request::kWalk).mode, Mode::kWalk);
+}
+
+TEST_F(DepthControlCycleTest, StaleDepthIsHeldWhileWalking) {
+  StandUpAndSettle();
+  in_.depth_age_s = 0.05;
+  in_.velocity = {0.5, 0.0, 0.0};
+  Step(Request::kWalk);
+  in_.depth_age_s = config_.safety.depth_stale_s + 0.1;
+  ASSERT_LT(in_.depth_age_s, config_.safety.depth_dead_s);
+  const CycleRecord& r = Step();
+  EXPECT_EQ(r.mode, Mode::kWalk);
+  EXPECT_TRUE(r.safety_flags & kDepthStale);
+  EXPECT_FALSE(r.safety_flags & kDepthDead);
+  EXPECT_DOUBLE_EQ(r.velocity.vx, 0.5);  // still walking on the held output
+  EXPECT_DOUBLE_EQ(r.depth_age_s, in_.depth_age_s);
+}
+
+TEST_F(DepthControlCycleTest, DeadDepthStopsTheWalkThenStands) {
+  StandUpAndSettle();
+  in_.depth_age_s = 0.05;
+  in_.velocity = {0.5, 0.0, 0.0};
+  Step(Request::kWalk);
+  in_.depth_age_s = config_.safety.depth_dead_s + 0.01;
+  const CycleRecord& r = Step();
+  EXPECT_EQ(r.mode, Mode::kWalk);  // the policy brings the robot to rest first
+  EXPECT_TRUE(r.safety_flags & kDepthDead);
+  EXPECT_DOUBLE_EQ(r.velocity.vx, 0.0);
+  StepFor(config_.posture.walk_exit_s);
+  EXPECT_EQ(cycle_->mode(), Mode::kStand);
+  // Depth coming back does not restart walking by itself.
+  in_.depth_age_s = 0.05;
+  EXPECT_EQ(Step().mode, Mode::kStand);
+}
+
+TEST_F(ControlCycleTest, APolicyWithoutDepthIgnoresTheDepthAge) {
+  StandUpAndSettle();
+  in_.depth_age_s = std::numeric_limits<double>::infinity();
+  const CycleRecord& r = Step(Request::kWalk);
+  EXPECT_EQ(r.mode, Mode::kWalk);
+  EXPECT_FALSE(r.safety_flags & (kDepthStale | kDepthDead));
 }
 
 }  // namespace

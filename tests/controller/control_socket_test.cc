@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "controller/control_cycle.h"
+
 namespace burrow::controller {
 namespace {
 
@@ -66,6 +68,27 @@ TEST(ControlSocketTest, NobodyListeningIsAClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(".absent"), std::string::npos) << e.what();
   }
+}
+
+TEST(ControlSocketTest, StatusLineShowsModeDepthAndInterventions) {
+  StatusSnapshot s;
+  s.time_s = 12.3;
+  s.mode = Mode::kWalk;
+  s.velocity = {0.5, 0.0, -0.1};
+  s.state_age_s = 0.0001;
+  s.interventions = 3;
+  s.safety_flags = kJointClamped | kDepthStale;
+  s.compute_us_max = 120;
+  std::string line = FormatStatusLine(s);
+  EXPECT_NE(line.find("Walk"), std::string::npos) << line;
+  EXPECT_NE(line.find("0.50"), std::string::npos) << line;
+  EXPECT_EQ(line.find("depth "), std::string::npos) << "no depth age without depth: " << line;
+  EXPECT_NE(line.find("interventions 3 (joint_clamped,depth_stale)"), std::string::npos) << line;
+  EXPECT_NE(line.find("cycle max 120 us"), std::string::npos) << line;
+  s.depth_age_s = 0.045;
+  line = FormatStatusLine(s);
+  EXPECT_NE(line.find("depth   45 ms"), std::string::npos) << line;
+  EXPECT_EQ(line.find('\n'), std::string::npos) << "one line";
 }
 
 }  // namespace

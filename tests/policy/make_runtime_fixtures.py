@@ -5,6 +5,8 @@
    - slice_probe.onnx: actions = obs[0:12]; obs has N values (N from the file name's bundle).
    - recurrent_probe.onnx: h_out = h_in + x; actions = h_out (x and h are 12 values).
    - nan_probe.onnx: actions = sqrt(-1 - |obs[0:12]|), always NaN.
+   - depth_probe.onnx (a depth stage): pixels = the first 12 values of the 8 x 12 depth image,
+     runs = runs_in + 1 with runs_in/runs_out recurrent, so a test sees what ran and how often.
 2. robot_lab_sequence.txt: an independent Python re-implementation of the go2_robot_lab bundle's
    documented observation recipe (README of that bundle / rl_sar config) over a sequence of
    pseudo-random robot states, with the bundle's own MLP evaluated in numpy from the ONNX weights,
@@ -116,6 +118,24 @@ def robot_lab_sequence(steps=40):
         f.write("\n".join(lines) + "\n")
 
 
+def depth_probe():
+    nodes = [helper.make_node("Flatten", ["depth"], ["flat"]),
+             helper.make_node("Slice", ["flat", "starts", "ends", "axes"], ["pixels"]),
+             helper.make_node("Add", ["runs_in", "one"], ["runs_out"]),
+             helper.make_node("Identity", ["runs_out"], ["runs"])]
+    graph = helper.make_graph(
+        nodes, "depth_probe",
+        [helper.make_tensor_value_info("depth", TensorProto.FLOAT, [1, 1, 8, 12]),
+         helper.make_tensor_value_info("runs_in", TensorProto.FLOAT, [1, 1])],
+        [helper.make_tensor_value_info("pixels", TensorProto.FLOAT, [1, 12]),
+         helper.make_tensor_value_info("runs", TensorProto.FLOAT, [1, 1]),
+         helper.make_tensor_value_info("runs_out", TensorProto.FLOAT, [1, 1])],
+        [const_i64("starts", [0]), const_i64("ends", [12]), const_i64("axes", [1]),
+         numpy_helper.from_array(np.array([[1.0]], dtype=np.float32), "one")])
+    save(graph, "depth_probe.onnx")
+
+
+depth_probe()
 for size in (15, 45, 60):
     slice_probe(size)
 recurrent_probe()

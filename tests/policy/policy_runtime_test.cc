@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/stat.h>
 
 #include "common/yaml_reader.h"
+#include "tests/policy/probe_bundles.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy {
@@ -33,21 +33,10 @@ PolicyRuntime LoadRuntime(const std::string& dir) {
 
 // A bundle around one of the probe graphs: `observations` and `stage` are YAML blocks.
 std::string WriteProbeBundle(const std::string& observations, const std::string& stage) {
-  const std::string dir =
-      ::testing::TempDir() + "/runtime_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  mkdir(dir.c_str(), 0755);
-  std::ofstream(dir + "/policy.yaml")
-      << "name: probe\ncontrol_hz: 50\n"
-         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
-         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
-         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
-         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
-         "kp: 20\nkd: 0.5\n"
-         "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
-      << "observations:\n"
-      << observations << "stages:\n  - name: actor\n"
-      << stage;
-  return dir;
+  return testing::WriteProbeBundle("runtime_",
+                                   "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
+                                   "observations:\n" +
+                                       observations + "stages:\n  - name: actor\n" + stage);
 }
 
 common::RobotState Standing() {

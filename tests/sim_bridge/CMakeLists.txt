@@ -7,6 +7,15 @@ burrow_add_test(sim_scene_mjcf_test SOURCES scene_mjcf_test.cc LIBS burrow_sim)
 burrow_add_test(sim_depth_camera_test SOURCES depth_camera_test.cc LIBS burrow_sim)
 burrow_add_test(sim_robot_test SOURCES sim_robot_test.cc LIBS burrow_sim LABELS integration)
 burrow_add_test(sim_remote_test SOURCES remote_test.cc LIBS burrow_sim burrow_drivers_input)
+# The batch environment (short episodes of a few worlds, so `unit`), and its Python module
+# through Debian's python3 (not under the sanitizers: an ASan module cannot load into python3).
+burrow_add_test(sim_batch_env_test SOURCES batch_env_test.cc LIBS burrow_sim burrow_allocation_counter)
+if(NOT BURROW_SANITIZE)
+  add_test(NAME sim_batch_env_python
+    COMMAND ${BURROW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/batch_env_test.py $<TARGET_FILE_DIR:burrow_sim_py>
+            ${PROJECT_SOURCE_DIR} -v)
+  set_tests_properties(sim_batch_env_python PROPERTIES LABELS integration TIMEOUT 120)
+endif()
 # burrow-sim as a process over Cyclone DDS on loopback; the test plays the controller.
 burrow_add_test(sim_dds_bridge_test SOURCES dds_bridge_test.cc LIBS burrow_sim burrow_drivers_input ${OpenCV_LIBS}
   LABELS integration TIMEOUT 300)

@@ -102,6 +102,19 @@ TEST(Scenario, PushesAndTheTorqueSpeedEnvelopeAreRead) {
   EXPECT_DOUBLE_EQ(testing::FlatScenario().pushes.interval_s, 0.0);  // off unless asked for
 }
 
+TEST(Scenario, SolverIsNewtonUnlessConjugateGradientIsAskedFor) {
+  EXPECT_EQ(testing::PipeScenario().solver, Scenario::Solver::kNewton);
+  const Scenario cg = Scenario::FromString(
+      "physics: {solver: cg}\nrobot: {description: x.yaml}\nworld: {type: flat}\n", kInlineName);
+  EXPECT_EQ(cg.solver, Scenario::Solver::kConjugateGradient);
+  const std::string message = ErrorOf([] {
+    Scenario::FromString("physics: {solver: pgs}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+                         kInlineName);
+  });
+  EXPECT_NE(message.find("physics.solver"), std::string::npos) << message;
+  EXPECT_NE(message.find("newton, cg"), std::string::npos) << message;
+}
+
 TEST(Scenario, UnknownWorldTypeIsAnError) {
   const std::string message = ErrorOf(
       [] { Scenario::FromString("robot: {description: x.yaml}\nworld: {type: maze}\n", kInlineName); });

@@ -140,6 +140,14 @@ TEST(PipeLayout, DuctWallsAndRoofAreAtTheRadius) {
             0);
 }
 
+TEST(PipeLayout, TheScenariosSolverIsTheModels) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.camera.enabled = false;
+  EXPECT_EQ(SimRobot(scenario).model()->opt.solver, mjSOL_NEWTON);
+  scenario.solver = Scenario::Solver::kConjugateGradient;
+  EXPECT_EQ(SimRobot(scenario).model()->opt.solver, mjSOL_CG);
+}
+
 TEST(PipeLayout, SameSeedSameWorldOtherSeedOtherObstacles) {
   const auto robot = common::RobotModel::FromConfig(testing::PipeScenario().robot.description_path);
   Scenario scenario = testing::PipeScenario();

@@ -301,6 +301,68 @@ TEST(SimRobot, SameScenarioAndSeedGiveIdenticalEpisodes) {
   EXPECT_NE(EpisodeHash(third), hash);
 }
 
+// Every parameter of an episode variation changes the episode, and a later nominal reset is the
+// scenario's episode again: each reset starts from the model as compiled. On the platform and, for
+// the wall friction, standing inside the pipe.
+TEST(SimRobot, EpisodeVariationChangesTheEpisodeAndLeavesNothingBehind) {
+  Scenario inside = NoisyPipe();
+  inside.robot.spawn_x = 4.0;
+  for (const Scenario& scenario : {NoisyPipe(), inside}) {
+    SimRobot fresh(scenario);
+    const std::uint64_t nominal = EpisodeHash(fresh);
+    SimRobot robot(scenario);
+    const EpisodeVariation base = robot.NominalVariation();
+    EXPECT_EQ(base.seed, scenario.seed);
+    EXPECT_EQ(base.wall_friction, scenario.pipe.friction_static);
+    std::vector<EpisodeVariation> variations(8, base);
+    variations[0].seed += 1;
+    variations[1].ground_friction = 0.1;
+    variations[2].wall_friction = 0.05;
+    variations[3].added_base_mass = 2.0;
+    variations[4].motor_strength[4] = 0.8;
+    variations[5].spawn_yaw = 0.3;
+    variations[6].camera_offset = {0.0, 0.0, 0.02};
+    variations[7].camera_pitch_offset = 0.1;
+    for (std::size_t k = 0; k < variations.size(); ++k) {
+      const bool matters = scenario.robot.spawn_x == 0.0 ? k != 2 : k != 1;  // where the feet stand
+      robot.Reset(variations[k]);
+      if (matters) {
+        EXPECT_NE(EpisodeHash(robot), nominal) << k;
+      }
+      robot.Reset();
+      EXPECT_EQ(EpisodeHash(robot), nominal) << k;
+    }
+  }
+}
+
+TEST(SimRobot, MotorStrengthScalesTheTorqueBeforeTheClamp) {
+  SimRobot robot(testing::FlatScenario());
+  MotorCommand command = StandCommand(robot);
+  command.target.q[1] += 0.1;  // 6 N·m of PD error on the thigh, far from the clamp
+  robot.SetCommand(command);
+  robot.Step(1);
+  const double full = robot.applied_torque()[1];
+  EpisodeVariation weak = robot.NominalVariation();
+  weak.motor_strength[1] = 0.5;
+  robot.Reset(weak);
+  robot.SetCommand(command);
+  robot.Step(1);
+  EXPECT_GT(std::fabs(full), 1.0);
+  EXPECT_EQ(robot.applied_torque()[1], 0.5 * full);
+}
+
+TEST(SimRobot, TruthPlacesTheBaseAboveTheGroundAndAlongThePipe) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.robot.spawn_x = 4.0;
+  scenario.camera.enabled = false;
+  SimRobot robot(scenario);
+  const GroundTruth truth = robot.ReadTruth();
+  const PipeLayout& pipe = robot.scene().pipe;
+  EXPECT_DOUBLE_EQ(truth.height_above_ground, truth.base_position[2] - (pipe.axis_z - pipe.radius));
+  EXPECT_DOUBLE_EQ(truth.progress_x, 4.0 - pipe.x_start);
+  EXPECT_NEAR(truth.tilt, 0.0, 1e-9);
+}
+
 TEST(SimRobot, DepthIsDueAtTheCameraRate) {
   SimRobot robot(testing::FlatScenario());
   int frames = 0;

@@ -219,49 +219,9 @@ def gru_reset_before(w):
           {"y": np.array(ys).reshape(seq, 1, 1, hid), "hn": h.reshape(1, 1, hid)})
 
 
-def mlp(sizes, act=nn.ELU):
-    layers = []
-    for i in range(len(sizes) - 1):
-        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
-        if i < len(sizes) - 2:
-            layers.append(act())
-    return nn.Sequential(*layers)
-
-
-class DepthEncoder(nn.Module):
-    def __init__(self):
-        super().__init__()
-        self.conv = nn.Sequential(nn.Conv2d(1, 32, 5), nn.MaxPool2d(2), nn.ELU(), nn.Conv2d(32, 64, 3), nn.ELU(),
-                                  nn.Flatten(), nn.Linear(64 * 25 * 39, 128), nn.ELU(), nn.Linear(128, 32))
-
-    def forward(self, depth):
-        return self.conv(depth)
-
-
-class RecurrentHead(nn.Module):
-    def __init__(self):
-        super().__init__()
-        self.pre = nn.Sequential(nn.Linear(32 + 53, 128), nn.ELU(), nn.Linear(128, 32))
-        self.gru = nn.GRU(32, 512)
-        self.out = nn.Linear(512, 34)
-
-    def forward(self, latent, proprio, h0):
-        x = self.pre(torch.cat([latent, proprio], dim=1))
-        y, hn = self.gru(x.unsqueeze(0), h0)
-        return torch.tanh(self.out(y[0])), hn
-
-
-class HistoryActor(nn.Module):
-    def __init__(self):
-        super().__init__()
-        self.encoder = nn.Sequential(nn.Conv1d(45, 32, 4, stride=2), nn.ELU(), nn.Conv1d(32, 16, 2), nn.ELU(),
-                                     nn.Flatten())
-        self.actor = mlp([45 + 16 * 3, 512, 256, 128, 12])
-
-    def forward(self, history):
-        latent = self.encoder(history.transpose(1, 2))
-        # The newest frame by slicing (not indexing), which OpenCV dnn can import for the benchmark.
-        return self.actor(torch.cat([history[:, -1:].flatten(1), latent], dim=1))
+# The network families are burrow's pipe student's (tools/pipe_student.py) at the sizes below.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tools"))
+from pipe_student import DepthEncoder, HistoryActor, RecurrentHead, mlp  # noqa: E402
 
 
 def family_cases(w):

@@ -1,0 +1,602 @@
+#include "sim_bridge/batch_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include "common/yaml_reader.h"
+#include "drivers/dds/state_conversion.h"
+#include "sim_bridge/internal/seeded_random.h"
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Denominator offset of the velocity-tracking term (the seed's C).
+constexpr double kTrackingOffset = 1e-5;
+// A body counts as colliding when one of its world contacts carries more normal force than this.
+constexpr double kCollisionForce = 0.1;  // N
+constexpr int kRewardTerms = static_cast<int>(RewardTerm::kCount);
+
+double WrapAngle(double angle) { return std::remainder(angle, 2.0 * kPi); }
+
+// Yaw of a w, x, y, z quaternion (heading of the body x axis in the world x-y plane).
+double YawOf(const std::array<double, 4>& q) {
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+void CheckRange(const Range& range, double min, double max, const char* name) {
+  if (!(range.lo <= range.hi) || range.lo < min || range.hi > max) {
+    throw std::invalid_argument("BatchEnv: randomisation." + std::string(name) + " must satisfy " +
+                                std::to_string(min) + " <= lo <= hi <= " + std::to_string(max) + ", got [" +
+                                std::to_string(range.lo) + ", " + std::to_string(range.hi) + "]");
+  }
+}
+
+// `o`, after checking it against the scenario.
+const BatchOptions& Checked(const Scenario& scenario, const BatchOptions& o) {
+  const auto fail = [](const std::string& message) { throw std::invalid_argument("BatchEnv: " + message); };
+  if (o.num_worlds < 1) fail("num_worlds must be at least 1");
+  if (o.threads < 1 || o.threads > 2) fail("threads must be 1 or 2");
+  if (!(o.control_hz > 0.0)) fail("control_hz must be positive");
+  if (!(o.episode_length_s > 0.0)) fail("episode_length_s must be positive");
+  if (o.scan_x.empty() || o.scan_y.empty()) fail("the height-scan grid needs at least one point per axis");
+  if (!(o.scan_range > 0.0)) fail("scan_range must be positive");
+  if (o.depth && !scenario.camera.enabled) fail("depth needs the scenario's camera (camera.enabled)");
+  const DomainRandomisation& r = o.randomisation;
+  const bool pipe = scenario.world == WorldType::kPipe;
+  if ((r.radius || r.obstacle_count) && !pipe)
+    fail("randomisation.radius/obstacle_count need a pipe scenario");
+  if (r.radius) {
+    CheckRange(*r.radius, 0.05, 5.0, "radius");
+    const auto& obstacles = scenario.pipe.obstacles;
+    const int most = r.obstacle_count ? (*r.obstacle_count)[1] : obstacles.count;
+    if (most > 0 && obstacles.height_max >= 2.0 * r.radius->lo) {
+      fail("randomisation.radius: obstacles up to " + std::to_string(obstacles.height_max) +
+           " m are taller than the narrowest pipe (diameter " + std::to_string(2.0 * r.radius->lo) + " m)");
+    }
+  }
+  if (r.obstacle_count) {
+    const auto& count = *r.obstacle_count;
+    if (count[0] < 0 || count[1] > 4 || count[0] > count[1]) {
+      fail("randomisation.obstacle_count must satisfy 0 <= lo <= hi <= 4");
+    }
+  }
+  if (r.ground_friction) CheckRange(*r.ground_friction, 0.0, 5.0, "ground_friction");
+  if (r.wall_friction) CheckRange(*r.wall_friction, 0.0, 5.0, "wall_friction");
+  CheckRange(r.added_base_mass, -5.0, 20.0, "added_base_mass");
+  CheckRange(r.motor_strength, 0.0, 2.0, "motor_strength");
+  CheckRange(r.spawn_yaw, -kPi, kPi, "spawn_yaw");
+  CheckRange(r.camera_pitch, -0.5, 0.5, "camera_pitch");
+  if (!(r.camera_position_jitter >= 0.0 && r.camera_position_jitter <= 0.1)) {
+    fail("randomisation.camera_position_jitter must be in [0, 0.1] m");
+  }
+  if (r.camera_noise_per_m2) CheckRange(*r.camera_noise_per_m2, 0.0, 1.0, "camera_noise_per_m2");
+  return o;
+}
+
+// Physics steps per control period; throws unless the period is a whole number of them.
+int PhysicsStepsPerControl(double control_hz, double timestep) {
+  const double steps = 1.0 / (control_hz * timestep);
+  const long rounded = std::lround(steps);
+  if (rounded < 1 || std::fabs(steps - static_cast<double>(rounded)) > 1e-6) {
+    throw std::invalid_argument("BatchEnv: control_hz " + std::to_string(control_hz) +
+                                " Hz is not a whole number of physics steps of " + std::to_string(timestep) +
+                                " s (the scenario's physics.timestep)");
+  }
+  return static_cast<int>(rounded);
+}
+
+template <typename T>
+ElementType TypeOf();
+template <>
+ElementType TypeOf<float>() {
+  return ElementType::kFloat32;
+}
+template <>
+ElementType TypeOf<std::uint8_t>() {
+  return ElementType::kUint8;
+}
+template <>
+ElementType TypeOf<std::uint16_t>() {
+  return ElementType::kUint16;
+}
+template <>
+ElementType TypeOf<std::int32_t>() {
+  return ElementType::kInt32;
+}
+
+}  // namespace
+
+const char* RewardTermName(RewardTerm term) {
+  switch (term) {
+    case RewardTerm::kLinearVelocity:
+      return "linear_velocity";
+    case RewardTerm::kYawRate:
+      return "yaw_rate";
+    case RewardTerm::kTorque:
+      return "torque";
+    case RewardTerm::kTorqueChange:
+      return "torque_change";
+    case RewardTerm::kJointAcceleration:
+      return "joint_acceleration";
+    case RewardTerm::kCollision:
+      return "collision";
+    case RewardTerm::kCentreLine:
+      return "centre_line";
+    case RewardTerm::kCount:
+      break;
+  }
+  return "?";
+}
+
+const char* DoneReasonName(DoneReason reason) {
+  switch (reason) {
+    case DoneReason::kNone:
+      return "none";
+    case DoneReason::kFell:
+      return "fell";
+    case DoneReason::kTimeout:
+      return "timeout";
+    case DoneReason::kPassedExit:
+      return "passed_exit";
+    case DoneReason::kSimFailure:
+      return "sim_failure";
+  }
+  return "?";
+}
+
+struct BatchEnv::World {
+  std::unique_ptr<SimRobot> robot;
+  std::uint64_t episodes = 0;  // resets so far, for the default seeds
+  bool was_up = false;
+  JointVector previous_tau{};  // torque of the last physics step of the previous control step
+  JointVector previous_dq{};   // rad/s, at the end of the previous control step
+  // Scratch of the state conversion, per world so that threads never share it.
+  RobotState state;
+  drivers::dds::LowState low_state{};
+  RobotState controller_view;
+};
+
+const std::vector<std::pair<const char*, const char*>>& BatchEnv::ArrayCatalogue() {
+  static const std::vector<std::pair<const char*, const char*>> catalogue = {
+      {"kp", "input [N, 12] float32: PD stiffness per motor, N*m/rad, SDK order"},
+      {"kd", "input [N, 12] float32: PD damping per motor, N*m*s/rad, SDK order"},
+      {"target_speed", "input [N] float32: speed to walk at along the heading, m/s"},
+      {"heading", "input [N] float32: world yaw to walk toward, rad (0: +x, into the pipe)"},
+      {"imu_quaternion", "[N, 4] float32: IMU orientation w, x, y, z (LowState)"},
+      {"imu_gyroscope", "[N, 3] float32: body angular velocity, rad/s (LowState)"},
+      {"imu_accelerometer", "[N, 3] float32: body specific force, m/s^2 (LowState)"},
+      {"imu_rpy", "[N, 3] float32: roll, pitch, yaw, rad (LowState)"},
+      {"q", "[N, 12] float32: joint positions, rad, SDK order (LowState)"},
+      {"dq", "[N, 12] float32: joint velocities, rad/s (LowState)"},
+      {"ddq", "[N, 12] float32: joint accelerations, rad/s^2 (LowState)"},
+      {"tau_est", "[N, 12] float32: torque applied in the last physics step, N*m (LowState)"},
+      {"foot_force", "[N, 4] float32: foot contact sensors FR, FL, RR, RL, int16 counts (LowState)"},
+      {"command", "[N, 3] float32: the velocity command vx, vy, wz (m/s, m/s, rad/s) from speed and heading"},
+      {"scan_down", "[N, X, Y] float32: height of the surface below each scan point relative to the base, m"},
+      {"scan_up", "[N, X, Y] float32: height of the surface above each scan point relative to the base, m"},
+      {"base_lin_vel", "[N, 3] float32: base linear velocity in the base frame, m/s"},
+      {"foot_contact_force", "[N, 4, 3] float32: world force on each foot FR, FL, RR, RL, N, world frame"},
+      {"friction", "[N, 2] float32: sliding friction of the ground and of the pipe wall"},
+      {"added_mass", "[N] float32: mass added to the base, kg"},
+      {"motor_strength", "[N, 12] float32: torque factor per motor"},
+      {"rewards", "[N, 7] float32: raw reward terms (reward_names), 0 after a reset"},
+      {"done", "[N] uint8: 1 once the episode has ended (until reset)"},
+      {"done_reason", "[N] uint8: DoneReason (0 none, 1 fell, 2 timeout, 3 passed exit, 4 sim failure)"},
+      {"progress", "[N] float32: base x from the pipe entrance (flat: from the spawn), m"},
+      {"episode_step", "[N] int32: control steps since the reset"},
+      {"pipe_radius", "[N] float32: the world's pipe radius, m (0: flat)"},
+      {"obstacle_count", "[N] int32: obstacles in the world's pipe"},
+      {"depth", "[N, H, W] uint16: latest depth frame, mm, 0 = no depth (H = W = 0 without depth)"},
+      {"depth_fresh", "[N] uint8: 1 if depth was rendered in the last step or reset"},
+  };
+  return catalogue;
+}
+
+BatchEnv::BatchEnv(const Scenario& scenario, const BatchOptions& options)
+    : scenario_(scenario), options_(Checked(scenario, options)), pool_(options_.threads) {
+  physics_steps_ = PhysicsStepsPerControl(options.control_hz, scenario.timestep);
+  control_period_ = physics_steps_ * scenario.timestep;
+  max_episode_steps_ = static_cast<int>(std::lround(options.episode_length_s * options.control_hz));
+  scan_points_ = static_cast<int>(options.scan_x.size() * options.scan_y.size());
+  const int n = options.num_worlds;
+  const int height = options.depth ? scenario.camera.height : 0;
+  const int width = options.depth ? scenario.camera.width : 0;
+  depth_pixels_ = height * width;
+
+  kp_.assign(n * kNumJoints, 0.0f);
+  kd_.assign(n * kNumJoints, 0.0f);
+  target_speed_.assign(n, 0.0f);
+  heading_.assign(n, 0.0f);
+  quaternion_.assign(n * 4, 0.0f);
+  gyroscope_.assign(n * 3, 0.0f);
+  accelerometer_.assign(n * 3, 0.0f);
+  rpy_.assign(n * 3, 0.0f);
+  q_.assign(n * kNumJoints, 0.0f);
+  dq_.assign(n * kNumJoints, 0.0f);
+  ddq_.assign(n * kNumJoints, 0.0f);
+  tau_est_.assign(n * kNumJoints, 0.0f);
+  foot_force_.assign(n * kNumFeet, 0.0f);
+  command_.assign(n * 3, 0.0f);
+  scan_down_.assign(n * scan_points_, 0.0f);
+  scan_up_.assign(n * scan_points_, 0.0f);
+  base_lin_vel_.assign(n * 3, 0.0f);
+  foot_contact_force_.assign(n * kNumFeet * 3, 0.0f);
+  friction_.assign(n * 2, 0.0f);
+  added_mass_.assign(n, 0.0f);
+  motor_strength_.assign(n * kNumJoints, 0.0f);
+  rewards_.assign(n * kRewardTerms, 0.0f);
+  done_.assign(n, 0);
+  done_reason_.assign(n, 0);
+  progress_.assign(n, 0.0f);
+  episode_step_.assign(n, 0);
+  pipe_radius_.assign(n, 0.0f);
+  obstacle_count_.assign(n, 0);
+  depth_.assign(static_cast<std::size_t>(n) * depth_pixels_, 0);
+  depth_fresh_.assign(n, 0);
+
+  const auto& catalogue = ArrayCatalogue();
+  const auto add = [&](auto& buffer, bool writable, std::vector<int> shape) {
+    using T = typename std::decay_t<decltype(buffer)>::value_type;
+    const auto& entry = catalogue[arrays_.size()];
+    arrays_.push_back({entry.first, entry.second, TypeOf<T>(), writable, std::move(shape), buffer.data()});
+  };
+  const int scan_x = static_cast<int>(options.scan_x.size());
+  const int scan_y = static_cast<int>(options.scan_y.size());
+  add(kp_, true, {kNumJoints});
+  add(kd_, true, {kNumJoints});
+  add(target_speed_, true, {});
+  add(heading_, true, {});
+  add(quaternion_, false, {4});
+  add(gyroscope_, false, {3});
+  add(accelerometer_, false, {3});
+  add(rpy_, false, {3});
+  add(q_, false, {kNumJoints});
+  add(dq_, false, {kNumJoints});
+  add(ddq_, false, {kNumJoints});
+  add(tau_est_, false, {kNumJoints});
+  add(foot_force_, false, {kNumFeet});
+  add(command_, false, {3});
+  add(scan_down_, false, {scan_x, scan_y});
+  add(scan_up_, false, {scan_x, scan_y});
+  add(base_lin_vel_, false, {3});
+  add(foot_contact_force_, false, {kNumFeet, 3});
+  add(friction_, false, {2});
+  add(added_mass_, false, {});
+  add(motor_strength_, false, {kNumJoints});
+  add(rewards_, false, {kRewardTerms});
+  add(done_, false, {});
+  add(done_reason_, false, {});
+  add(progress_, false, {});
+  add(episode_step_, false, {});
+  add(pipe_radius_, false, {});
+  add(obstacle_count_, false, {});
+  add(depth_, false, {height, width});
+  add(depth_fresh_, false, {});
+  if (arrays_.size() != catalogue.size()) throw std::logic_error("BatchEnv: array catalogue out of step");
+
+  // The narrowest randomised pipe must fit the robot: SimRobot's fit check, once, now.
+  const DomainRandomisation& r = options.randomisation;
+  if (r.radius && r.radius->lo != scenario.pipe.radius) {
+    Scenario narrowest = EpisodeScenario(options.seed, r.radius->lo, 0);
+    narrowest.camera.enabled = false;
+    try {
+      SimRobot probe(narrowest);
+    } catch (const common::ConfigError& error) {
+      throw common::ConfigError(std::string("randomisation.radius.lo: ") + error.what());
+    }
+  }
+
+  worlds_.resize(n);
+  for (int i = 0; i < n; ++i) Reset(i);
+}
+
+BatchEnv::~BatchEnv() = default;
+
+const SimRobot& BatchEnv::world(int index) const { return *worlds_.at(index).robot; }
+
+const ArrayView* BatchEnv::FindArray(const std::string& name) const {
+  for (const ArrayView& view : arrays_) {
+    if (name == view.name) return &view;
+  }
+  return nullptr;
+}
+
+Scenario BatchEnv::EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count) const {
+  Scenario episode = scenario_;
+  episode.seed = seed;
+  episode.camera.enabled = options_.depth;  // no ray table for a camera nobody renders
+  if (episode.world == WorldType::kPipe) {
+    episode.pipe.radius = radius;
+    episode.pipe.obstacles.count = obstacle_count;
+  }
+  return episode;
+}
+
+void BatchEnv::Reset(int world) {
+  const std::uint64_t episode = worlds_.at(world).episodes;
+  Reset(world, options_.seed + static_cast<std::uint64_t>(world) + options_.num_worlds * episode);
+}
+
+void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius,
+                     std::optional<int> obstacle_count) {
+  World& w = worlds_.at(index);
+  const DomainRandomisation& r = options_.randomisation;
+  const bool pipe = scenario_.world == WorldType::kPipe;
+
+  // Fixed draw order, every value always (see DomainRandomisation).
+  internal::SeededRandom random(seed, internal::RandomStream::kEpisode);
+  const auto draw = [&](const std::optional<Range>& range, double nominal) {
+    const double u = random.Uniform(0.0, 1.0);
+    return range ? range->lo + (range->hi - range->lo) * u : nominal;
+  };
+  const int nominal_count = scenario_.pipe.obstacles.count;
+  const double drawn_radius = draw(r.radius, scenario_.pipe.radius);
+  const int drawn_count = random.UniformInt(r.obstacle_count ? (*r.obstacle_count)[0] : nominal_count,
+                                            r.obstacle_count ? (*r.obstacle_count)[1] : nominal_count);
+  if (radius && (!pipe || !(*radius >= 0.05 && *radius <= 5.0))) {
+    throw std::invalid_argument("BatchEnv::Reset: radius " + std::to_string(*radius) +
+                                (pipe ? " m outside [0.05, 5] m" : " needs a pipe scenario"));
+  }
+  if (obstacle_count && (!pipe || *obstacle_count < 0 || *obstacle_count > 4)) {
+    throw std::invalid_argument("BatchEnv::Reset: obstacle_count " + std::to_string(*obstacle_count) +
+                                (pipe ? " outside [0, 4]" : " needs a pipe scenario"));
+  }
+  const Scenario episode =
+      EpisodeScenario(seed, radius.value_or(drawn_radius), obstacle_count.value_or(drawn_count));
+  if (pipe && episode.pipe.obstacles.count > 0 &&
+      episode.pipe.obstacles.height_max >= 2.0 * episode.pipe.radius) {
+    throw std::invalid_argument(
+        "BatchEnv::Reset: obstacles up to " + std::to_string(episode.pipe.obstacles.height_max) +
+        " m are taller than the pipe (radius " + std::to_string(episode.pipe.radius) + " m)");
+  }
+
+  // Rebuild only for another pipe (radius, number of obstacles); SimRobot moves the obstacles of
+  // a compiled world to the episode's seed.
+  if (!w.robot || episode.pipe.radius != w.robot->scenario().pipe.radius ||
+      episode.pipe.obstacles.count != w.robot->scenario().pipe.obstacles.count) {
+    auto rebuilt = std::make_unique<SimRobot>(episode);  // throws before anything is changed
+    if (w.robot) ++rebuilds_;
+    w.robot = std::move(rebuilt);
+  }
+
+  EpisodeVariation variation = w.robot->NominalVariation();
+  variation.seed = seed;
+  variation.ground_friction = draw(r.ground_friction, variation.ground_friction);
+  variation.wall_friction = draw(r.wall_friction, variation.wall_friction);
+  variation.added_base_mass = draw(r.added_base_mass, 0.0);
+  for (double& strength : variation.motor_strength) strength = draw(r.motor_strength, 1.0);
+  variation.spawn_yaw = draw(r.spawn_yaw, 0.0);
+  for (double& offset : variation.camera_offset) {
+    offset = draw(Range{-r.camera_position_jitter, r.camera_position_jitter}, 0.0);
+  }
+  variation.camera_pitch_offset = draw(r.camera_pitch, 0.0);
+  variation.camera_noise_per_m2 = draw(r.camera_noise_per_m2, variation.camera_noise_per_m2);
+  w.robot->Reset(variation);
+
+  ++w.episodes;
+  w.was_up = false;
+  done_[index] = 0;
+  done_reason_[index] = static_cast<std::uint8_t>(DoneReason::kNone);
+  episode_step_[index] = 0;
+  pipe_radius_[index] = pipe ? static_cast<float>(episode.pipe.radius) : 0.0f;
+  obstacle_count_[index] = pipe ? episode.pipe.obstacles.count : 0;
+  friction_[2 * index + 0] = static_cast<float>(variation.ground_friction);
+  friction_[2 * index + 1] = static_cast<float>(variation.wall_friction);
+  added_mass_[index] = static_cast<float>(variation.added_base_mass);
+  for (int j = 0; j < kNumJoints; ++j) {
+    motor_strength_[index * kNumJoints + j] = static_cast<float>(variation.motor_strength[j]);
+  }
+  Publish(index, false);
+}
+
+StepError BatchEnv::Step(const float* q_des) {
+  const int n = options_.num_worlds;
+  const MotorOptions& bounds = scenario_.robot.motors;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      const int k = i * kNumJoints + j;
+      if (!std::isfinite(q_des[k])) return {StepError::Kind::kTarget, i, j};
+      if (!(kp_[k] >= 0.0f && kp_[k] <= bounds.max_kp && kd_[k] >= 0.0f && kd_[k] <= bounds.max_kd)) {
+        return {StepError::Kind::kGain, i, j};
+      }
+    }
+    if (!std::isfinite(target_speed_[i]) || !std::isfinite(heading_[i]))
+      return {StepError::Kind::kCommand, i, -1};
+  }
+  q_des_ = q_des;
+  pool_.Run(&BatchEnv::StepTask, this, n);
+  q_des_ = nullptr;
+  return {};
+}
+
+void BatchEnv::StepTask(void* env, int world) { static_cast<BatchEnv*>(env)->StepWorld(world); }
+
+void BatchEnv::StepWorld(int index) {
+  World& w = worlds_[index];
+  SimRobot& robot = *w.robot;
+  // What a LowCmd from PolicyRuntime carries: float32 fields, every motor in servo mode.
+  MotorCommand command;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int k = index * kNumJoints + j;
+    command.mode[j] = 1;
+    command.target.q[j] = q_des_[k];
+    command.target.kp[j] = kp_[k];
+    command.target.kd[j] = kd_[k];
+  }
+  robot.SetCommand(command);  // accepted: Step() checked the same bounds
+  w.previous_tau = robot.applied_torque();
+  robot.Step(physics_steps_);
+  ++episode_step_[index];
+  Publish(index, true);
+}
+
+void BatchEnv::MeasureScans(int index) {
+  const SimRobot& robot = *worlds_[index].robot;
+  const mjData* d = robot.data();
+  const mjtNum* base = d->xpos + 3 * robot.base_body();
+  const mjtNum* quat = d->xquat + 4 * robot.base_body();
+  const double yaw = YawOf({quat[0], quat[1], quat[2], quat[3]});
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const mjtNum down[3] = {0.0, 0.0, -1.0};
+  const mjtNum up[3] = {0.0, 0.0, 1.0};
+  const double range = options_.scan_range;
+  float* out_down = &scan_down_[index * scan_points_];
+  float* out_up = &scan_up_[index * scan_points_];
+  int p = 0;
+  for (const double x : options_.scan_x) {
+    for (const double y : options_.scan_y) {
+      const mjtNum origin[3] = {base[0] + c * x - s * y, base[1] + s * x + c * y, base[2]};
+      const double below = robot.surfaces().Cast(d, origin, down);
+      const double above = robot.surfaces().Cast(d, origin, up);
+      out_down[p] = static_cast<float>(below < 0.0 ? -range : std::max(-below, -range));
+      out_up[p] = static_cast<float>(above < 0.0 ? range : std::min(above, range));
+      ++p;
+    }
+  }
+}
+
+void BatchEnv::MeasureContacts(int index, int* pressing_bodies) {
+  const SimRobot& robot = *worlds_[index].robot;
+  const mjModel* m = robot.model();
+  const mjData* d = robot.data();
+  float* feet = &foot_contact_force_[index * kNumFeet * 3];
+  std::fill(feet, feet + kNumFeet * 3, 0.0f);
+  std::uint64_t pressing = 0;  // bit per robot body id (the Go2 has 17 bodies)
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& contact = d->contact[c];
+    const bool world1 = m->geom_bodyid[contact.geom1] == 0;
+    const bool world2 = m->geom_bodyid[contact.geom2] == 0;
+    if (world1 == world2) continue;  // self-collision
+    const int robot_geom = world1 ? contact.geom2 : contact.geom1;
+    mjtNum local[6];
+    mj_contactForce(m, d, c, local);
+    int foot = -1;
+    for (int f = 0; f < kNumFeet; ++f) {
+      if (robot.foot_geoms()[f] == robot_geom) foot = f;
+    }
+    if (foot < 0) {
+      const int body = m->geom_bodyid[robot_geom];
+      if (local[0] > kCollisionForce && body < 64) pressing |= std::uint64_t{1} << body;
+      continue;
+    }
+    // The contact force acts on geom2 along +frame (rows: normal, then the tangents) and on geom1
+    // against it.
+    const double sign = world1 ? 1.0 : -1.0;
+    for (int k = 0; k < 3; ++k) {
+      const double world_component =
+          contact.frame[k] * local[0] + contact.frame[3 + k] * local[1] + contact.frame[6 + k] * local[2];
+      feet[3 * foot + k] += static_cast<float>(sign * world_component);
+    }
+  }
+  int count = 0;
+  for (; pressing != 0; pressing &= pressing - 1) ++count;
+  *pressing_bodies = count;
+}
+
+void BatchEnv::Publish(int index, bool stepped) {
+  World& w = worlds_[index];
+  SimRobot& robot = *w.robot;
+
+  // The controller's view: through the LowState conversion, so float32 exactly as on the wire.
+  robot.ReadState(&w.state);
+  drivers::dds::ToLowState(w.state, &w.low_state);
+  drivers::dds::ToRobotState(w.low_state, &w.controller_view);
+  const RobotState& s = w.controller_view;
+  const auto put = [](float* out, const auto& values) {
+    for (std::size_t k = 0; k < values.size(); ++k) out[k] = static_cast<float>(values[k]);
+  };
+  put(&quaternion_[4 * index], s.imu_quaternion);
+  put(&gyroscope_[3 * index], s.imu_gyroscope);
+  put(&accelerometer_[3 * index], s.imu_accelerometer);
+  put(&rpy_[3 * index], s.imu_rpy);
+  put(&q_[kNumJoints * index], s.q);
+  put(&dq_[kNumJoints * index], s.dq);
+  put(&ddq_[kNumJoints * index], s.ddq);
+  put(&tau_est_[kNumJoints * index], s.tau_est);
+  put(&foot_force_[kNumFeet * index], s.foot_force);
+
+  const GroundTruth truth = robot.ReadTruth();
+  const double yaw = YawOf(truth.base_quaternion);
+  const double speed = target_speed_[index];
+  const double heading = heading_[index];
+  const double yaw_rate_command = std::clamp(options_.yaw_rate_gain * WrapAngle(heading - yaw),
+                                             -options_.yaw_rate_limit, options_.yaw_rate_limit);
+  command_[3 * index + 0] = static_cast<float>(speed);
+  command_[3 * index + 1] = 0.0f;
+  command_[3 * index + 2] = static_cast<float>(yaw_rate_command);
+  progress_[index] = static_cast<float>(truth.progress_x);
+
+  int pressing_bodies = 0;
+  if (options_.privileged) {
+    MeasureScans(index);
+    MeasureContacts(index, &pressing_bodies);
+    // World velocity into the base frame: v_base = R^T v_world (xmat rows are world axes' components).
+    const mjtNum* r = robot.data()->xmat + 9 * robot.base_body();
+    const auto& v = truth.base_linear_velocity;
+    for (int k = 0; k < 3; ++k) {
+      base_lin_vel_[3 * index + k] = static_cast<float>(r[k] * v[0] + r[3 + k] * v[1] + r[6 + k] * v[2]);
+    }
+  }
+
+  float* rewards = &rewards_[kRewardTerms * index];
+  if (stepped) {
+    const auto& v = truth.base_linear_velocity;
+    const double along_heading = v[0] * std::cos(heading) + v[1] * std::sin(heading);
+    const double yaw_rate_error = yaw_rate_command - truth.base_angular_velocity[2];
+    double torque = 0.0, torque_change = 0.0, acceleration = 0.0;
+    const JointVector& tau = robot.applied_torque();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double dq = w.state.dq[j];
+      torque += tau[j] * tau[j];
+      torque_change += (tau[j] - w.previous_tau[j]) * (tau[j] - w.previous_tau[j]);
+      const double ddq = (dq - w.previous_dq[j]) / control_period_;
+      acceleration += ddq * ddq;
+    }
+    if (!options_.privileged) MeasureContacts(index, &pressing_bodies);
+    rewards[static_cast<int>(RewardTerm::kLinearVelocity)] =
+        static_cast<float>(std::min(along_heading, speed) / (speed + kTrackingOffset));
+    rewards[static_cast<int>(RewardTerm::kYawRate)] =
+        static_cast<float>(std::exp(-yaw_rate_error * yaw_rate_error / options_.yaw_rate_sigma));
+    rewards[static_cast<int>(RewardTerm::kTorque)] = static_cast<float>(torque);
+    rewards[static_cast<int>(RewardTerm::kTorqueChange)] = static_cast<float>(torque_change);
+    rewards[static_cast<int>(RewardTerm::kJointAcceleration)] = static_cast<float>(acceleration);
+    rewards[static_cast<int>(RewardTerm::kCollision)] = static_cast<float>(pressing_bodies);
+    rewards[static_cast<int>(RewardTerm::kCentreLine)] =
+        static_cast<float>(std::fabs(truth.base_position[1]));
+  } else {
+    std::fill(rewards, rewards + kRewardTerms, 0.0f);
+  }
+  w.previous_dq = w.state.dq;
+
+  // Done: the first reason sticks until the reset.
+  const bool up = truth.height_above_ground >= options_.fall_height && truth.tilt < options_.fall_tilt;
+  DoneReason reason = DoneReason::kNone;
+  if (robot.failed()) {
+    reason = DoneReason::kSimFailure;
+  } else if (!up && w.was_up) {
+    reason = DoneReason::kFell;
+  } else if (robot.scene().has_pipe && truth.base_position[0] > robot.scene().pipe.x_end) {
+    reason = DoneReason::kPassedExit;
+  } else if (episode_step_[index] >= max_episode_steps_) {
+    reason = DoneReason::kTimeout;
+  }
+  w.was_up = w.was_up || up;
+  if (done_reason_[index] == static_cast<std::uint8_t>(DoneReason::kNone) && reason != DoneReason::kNone) {
+    done_reason_[index] = static_cast<std::uint8_t>(reason);
+    done_[index] = 1;
+  }
+
+  depth_fresh_[index] = 0;
+  if (options_.depth && robot.depth_due()) {
+    const DepthCamera& camera = robot.RenderDepth();
+    std::memcpy(&depth_[static_cast<std::size_t>(index) * depth_pixels_], camera.depth_mm().data(),
+                depth_pixels_ * sizeof(std::uint16_t));
+    depth_fresh_[index] = 1;
+  }
+}
+
+}  // namespace burrow::sim

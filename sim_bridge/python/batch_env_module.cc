@@ -1,0 +1,296 @@
+// burrow_sim_py: sim_bridge's BatchEnv for Python training code (tools/train). Every array of the
+// env is a numpy view on the env's own buffer (no copy; its data pointer never changes, and the
+// view keeps the env alive); step() takes the PD targets as a float32 array (any other numeric
+// array is converted once) and releases the GIL while the worlds step. Bad input raises: a wrong
+// shape, a NaN target or an out-of-bounds gain is a ValueError naming world and joint, an unknown
+// randomisation key a KeyError, a scenario error a RuntimeError with the file and key.
+// Reference: docs/sim.md, "Batch environment".
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "sim_bridge/batch_env.h"
+
+namespace py = pybind11;
+
+namespace burrow::sim {
+namespace {
+
+py::dtype DtypeOf(ElementType type) {
+  switch (type) {
+    case ElementType::kFloat32:
+      return py::dtype::of<float>();
+    case ElementType::kUint8:
+      return py::dtype::of<std::uint8_t>();
+    case ElementType::kUint16:
+      return py::dtype::of<std::uint16_t>();
+    case ElementType::kInt32:
+      return py::dtype::of<std::int32_t>();
+  }
+  throw std::logic_error("unknown element type");
+}
+
+// A numpy view of one of the env's arrays; `owner` (the Python env) stays alive as its base.
+py::array View(const BatchEnv& env, const ArrayView& view, py::handle owner) {
+  const py::dtype dtype = DtypeOf(view.type);
+  std::vector<py::ssize_t> shape{env.num_worlds()};
+  for (const int extent : view.shape) shape.push_back(extent);
+  std::vector<py::ssize_t> strides(shape.size());
+  py::ssize_t stride = dtype.itemsize();
+  for (std::size_t k = shape.size(); k-- > 0;) {
+    strides[k] = stride;
+    stride *= shape[k];
+  }
+  py::array array(dtype, shape, strides, view.data, owner);
+  if (!view.writable) array.attr("setflags")(py::arg("write") = false);
+  return array;
+}
+
+Range ToRange(const py::handle value, const std::string& key) {
+  const auto pair = value.cast<std::vector<double>>();
+  if (pair.size() != 2) throw py::value_error("randomisation['" + key + "'] must be a pair (lo, hi)");
+  return {pair[0], pair[1]};
+}
+
+// Strict: every key must be one of DomainRandomisation's fields.
+DomainRandomisation ToRandomisation(const py::dict& values) {
+  DomainRandomisation r;
+  for (const auto& item : values) {
+    const std::string key = item.first.cast<std::string>();
+    const py::handle value = item.second;
+    if (key == "radius") {
+      r.radius = ToRange(value, key);
+    } else if (key == "obstacle_count") {
+      const auto pair = value.cast<std::vector<int>>();
+      if (pair.size() != 2) throw py::value_error("randomisation['obstacle_count'] must be a pair (lo, hi)");
+      r.obstacle_count = std::array<int, 2>{pair[0], pair[1]};
+    } else if (key == "ground_friction") {
+      r.ground_friction = ToRange(value, key);
+    } else if (key == "wall_friction") {
+      r.wall_friction = ToRange(value, key);
+    } else if (key == "added_base_mass") {
+      r.added_base_mass = ToRange(value, key);
+    } else if (key == "motor_strength") {
+      r.motor_strength = ToRange(value, key);
+    } else if (key == "spawn_yaw") {
+      r.spawn_yaw = ToRange(value, key);
+    } else if (key == "camera_position_jitter") {
+      r.camera_position_jitter = value.cast<double>();
+    } else if (key == "camera_pitch") {
+      r.camera_pitch = ToRange(value, key);
+    } else if (key == "camera_noise_per_m2") {
+      r.camera_noise_per_m2 = ToRange(value, key);
+    } else {
+      throw py::key_error(
+          "randomisation: unknown key '" + key +
+          "' (known: radius, obstacle_count, ground_friction, wall_friction, added_base_mass, "
+          "motor_strength, spawn_yaw, camera_position_jitter, camera_pitch, camera_noise_per_m2)");
+    }
+  }
+  return r;
+}
+
+std::string StepErrorText(const BatchEnv& env, const StepError& error, const float* q_des) {
+  const std::string where = "world " + std::to_string(error.world);
+  const int k = error.world * common::kNumJoints + error.joint;
+  const auto value = [&](const char* array) {
+    return std::to_string(static_cast<const float*>(env.FindArray(array)->data)[k]);
+  };
+  switch (error.kind) {
+    case StepError::Kind::kTarget:
+      return "step: q_des[" + std::to_string(error.world) + ", " + std::to_string(error.joint) +
+             "] is not finite (" + std::to_string(q_des[k]) + ")";
+    case StepError::Kind::kGain:
+      return "step: " + where + ", joint " + std::to_string(error.joint) + ": kp " + value("kp") + " / kd " +
+             value("kd") + " outside [0, " + std::to_string(env.scenario().robot.motors.max_kp) + "] / [0, " +
+             std::to_string(env.scenario().robot.motors.max_kd) + "] (robot.motors bounds)";
+    case StepError::Kind::kCommand:
+      return "step: " + where + ": target_speed or heading is not finite";
+    case StepError::Kind::kNone:
+      break;
+  }
+  return "step: ok";
+}
+
+// Scalar, sequence of per-index values, or None.
+template <typename T>
+std::vector<std::optional<T>> PerIndex(const py::object& values, std::size_t count, const char* name) {
+  std::vector<std::optional<T>> out(count);
+  if (values.is_none()) return out;
+  if (py::isinstance<py::sequence>(values) || py::isinstance<py::array>(values)) {
+    const auto list = values.cast<std::vector<T>>();
+    if (list.size() != count) {
+      throw py::value_error(std::string("reset: ") + name + " has " + std::to_string(list.size()) +
+                            " values for " + std::to_string(count) + " worlds");
+    }
+    for (std::size_t k = 0; k < count; ++k) out[k] = list[k];
+  } else {
+    const T value = values.cast<T>();
+    for (auto& entry : out) entry = value;
+  }
+  return out;
+}
+
+std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_file,
+                                  const std::optional<std::string>& scenario_yaml,
+                                  const std::string& scenario_name, int num_worlds, int threads,
+                                  double control_hz, double episode_length_s, bool privileged, bool depth,
+                                  std::uint64_t seed, const py::dict& randomisation,
+                                  const std::optional<std::vector<double>>& scan_x,
+                                  const std::optional<std::vector<double>>& scan_y, double scan_range) {
+  if (scenario_file.has_value() == scenario_yaml.has_value()) {
+    throw py::value_error("BatchEnv: give exactly one of scenario_file and scenario_yaml");
+  }
+  const Scenario scenario = scenario_file ? Scenario::FromFile(*scenario_file)
+                                          : Scenario::FromString(*scenario_yaml, scenario_name);
+  BatchOptions options;
+  options.num_worlds = num_worlds;
+  options.threads = threads;
+  options.control_hz = control_hz;
+  options.episode_length_s = episode_length_s;
+  options.privileged = privileged;
+  options.depth = depth;
+  options.seed = seed;
+  options.randomisation = ToRandomisation(randomisation);
+  if (scan_x) options.scan_x = *scan_x;
+  if (scan_y) options.scan_y = *scan_y;
+  options.scan_range = scan_range;
+  return std::make_unique<BatchEnv>(scenario, options);
+}
+
+}  // namespace
+}  // namespace burrow::sim
+
+PYBIND11_MODULE(burrow_sim_py, module) {
+  using burrow::sim::BatchEnv;
+  module.doc() =
+      "burrow-sim's batch environment: N independent MuJoCo Go2 worlds stepped together, each the same "
+      "SimRobot the DDS simulator runs. Arrays are numpy views on the env's buffers (docs/sim.md).";
+  py::register_exception<burrow::common::ConfigError>(module, "ConfigError", PyExc_RuntimeError);
+
+  py::class_<BatchEnv> env(module, "BatchEnv");
+  env.def(py::init(&burrow::sim::MakeEnv), py::arg("scenario_file") = py::none(),
+          py::arg("scenario_yaml") = py::none(), py::arg("scenario_name") = "scenario_yaml",
+          py::arg("num_worlds") = 16, py::arg("threads") = 1, py::arg("control_hz") = 50.0,
+          py::arg("episode_length_s") = 20.0, py::arg("privileged") = true, py::arg("depth") = false,
+          py::arg("seed") = 0, py::arg("randomisation") = py::dict(), py::arg("scan_x") = py::none(),
+          py::arg("scan_y") = py::none(), py::arg("scan_range") = 1.0,
+          "Builds num_worlds worlds from a scenario file (or YAML text, relative paths resolved against "
+          "scenario_name) and resets each. randomisation: dict of ranges, see docs/sim.md.");
+  env.def(
+      "step",
+      [](BatchEnv& self, py::array_t<float, py::array::c_style | py::array::forcecast> q_des) {
+        if (q_des.ndim() != 2 || q_des.shape(0) != self.num_worlds() ||
+            q_des.shape(1) != burrow::common::kNumJoints) {
+          std::string got = "(";
+          for (py::ssize_t k = 0; k < q_des.ndim(); ++k)
+            got += (k ? ", " : "") + std::to_string(q_des.shape(k));
+          throw py::value_error("step: q_des must have shape (" + std::to_string(self.num_worlds()) +
+                                ", 12), got " + got + ")");
+        }
+        burrow::sim::StepError error;
+        {
+          py::gil_scoped_release release;
+          error = self.Step(q_des.data());
+        }
+        if (error) throw py::value_error(burrow::sim::StepErrorText(self, error, q_des.data()));
+      },
+      py::arg("q_des"),
+      "One control step of every world: q_des [N, 12] joint targets, rad, SDK order (float32; other dtypes "
+      "are converted once), with the kp, kd, target_speed and heading arrays. Raises ValueError (nothing "
+      "advanced) for a wrong shape, a non-finite target or speed/heading, or a gain outside robot.motors.");
+  env.def(
+      "reset",
+      [](BatchEnv& self, const py::object& indices, const py::object& seeds, const py::object& radius,
+         const py::object& obstacle_count) {
+        std::vector<int> worlds;
+        if (indices.is_none()) {
+          for (int i = 0; i < self.num_worlds(); ++i) worlds.push_back(i);
+        } else if (py::isinstance<py::sequence>(indices) || py::isinstance<py::array>(indices)) {
+          worlds = indices.cast<std::vector<int>>();  // e.g. np.flatnonzero(env.done)
+        } else {
+          worlds.push_back(indices.cast<int>());
+        }
+        for (const int world : worlds) {
+          if (world < 0 || world >= self.num_worlds()) {
+            throw py::index_error("reset: world " + std::to_string(world) + " outside [0, " +
+                                  std::to_string(self.num_worlds()) + ")");
+          }
+        }
+        const auto seed = burrow::sim::PerIndex<std::uint64_t>(seeds, worlds.size(), "seeds");
+        const auto r = burrow::sim::PerIndex<double>(radius, worlds.size(), "radius");
+        const auto count = burrow::sim::PerIndex<int>(obstacle_count, worlds.size(), "obstacle_count");
+        if (seeds.is_none() && !(radius.is_none() && obstacle_count.is_none())) {
+          throw py::value_error("reset: radius / obstacle_count need seeds");
+        }
+        py::gil_scoped_release release;
+        for (std::size_t k = 0; k < worlds.size(); ++k) {
+          if (seed[k]) {
+            self.Reset(worlds[k], *seed[k], r[k], count[k]);
+          } else {
+            self.Reset(worlds[k]);
+          }
+        }
+      },
+      py::arg("indices") = py::none(), py::arg("seeds") = py::none(), py::arg("radius") = py::none(),
+      py::arg("obstacle_count") = py::none(),
+      "New episodes for the given worlds (all by default), drawn from their seeds (default: seed + world + "
+      "N * episode); radius and obstacle_count (scalar or per index) override the randomisation's draws.");
+
+  const auto& catalogue = BatchEnv::ArrayCatalogue();
+  for (std::size_t k = 0; k < catalogue.size(); ++k) {
+    env.def_property_readonly(
+        catalogue[k].first,
+        [k](const py::object& self) {
+          const BatchEnv& e = self.cast<const BatchEnv&>();
+          return burrow::sim::View(e, e.arrays()[k], self);
+        },
+        catalogue[k].second);
+  }
+  env.def_property_readonly("num_worlds", &BatchEnv::num_worlds);
+  env.def_property_readonly("physics_steps_per_control", &BatchEnv::physics_steps_per_control);
+  env.def_property_readonly("control_period", &BatchEnv::control_period, "s");
+  env.def_property_readonly(
+      "timestep", [](const BatchEnv& self) { return self.scenario().timestep; }, "s");
+  env.def_property_readonly("rebuilds", &BatchEnv::rebuilds, "worlds recompiled by reset() so far");
+  env.def_property_readonly("scan_x", [](const BatchEnv& self) { return self.options().scan_x; });
+  env.def_property_readonly("scan_y", [](const BatchEnv& self) { return self.options().scan_y; });
+  env.def_property_readonly("reward_names", [](const BatchEnv&) {
+    std::vector<std::string> names;
+    for (int t = 0; t < static_cast<int>(burrow::sim::RewardTerm::kCount); ++t) {
+      names.emplace_back(burrow::sim::RewardTermName(static_cast<burrow::sim::RewardTerm>(t)));
+    }
+    return names;
+  });
+  env.def_property_readonly("done_reasons", [](const BatchEnv&) {
+    py::dict reasons;
+    for (int r = 0; r <= static_cast<int>(burrow::sim::DoneReason::kSimFailure); ++r) {
+      reasons[burrow::sim::DoneReasonName(static_cast<burrow::sim::DoneReason>(r))] = r;
+    }
+    return reasons;
+  });
+  env.def_property_readonly(
+      "camera_intrinsics",
+      [](const BatchEnv& self) -> py::object {
+        const burrow::sim::DepthCamera* camera = self.world(0).camera();
+        if (!camera) return py::none();
+        const auto& k = camera->intrinsics();
+        py::dict out;
+        out["width"] = k.width;
+        out["height"] = k.height;
+        out["fx"] = k.fx;
+        out["fy"] = k.fy;
+        out["cx"] = k.cx;
+        out["cy"] = k.cy;
+        out["min_range"] = camera->options().min_range;
+        out["max_range"] = camera->options().max_range;
+        return std::move(out);
+      },
+      "the depth camera's pinhole intrinsics (px) and range (m), or None without depth");
+}
