@@ -88,7 +88,7 @@ endif()
 
 # Depth pipeline latency with the reference pipe student: DDS frame written -> depth-stage output
 # visible to the loop, and its compute time (docs/depth.md). Run: build/bin/depth_pipeline_bench [seconds]
-if(TARGET burrow_controller)
+if(TARGET burrow_controller AND TARGET pipe_student_reference)
   add_executable(depth_pipeline_bench depth_pipeline_bench.cc)
   burrow_target_defaults(depth_pipeline_bench)
   target_link_libraries(depth_pipeline_bench PRIVATE burrow_controller)

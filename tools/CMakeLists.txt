@@ -10,12 +10,14 @@ if(TARGET burrow_sim)
   add_subdirectory(burrow_eval)
 endif()
 
-# The untrained reference depth student (tools/pipe_student.py): generated at build time into
-# build/policies/, used by the depth tests, the depth benchmark and sim runs of the depth plumbing.
-set(BURROW_PIPE_STUDENT_REFERENCE ${PROJECT_BINARY_DIR}/policies/go2_pipe_student_reference)
-add_custom_command(
-  OUTPUT ${BURROW_PIPE_STUDENT_REFERENCE}/policy.yaml
-  COMMAND ${BURROW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pipe_student.py reference ${BURROW_PIPE_STUDENT_REFERENCE}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipe_student.py
-  COMMENT "Exporting the reference depth student to ${BURROW_PIPE_STUDENT_REFERENCE}")
-add_custom_target(pipe_student_reference ALL DEPENDS ${BURROW_PIPE_STUDENT_REFERENCE}/policy.yaml)
+# The untrained reference depth student (tools/pipe_student.py, PyTorch): generated at build time
+# into build/policies/ for the depth tests and the depth benchmark; not needed on the robot.
+if(BURROW_BUILD_TESTS)
+  set(BURROW_PIPE_STUDENT_REFERENCE ${PROJECT_BINARY_DIR}/policies/go2_pipe_student_reference)
+  add_custom_command(
+    OUTPUT ${BURROW_PIPE_STUDENT_REFERENCE}/policy.yaml
+    COMMAND ${BURROW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pipe_student.py reference ${BURROW_PIPE_STUDENT_REFERENCE}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipe_student.py
+    COMMENT "Exporting the reference depth student to ${BURROW_PIPE_STUDENT_REFERENCE}")
+  add_custom_target(pipe_student_reference ALL DEPENDS ${BURROW_PIPE_STUDENT_REFERENCE}/policy.yaml)
+endif()
