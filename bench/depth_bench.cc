@@ -31,11 +31,13 @@ std::vector<std::uint16_t> Frame(int width, int height) {
   return counts;
 }
 
-// Args: interpolation, invalid fill, camera width (424: cropped as the pipe student; 848: no crop).
+// Args: index into kInterpolations, into kInvalidFills, camera width (424: cropped as the pipe student; 848: no crop).
 void BM_DepthPreprocess(benchmark::State& state) {
   policy::DepthSpec spec;
-  spec.interpolation = static_cast<policy::DepthInterpolation>(state.range(0));
-  spec.invalid_fill = static_cast<policy::InvalidFill>(state.range(1));
+  const auto& [interpolation_name, interpolation] = policy::kInterpolations[state.range(0)];
+  const auto& [fill_name, fill] = policy::kInvalidFills[state.range(1)];
+  spec.interpolation = interpolation;
+  spec.invalid_fill = fill;
   spec.camera_width = static_cast<int>(state.range(2));
   spec.camera_height = spec.camera_width * 240 / 424;
   if (spec.camera_width == 424) {
@@ -49,9 +51,7 @@ void BM_DepthPreprocess(benchmark::State& state) {
     pre.Process(frame.data(), spec.camera_width, spec.camera_height, 0.001, out.data());
     benchmark::DoNotOptimize(out.data());
   }
-  static const char* const kInterpolations[] = {"nearest", "linear", "area"};
-  static const char* const kFills[] = {"far_clip", "near_clip", "farthest_neighbour"};
-  state.SetLabel(std::string(kInterpolations[state.range(0)]) + " " + kFills[state.range(1)]);
+  state.SetLabel(std::string(interpolation_name) + " " + fill_name);
 }
 BENCHMARK(BM_DepthPreprocess)
     ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {424}})

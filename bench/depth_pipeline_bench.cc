@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
   Line("write -> ready", write_to_ready);
   Line("compute", compute);
   std::printf("  frames %llu, processed %llu, not due %llu, source repeats %llu, invalid %llu\n",
-              static_cast<unsigned long long>(c.frames.load()),
+              static_cast<unsigned long long>(source.stats().frames),
               static_cast<unsigned long long>(c.processed.load()),
               static_cast<unsigned long long>(c.not_due.load()),
               static_cast<unsigned long long>(source.stats().repeated),

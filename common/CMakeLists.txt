@@ -3,6 +3,7 @@
 # and real-time primitives (SeqLock).
 add_library(burrow_common
   domain_lease.cc
+  numbered_nodes.cc
   robot_model.cc
   yaml_reader.cc
 )

@@ -11,7 +11,6 @@
 #include "common/monotonic_clock.h"
 
 namespace burrow::controller {
-namespace {}  // namespace
 
 ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot,
                          policy::PolicyRuntime* policy, DdsRobot* robot_io, OperatorInput* operator_input,
@@ -70,22 +69,18 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
     } else {
       ++summary->state_waits_timed_out;  // no state: run on the clock; staleness is judged in the cycle
     }
-    *last_sequence = robot_io_->state_sequence();
     return true;
   }
-  // Lockstep: the next LowState is the clock. Poll with short sleeps; give up after 1 s of wall
-  // time so a dead simulator shows up as stale state (and Damping), not a hang.
+  // Lockstep: the next LowState is the clock. Give up after 1 s of wall time so a dead simulator
+  // shows up as stale state (and Damping), not a hang; wait in slices to see `stop`.
   const std::int64_t give_up = common::MonotonicNs() + 1000000000LL;
-  common::RobotState state;
-  std::int64_t receive_ns = 0;
-  std::uint64_t sequence = 0;
   while (!stop.load(std::memory_order_relaxed)) {
-    if (robot_io_->ReadState(&state, &receive_ns, &sequence) && sequence != *last_sequence) {
-      *last_sequence = sequence;
+    const std::int64_t now = common::MonotonicNs();
+    if (now > give_up) return false;
+    if (robot_io_->WaitForState(*last_sequence, std::min(give_up, now + 10000000))) {
+      *last_sequence = robot_io_->state_sequence();
       return true;
     }
-    if (common::MonotonicNs() > give_up) return false;
-    common::SleepUntilMonotonicNs(common::MonotonicNs() + 50000);
   }
   return false;
 }
@@ -104,6 +99,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
   std::int64_t deadline_ns = start_ns;
   std::int64_t previous_start_ns = start_ns;
   double stop_since_s = -1.0;
+  std::uint64_t depth_version = 0;  // of the snapshot in policy_->depth_input()
 
   for (std::uint32_t index = 0;; ++index) {
     const bool got_cycle = WaitForCycle(&deadline_ns, &last_sequence, stop, &summary);
@@ -136,7 +132,8 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
     in.state = have_state ? &state : nullptr;
     if (depth_) {
       if (options_.lockstep) depth_->PollInline();
-      depth_->ReadLatest(policy_->depth_input());
+      // The 4 KB copy only when the depth thread published something new (10 Hz against 50).
+      if (depth_->published() != depth_version) depth_version = depth_->ReadLatest(policy_->depth_input());
       const policy::DepthSnapshot& snapshot = *policy_->depth_input();
       const double now_clock_s = options_.lockstep ? in.now_s : static_cast<double>(cycle_start_ns) * 1e-9;
       in.depth_age_s = snapshot.frame_sequence == 0
@@ -176,7 +173,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
       status.safety_flags = record.cycle.safety_flags;
       if (record.cycle.safety_flags & ~static_cast<std::uint32_t>(kJoystickLost)) ++status.interventions;
       status.state_age_s = in.state_age_s;
-      status.depth_age_s = depth_ ? in.depth_age_s : std::numeric_limits<double>::infinity();
+      status.depth_age_s = in.depth_age_s;  // infinite without a depth worker
       status.velocity = record.cycle.velocity;
       status.compute_us_max = summary.compute.max_us();
       status.overruns = summary.overruns;

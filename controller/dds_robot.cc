@@ -2,8 +2,6 @@
 
 #include <cerrno>
 
-#include <pthread.h>
-#include <sched.h>
 #include <time.h>
 
 #include "common/monotonic_clock.h"
@@ -15,7 +13,7 @@ namespace burrow::controller {
 namespace dds = drivers::dds;
 
 DdsRobot::DdsRobot(const DdsConfig& config, const Options& options)
-    : participant_(dds::ParticipantConfig{static_cast<std::uint32_t>(config.domain), config.interface}),
+    : participant_(config.participant()),
       state_reader_(participant_, dds::kTopicLowState),
       writer_(participant_),
       options_(options) {
@@ -50,11 +48,8 @@ void DdsRobot::Stop() {
 }
 
 void DdsRobot::PublisherMain() {
-  if (options_.publisher_fifo_priority > 0) {
-    sched_param param{};
-    param.sched_priority = options_.publisher_fifo_priority;
-    pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  }
+  // Without the rights this fails like the loop's own setting, which ApplyRealtimeSettings reports.
+  SetThreadFifoPriority(options_.publisher_fifo_priority);
   dds::LowCmdBuilder builder;
   Pending pending;
   bool have_command = false;

@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "drivers/dds/participant.h"
+
 namespace burrow::controller {
 
 enum class CameraSource { kNone, kV4l2, kRealsense, kDds, kReplay };
@@ -15,6 +17,11 @@ struct DdsConfig {
   int domain = 0;                  // DDS domain id, 0..232
   std::string interface = "lo";    // network interface name (eth0 on the robot, lo in simulation)
   bool release_sport_mode = true;  // release Unitree sport mode through motion_switcher before writing
+
+  // The participant settings every DDS endpoint of the controller joins with.
+  drivers::dds::ParticipantConfig participant() const {
+    return {static_cast<std::uint32_t>(domain), interface};
+  }
 };
 
 struct CameraConfig {

@@ -33,7 +33,7 @@ OpenedDepthSource OpenDepthSource(const DeployConfig& config, bool lockstep) {
     }
     case CameraSource::kDds: {
       camera::DdsDepthOptions options;
-      options.participant = {static_cast<std::uint32_t>(config.dds.domain), config.dds.interface};
+      options.participant = config.dds.participant();
       options.width = c.width;
       options.height = c.height;
       opened.source = std::make_unique<camera::DdsDepthSource>(options);
@@ -104,19 +104,9 @@ void DepthWorker::WaitFirstFrame(double timeout_s) {
 
 void DepthWorker::Run() {
   while (!stop_.load(std::memory_order_relaxed)) {
-    switch (source_->WaitFrame(kWaitTimeoutNs, &frame_)) {
-      case camera::FrameStatus::kFrame:
-        Handle();
-        break;
-      case camera::FrameStatus::kTimeout:
-        counters_.timeouts.fetch_add(1, std::memory_order_relaxed);
-        break;
-      case camera::FrameStatus::kDisconnected:
-        counters_.disconnects.fetch_add(1, std::memory_order_relaxed);
-        break;
-      case camera::FrameStatus::kEnded:
-        return;
-    }
+    const camera::FrameStatus status = source_->WaitFrame(kWaitTimeoutNs, &frame_);
+    if (status == camera::FrameStatus::kFrame) Handle();
+    if (status == camera::FrameStatus::kEnded) return;
   }
 }
 
@@ -125,7 +115,6 @@ void DepthWorker::PollInline() noexcept {
 }
 
 void DepthWorker::Handle() noexcept {
-  counters_.frames.fetch_add(1, std::memory_order_relaxed);
   if (recorder_) recorder_->Record(frame_);
 
   const std::int64_t time_ns =

@@ -33,6 +33,12 @@
 
 namespace burrow::controller {
 
+// How long the controller waits for the first camera frame at start-up: a real camera gets a few
+// seconds to start streaming; in lockstep burrow-sim publishes a tick's frame before its LowState,
+// so the first one is already there.
+inline constexpr double kFirstFrameTimeoutS = 5.0;
+inline constexpr double kLockstepFirstFrameTimeoutS = 2.0;
+
 enum class DepthClock {
   kCaptureTime,  // the frame's capture_time_ns is in the loop clock (V4L2 monotonic, lockstep sim time)
   kReceiveTime,  // it is not (a real-time burrow-sim, a replay): use the receive time
@@ -86,6 +92,8 @@ class DepthWorker {
   // Copies the newest snapshot into *out; leaves it untouched (and returns 0) if there is none.
   // Loop thread; real-time safe.
   std::uint64_t ReadLatest(policy::DepthSnapshot* out) const { return channel_.Read(out); }
+  // How many snapshots have been published (ReadLatest's value for the newest). Real-time safe.
+  std::uint64_t published() const { return channel_.version(); }
 
   const DepthWorkerCounters& counters() const { return counters_; }
   // The recording, or nullptr.

@@ -1,10 +1,10 @@
 // burrow-controller: the onboard real-time controller of the Go2 (and of burrow-sim).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -18,6 +18,7 @@
 #include <time.h>
 #endif
 
+#include "common/monotonic_clock.h"
 #include "common/robot_model.h"
 #include "common/yaml_reader.h"
 #include "controller/control_loop.h"
@@ -167,12 +168,10 @@ int main(int argc, char** argv) {
     }
 
     // The robot (or simulator) must be there before anything is commanded.
-    burrow::common::RobotState state;
-    std::int64_t receive_ns = 0;
-    std::uint64_t sequence = 0;
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_state_s);
-    while (!robot_io.ReadState(&state, &receive_ns, &sequence)) {
-      if (std::chrono::steady_clock::now() > give_up || g_stop.load()) {
+    const std::int64_t give_up = burrow::common::MonotonicNs() + static_cast<std::int64_t>(wait_state_s * 1e9);
+    while (robot_io.state_sequence() == 0) {
+      const std::int64_t now = burrow::common::MonotonicNs();
+      if (now > give_up || g_stop.load()) {
         Print(
             JournalLevel::kError,
             "burrow-controller: no LowState on rt/lowstate (domain %d, interface %s) within %.1f s: is the "
@@ -180,7 +179,7 @@ int main(int argc, char** argv) {
             config.dds.domain, config.dds.interface.c_str(), wait_state_s);
         return 1;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      robot_io.WaitForState(0, std::min(give_up, now + 10000000));  // 10 ms slices to see g_stop
     }
     if (robot_io.other_writers() > 0) {
       Print(
@@ -189,9 +188,7 @@ int main(int argc, char** argv) {
           "stops (sport mode or a second controller?)\n");
     }
 
-    // burrow-sim publishes a tick's depth frame before its LowState, so in lockstep the first frame
-    // is already there; a real camera gets a few seconds to start streaming.
-    if (depth) depth->WaitFirstFrame(lockstep ? 2.0 : 5.0);
+    if (depth) depth->WaitFirstFrame(lockstep ? controller::kLockstepFirstFrameTimeoutS : controller::kFirstFrameTimeoutS);
 
     controller::ControlSocket socket(socket_path);
     controller::RunLog log(config.logging, controller::RunLogHeaderJson(config.file, policy.bundle().name,
@@ -227,8 +224,8 @@ int main(int argc, char** argv) {
     const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0 && watchdog_us > 0;
     const auto check_every =
         std::chrono::microseconds(watchdog ? std::min<std::uint64_t>(watchdog_us / 4, 100000) : 100000);
-    // A live status line on an interactive terminal (not under systemd/journald).
-    const bool live_status = isatty(STDERR_FILENO) && std::getenv("JOURNAL_STREAM") == nullptr;
+    // A live status line on an interactive terminal (journald's stream is a socket, never a TTY).
+    const bool live_status = isatty(STDERR_FILENO);
     auto next_status = std::chrono::steady_clock::now();
     std::uint64_t last_cycles = 0;
     while (!loop_done.load()) {
@@ -248,13 +245,14 @@ int main(int argc, char** argv) {
     if (depth) {
       depth->Stop();
       const controller::DepthWorkerCounters& c = depth->counters();
+      const burrow::drivers::camera::SourceStats source = camera.source->stats();
       Print(JournalLevel::kInfo,
             "burrow-controller: depth: %llu frames, %llu processed, %llu all-invalid, %llu failed, %llu "
             "disconnects, slowest %.2f ms\n",
-            static_cast<unsigned long long>(c.frames.load()), static_cast<unsigned long long>(c.processed.load()),
+            static_cast<unsigned long long>(source.frames), static_cast<unsigned long long>(c.processed.load()),
             static_cast<unsigned long long>(c.all_invalid.load()),
             static_cast<unsigned long long>(c.stage_errors.load()),
-            static_cast<unsigned long long>(c.disconnects.load()), c.max_compute_ns.load() * 1e-6);
+            static_cast<unsigned long long>(source.disconnects), c.max_compute_ns.load() * 1e-6);
       if (const burrow::drivers::camera::DepthRecorder* recorder = depth->recorder()) {
         const std::string dir = recorder->directory();
         const unsigned long long dropped = recorder->dropped();

@@ -105,9 +105,8 @@ void CheckRobotLink(const DeployConfig& config, const PreflightOptions& options,
   const std::string where =
       "domain " + std::to_string(config.dds.domain) + ", interface " + config.dds.interface;
   try {
-    dds::CheckNetworkInterface(config.dds.interface);
-    *participant_out = std::make_unique<dds::Participant>(
-        dds::ParticipantConfig{static_cast<std::uint32_t>(config.dds.domain), config.dds.interface});
+    // Checks the interface first and names the available ones if it is wrong.
+    *participant_out = std::make_unique<dds::Participant>(config.dds.participant());
   } catch (const dds::DdsError& e) {
     results->push_back({"network interface", CheckStatus::kFail, e.what()});
     results->push_back({"robot state", CheckStatus::kWarn, "not checked: no usable network interface"});

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "controller/depth_worker.h"
+
 namespace burrow::controller {
 
 enum class CheckStatus { kPass, kFail, kWarn };
@@ -31,7 +33,7 @@ struct PreflightOptions {
   double state_timeout_s = 2.0;       // wait for the first LowState, s
   double listen_s = 0.5;              // then listen this long (rate, other rt/lowcmd writers), s
   double sport_mode_timeout_s = 2.0;  // motion_switcher CheckMode answer, s
-  double camera_timeout_s = 5.0;      // first camera frame (the controller's own start-up wait), s
+  double camera_timeout_s = kFirstFrameTimeoutS;  // first camera frame (the controller's own wait), s
   double joystick_timeout_s = 1.0;    // evdev: gamepad found and opened; go2_remote: a writer, s
 };
 

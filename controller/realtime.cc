@@ -26,17 +26,19 @@ std::vector<std::string> ApplyRealtimeSettings(const RealtimeConfig& config) {
                          std::strerror(error) + ")");
     }
   }
-  if (config.sched_fifo_priority > 0) {
-    sched_param param{};
-    param.sched_priority = config.sched_fifo_priority;
-    const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-    if (error != 0) {
-      warnings.push_back("cannot set SCHED_FIFO priority " + std::to_string(config.sched_fifo_priority) +
-                         " (" + std::strerror(error) +
-                         "): running with normal scheduling; raise LimitRTPRIO");
-    }
-  }
+  const std::string fifo = SetThreadFifoPriority(config.sched_fifo_priority);
+  if (!fifo.empty()) warnings.push_back(fifo);
   return warnings;
+}
+
+std::string SetThreadFifoPriority(int priority) {
+  if (priority <= 0) return "";
+  sched_param param{};
+  param.sched_priority = priority;
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (error == 0) return "";
+  return "cannot set SCHED_FIFO priority " + std::to_string(priority) + " (" + std::strerror(error) +
+         "): running with normal scheduling; raise LimitRTPRIO";
 }
 
 void TimingHistogram::Add(double us) {

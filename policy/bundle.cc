@@ -209,15 +209,6 @@ StageSpec ParseStage(const YamlReader& r) {
   return stage;
 }
 
-constexpr std::pair<const char*, DepthInterpolation> kInterpolations[] = {
-    {"nearest", DepthInterpolation::kNearest},
-    {"linear", DepthInterpolation::kLinear},
-    {"area", DepthInterpolation::kArea}};
-constexpr std::pair<const char*, InvalidFill> kInvalidFills[] = {
-    {"far_clip", InvalidFill::kFarClip},
-    {"near_clip", InvalidFill::kNearClip},
-    {"farthest_neighbour", InvalidFill::kFarthestNeighbour}};
-
 // The `depth:` block: the camera model, region of interest and value mapping (docs/depth.md).
 DepthSpec ParseDepth(const YamlReader& r) {
   DepthSpec d;

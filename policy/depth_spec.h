@@ -3,6 +3,8 @@
 // (docs/policy-bundles.md, docs/depth.md). The same spec drives the controller's preprocessing of
 // real D435 frames and of burrow-sim's simulated ones, so both reach the network identically.
 
+#include <utility>
+
 namespace burrow::policy {
 
 // How the cropped image is resampled to the policy's size (docs/depth.md gives the formulas).
@@ -19,12 +21,22 @@ enum class InvalidFill {
   kFarthestNeighbour,  // the farthest valid of the 4-neighbours in the input frame, else far_m
 };
 
+// Every value with its policy.yaml name (`interpolation:`, `invalid_fill:`).
+inline constexpr std::pair<const char*, DepthInterpolation> kInterpolations[] = {
+    {"nearest", DepthInterpolation::kNearest},
+    {"linear", DepthInterpolation::kLinear},
+    {"area", DepthInterpolation::kArea}};
+inline constexpr std::pair<const char*, InvalidFill> kInvalidFills[] = {
+    {"far_clip", InvalidFill::kFarClip},
+    {"near_clip", InvalidFill::kNearClip},
+    {"farthest_neighbour", InvalidFill::kFarthestNeighbour}};
+
 struct DepthSpec {
   // The camera the policy was trained with; frames of another size are refused at start, and
   // intrinsics that differ by more than the tolerance are refused with the reason.
-  int camera_width = 0;                  // px
-  int camera_height = 0;                 // px
-  double horizontal_fov_deg = 0.0;       // 0: not checked
+  int camera_width = 0;             // px
+  int camera_height = 0;            // px
+  double horizontal_fov_deg = 0.0;  // 0: not checked
   double fov_tolerance_deg = 3.0;
 
   // Region of interest: pixels removed from each edge of the camera image.

@@ -73,29 +73,25 @@ struct PolicyRuntime::Impl {
 
   // The buffer of `stage`'s graph output `output` (a loop stage's buffer, or the depth snapshot's
   // slot of a depth stage); throws naming `where` if there is none or `expected_size` (>= 0) differs.
+  // LoadPolicyBundle has already checked that `stage` exists.
   std::pair<const float*, int> FindOutput(const PolicyBundle& b, const std::string& stage,
                                           const std::string& output, int expected_size,
                                           const std::string& where) const {
     const float* data = nullptr;
     int size = 0;
-    bool found_stage = false;
     for (const Stage& s : stages) {
       if (s.graph.spec().name != stage) continue;
-      found_stage = true;
       if (const std::vector<float>* buffer = s.graph.FindOutput(output)) {
         data = buffer->data();
         size = static_cast<int>(buffer->size());
       }
     }
     if (depth_stage) {
-      for (const StageSpec& spec : b.stages)
-        found_stage = found_stage || (spec.on_depth_thread && spec.name == stage);
       if (const DepthOutputSlot* slot = depth_stage->FindSlot(stage, output)) {
         data = depth_input.values.data() + slot->offset;
         size = slot->size;
       }
     }
-    if (!found_stage) throw ConfigError(b.file + ": " + where + ": no stage named '" + stage + "'");
     if (!data)
       throw ConfigError(b.file + ": " + where + ": stage '" + stage + "' has no output '" + output + "'");
     if (expected_size >= 0 && size != expected_size) {

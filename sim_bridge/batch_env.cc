@@ -77,18 +77,6 @@ const BatchOptions& Checked(const Scenario& scenario, const BatchOptions& o) {
   return o;
 }
 
-// Physics steps per control period; throws unless the period is a whole number of them.
-int PhysicsStepsPerControl(double control_hz, double timestep) {
-  const double steps = 1.0 / (control_hz * timestep);
-  const long rounded = std::lround(steps);
-  if (rounded < 1 || std::fabs(steps - static_cast<double>(rounded)) > 1e-6) {
-    throw std::invalid_argument("BatchEnv: control_hz " + std::to_string(control_hz) +
-                                " Hz is not a whole number of physics steps of " + std::to_string(timestep) +
-                                " s (the scenario's physics.timestep)");
-  }
-  return static_cast<int>(rounded);
-}
-
 template <typename T>
 ElementType TypeOf();
 template <>
@@ -152,6 +140,7 @@ struct BatchEnv::World {
   std::unique_ptr<SimRobot> robot;
   std::uint64_t episodes = 0;  // resets so far, for the default seeds
   bool was_up = false;
+  MotorCommand command;        // this control step's, written by Step() before the workers run
   JointVector previous_tau{};  // torque of the last physics step of the previous control step
   JointVector previous_dq{};   // rad/s, at the end of the previous control step
   // Scratch of the state conversion, per world so that threads never share it.
@@ -198,7 +187,7 @@ const std::vector<std::pair<const char*, const char*>>& BatchEnv::ArrayCatalogue
 
 BatchEnv::BatchEnv(const Scenario& scenario, const BatchOptions& options)
     : scenario_(scenario), options_(Checked(scenario, options)), pool_(options_.threads) {
-  physics_steps_ = PhysicsStepsPerControl(options.control_hz, scenario.timestep);
+  physics_steps_ = PhysicsStepsPer(scenario, options.control_hz, "BatchEnv: control_hz");
   control_period_ = physics_steps_ * scenario.timestep;
   max_episode_steps_ = static_cast<int>(std::lround(options.episode_length_s * options.control_hz));
   scan_points_ = static_cast<int>(options.scan_x.size() * options.scan_y.size());
@@ -395,21 +384,27 @@ void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius
 
 StepError BatchEnv::Step(const float* q_des) {
   const int n = options_.num_worlds;
-  const MotorOptions& bounds = scenario_.robot.motors;
   for (int i = 0; i < n; ++i) {
+    World& w = worlds_[i];
+    // What a LowCmd from PolicyRuntime carries: float32 fields, every motor in servo mode.
     for (int j = 0; j < kNumJoints; ++j) {
       const int k = i * kNumJoints + j;
-      if (!std::isfinite(q_des[k])) return {StepError::Kind::kTarget, i, j};
-      if (!(kp_[k] >= 0.0f && kp_[k] <= bounds.max_kp && kd_[k] >= 0.0f && kd_[k] <= bounds.max_kd)) {
-        return {StepError::Kind::kGain, i, j};
-      }
+      w.command.mode[j] = 1;
+      w.command.target.q[j] = q_des[k];
+      w.command.target.kp[j] = kp_[k];
+      w.command.target.kd[j] = kd_[k];
+    }
+    // SetCommand's own check; dq_des and tau_ff are 0, so a rejected motor has a non-finite
+    // target or a gain out of bounds.
+    const int motor = w.robot->RejectedMotor(w.command);
+    if (motor >= 0) {
+      const bool target = !std::isfinite(w.command.target.q[motor]);
+      return {target ? StepError::Kind::kTarget : StepError::Kind::kGain, i, motor};
     }
     if (!std::isfinite(target_speed_[i]) || !std::isfinite(heading_[i]))
       return {StepError::Kind::kCommand, i, -1};
   }
-  q_des_ = q_des;
   pool_.Run(&BatchEnv::StepTask, this, n);
-  q_des_ = nullptr;
   return {};
 }
 
@@ -418,16 +413,7 @@ void BatchEnv::StepTask(void* env, int world) { static_cast<BatchEnv*>(env)->Ste
 void BatchEnv::StepWorld(int index) {
   World& w = worlds_[index];
   SimRobot& robot = *w.robot;
-  // What a LowCmd from PolicyRuntime carries: float32 fields, every motor in servo mode.
-  MotorCommand command;
-  for (int j = 0; j < kNumJoints; ++j) {
-    const int k = index * kNumJoints + j;
-    command.mode[j] = 1;
-    command.target.q[j] = q_des_[k];
-    command.target.kp[j] = kp_[k];
-    command.target.kd[j] = kd_[k];
-  }
-  robot.SetCommand(command);  // accepted: Step() checked the same bounds
+  robot.SetCommand(w.command);  // accepted: Step() checked it
   w.previous_tau = robot.applied_torque();
   robot.Step(physics_steps_);
   ++episode_step_[index];
@@ -530,10 +516,11 @@ void BatchEnv::Publish(int index, bool stepped) {
   command_[3 * index + 2] = static_cast<float>(yaw_rate_command);
   progress_[index] = static_cast<float>(truth.progress_x);
 
+  // Contacts feed the privileged foot forces and the collision reward.
   int pressing_bodies = 0;
+  if (options_.privileged || stepped) MeasureContacts(index, &pressing_bodies);
   if (options_.privileged) {
     MeasureScans(index);
-    MeasureContacts(index, &pressing_bodies);
     // World velocity into the base frame: v_base = R^T v_world (xmat rows are world axes' components).
     const mjtNum* r = robot.data()->xmat + 9 * robot.base_body();
     const auto& v = truth.base_linear_velocity;
@@ -556,7 +543,6 @@ void BatchEnv::Publish(int index, bool stepped) {
       const double ddq = (dq - w.previous_dq[j]) / control_period_;
       acceleration += ddq * ddq;
     }
-    if (!options_.privileged) MeasureContacts(index, &pressing_bodies);
     rewards[static_cast<int>(RewardTerm::kLinearVelocity)] =
         static_cast<float>(std::min(along_heading, speed) / (speed + kTrackingOffset));
     rewards[static_cast<int>(RewardTerm::kYawRate)] =

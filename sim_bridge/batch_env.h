@@ -76,9 +76,9 @@ struct BatchOptions {
   std::vector<double> scan_y{-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5};
   double scan_range = 1.0;  // m; heights are clipped to +-scan_range, no surface reads the bound
   // Fell: the base lower than this above the ground beneath it, or tilted further, after having
-  // been up (burrow-sim's definition, dds_bridge.h).
-  double fall_height = 0.15;  // m
-  double fall_tilt = 1.0;     // rad
+  // been up (burrow-sim's definition and thresholds, sim_robot.h).
+  double fall_height = kFallHeight;  // m
+  double fall_tilt = kFallTilt;      // rad
   // Yaw-rate command from the heading (Extreme Parkour's heading command, policy conventions notes
   // §3.2): wz = clip(gain * wrap(heading - yaw), -limit, limit); reward exp(-(wz - gyro_z)² / sigma).
   double yaw_rate_gain = 0.8;
@@ -196,7 +196,6 @@ class BatchEnv {
   std::vector<float> kp_, kd_;       // N x 12, N·m/rad and N·m·s/rad, SDK order
   std::vector<float> target_speed_;  // N, m/s
   std::vector<float> heading_;       // N, rad (world yaw)
-  const float* q_des_ = nullptr;     // N x 12, set for the duration of Step()
   // State as the controller sees it (LowState float32 values).
   std::vector<float> quaternion_, gyroscope_, accelerometer_, rpy_;  // N x 4, 3, 3, 3
   std::vector<float> q_, dq_, ddq_, tau_est_;                        // N x 12

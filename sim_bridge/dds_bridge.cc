@@ -1,6 +1,5 @@
 #include "sim_bridge/dds_bridge.h"
 
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -30,40 +29,6 @@ constexpr std::int64_t kPollNs = 50000;
 constexpr int kFinalRepeats = 4;
 // Real time: this far behind the wall clock, the sim stops catching up and re-bases its clock.
 constexpr std::int64_t kMaxLagNs = 100000000;
-
-// Physics steps per period of `rate_hz`; throws unless the period is a whole number of steps.
-int StepsPer(double rate_hz, double timestep, const char* what) {
-  const double steps = 1.0 / (rate_hz * timestep);
-  const long rounded = std::lround(steps);
-  if (rate_hz <= 0.0 || rounded < 1 || std::fabs(steps - static_cast<double>(rounded)) > 1e-6) {
-    std::ostringstream message;
-    message << what << " " << rate_hz << " Hz is not a whole number of physics steps of " << timestep
-            << " s (the scenario's physics.timestep)";
-    throw std::invalid_argument(message.str());
-  }
-  return static_cast<int>(rounded);
-}
-
-// Where the base is, as the evaluation judges it.
-struct BasePlacement {
-  double height = 0.0;    // m above the ground (or the pipe's inner bottom) beneath it
-  double tilt = 0.0;      // rad between the base's z axis and world up
-  double progress = 0.0;  // m along +x from the pipe entrance (flat: from the spawn)
-};
-
-BasePlacement PlacementOf(const SimRobot& robot, const GroundTruth& truth) {
-  const auto& p = truth.base_position;
-  const auto& q = truth.base_quaternion;
-  const SceneMjcf& scene = robot.scene();
-  const PipeLayout& pipe = scene.pipe;
-  const bool over_pipe = scene.has_pipe && p[0] >= pipe.x_start && p[0] <= pipe.x_end;
-  BasePlacement placement;
-  placement.height = p[2] - (over_pipe ? pipe.axis_z - pipe.radius : 0.0);
-  // The world z component of the base's z axis is 1 - 2 (x² + y²).
-  placement.tilt = std::acos(std::max(-1.0, std::min(1.0, 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]))));
-  placement.progress = p[0] - (scene.has_pipe ? pipe.x_start : robot.scenario().robot.spawn_x);
-  return placement;
-}
 
 std::string JsonString(const std::string& text) {
   std::string out = "\"";
@@ -102,8 +67,8 @@ std::string FormatSummaryJson(const RunSummary& s) {
 DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, const BridgeOptions& options)
     : robot_(robot),
       options_(options),
-      steps_per_period_(StepsPer(options.control_hz, robot->scenario().timestep, "--control-hz")),
-      steps_per_state_(StepsPer(options.state_hz, robot->scenario().timestep, "--state-hz")),
+      steps_per_period_(PhysicsStepsPer(robot->scenario(), options.control_hz, "--control-hz")),
+      steps_per_state_(PhysicsStepsPer(robot->scenario(), options.state_hz, "--state-hz")),
       remote_(robot->scenario().remote),
       participant_(dds_config),
       state_writer_(participant_, dds::kTopicLowState, kRobotStreamWriterQos),
@@ -167,8 +132,7 @@ void DdsBridge::RepublishAll(RunSummary* summary) {
 
 void DdsBridge::PublishPeriodic() {
   const GroundTruth truth = robot_->ReadTruth();
-  const BasePlacement placement = PlacementOf(*robot_, truth);
-  if (placement.height >= kFallHeight && placement.tilt < kFallTilt) {
+  if (truth.height_above_ground >= kFallHeight && truth.tilt < kFallTilt) {
     was_up_ = true;
   } else if (was_up_) {
     fell_ = true;
@@ -185,9 +149,9 @@ void DdsBridge::PublishPeriodic() {
     msg.angular_velocity[k] = truth.base_angular_velocity[k];
   }
   for (int k = 0; k < 4; ++k) msg.quaternion[k] = truth.base_quaternion[k];
-  msg.progress_x = placement.progress;
-  msg.height_above_ground = placement.height;
-  msg.tilt = placement.tilt;
+  msg.progress_x = truth.progress_x;
+  msg.height_above_ground = truth.height_above_ground;
+  msg.tilt = truth.tilt;
   msg.body_contacts = static_cast<std::uint32_t>(truth.body_contacts);
   msg.collision_periods = static_cast<std::uint32_t>(collision_periods_);
   msg.fell = fell_;
@@ -203,10 +167,6 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
   frame_is_current_ = false;
   if (!depth_writer_ || !robot_->depth_due()) return;
   const double time = robot_->data()->time;
-  const double fail_after = robot_->scenario().camera.fail_after_s;
-  // The camera "died" (scenario fault injection); half a step early so a frame due at the instant
-  // itself is not sent.
-  if (fail_after > 0.0 && time + 0.5 * robot_->model()->opt.timestep >= fail_after) return;
   const DepthCamera& camera = robot_->RenderDepth();
   const DepthIntrinsics& k = camera.intrinsics();
   DepthImageMsg& msg = depth_msg_;
@@ -337,10 +297,10 @@ void DdsBridge::Finish(RunSummary* summary) const {
   summary->lowcmd_rejected = counters.crc_failures + counters.invalid + robot_->commands_rejected();
   summary->collision_periods = collision_periods_;
   summary->fell = fell_;
-  const BasePlacement placement = PlacementOf(*robot_, robot_->ReadTruth());
-  summary->base_height_m = placement.height;
-  summary->tilt_rad = placement.tilt;
-  summary->progress_x_m = placement.progress;
+  const GroundTruth truth = robot_->ReadTruth();
+  summary->base_height_m = truth.height_above_ground;
+  summary->tilt_rad = truth.tilt;
+  summary->progress_x_m = truth.progress_x;
   if (summary->failure.empty() && robot_->failed()) summary->failure = robot_->failure();
 }
 

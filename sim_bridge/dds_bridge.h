@@ -48,10 +48,6 @@ struct BridgeOptions {
   std::string record_path;           // non-empty: MP4 of the colourised depth view (DepthRecorder)
 };
 
-// Robot "fell" thresholds: base lower than this above the ground beneath it, or tilted further.
-inline constexpr double kFallHeight = 0.15;  // m; the Go2 stands at ~0.32 m and lies at ~0.06 m
-inline constexpr double kFallTilt = 1.0;     // rad (57 deg) between the base z axis and world up
-
 // What the run did; printed as one JSON line by FormatSummaryJson.
 struct RunSummary {
   double sim_time_s = 0.0;

@@ -19,18 +19,16 @@
 
 #include <mujoco/mujoco.h>
 
+#include "drivers/camera/depth_frame.h"
 #include "sim_bridge/internal/seeded_random.h"
 #include "sim_bridge/ray_caster.h"
 #include "sim_bridge/scenario.h"
 
 namespace burrow::sim {
 
-// Pinhole intrinsics in pixels (principal point at the image centre).
-struct DepthIntrinsics {
-  int width = 0;
-  int height = 0;
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
-};
+// Pinhole intrinsics in pixels (principal point at the image centre): the drivers' camera model, so
+// real and simulated frames share one type.
+using DepthIntrinsics = drivers::camera::CameraIntrinsics;
 
 class DepthCamera {
  public:

@@ -1,6 +1,9 @@
 #include "sim_bridge/scenario.h"
 
+#include <cmath>
 #include <cstdint>
+#include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "common/yaml_reader.h"
@@ -204,6 +207,18 @@ Scenario Scenario::FromFile(const std::string& path) { return Read(YamlReader::F
 
 Scenario Scenario::FromString(const std::string& text, const std::string& name) {
   return Read(YamlReader::FromString(text, name));
+}
+
+int PhysicsStepsPer(const Scenario& scenario, double rate_hz, const char* what) {
+  const double steps = 1.0 / (rate_hz * scenario.timestep);
+  const long rounded = std::lround(steps);
+  if (rate_hz <= 0.0 || rounded < 1 || std::fabs(steps - static_cast<double>(rounded)) > 1e-6) {
+    std::ostringstream message;
+    message << what << " " << rate_hz << " Hz is not a whole number of physics steps of " << scenario.timestep
+            << " s (the scenario's physics.timestep)";
+    throw std::invalid_argument(message.str());
+  }
+  return static_cast<int>(rounded);
 }
 
 }  // namespace burrow::sim

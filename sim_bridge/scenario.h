@@ -93,8 +93,9 @@ struct CameraOptions {
   double min_range = 0.11;    // m; nearer pixels read 0, as on the camera
   double max_range = 10.0;    // m; farther pixels (and misses) read 0
   double noise_per_m2 = 0.0;  // depth noise stddev = noise_per_m2 * z², m (stereo error ~ z²)
-  // Fault injection: > 0: burrow-sim publishes no depth frame from this simulated time on, as if
-  // the camera died (the controller must slow to a stop and stand). 0: never.
+  // Fault injection: > 0: no depth frame is due (SimRobot::depth_due) from this simulated time on,
+  // so burrow-sim publishes and the batch env renders none, as if the camera died (the controller
+  // must slow to a stop and stand). 0: never.
   double fail_after_s = 0.0;
 };
 
@@ -133,5 +134,10 @@ struct Scenario {
   // The same from text; `name` stands in for the file path in messages and for resolving paths.
   static Scenario FromString(const std::string& text, const std::string& name);
 };
+
+// Physics steps of scenario.timestep per period of `rate_hz`. Throws std::invalid_argument, naming
+// `what` (the option that set the rate), unless the rate is positive and its period a whole number
+// of steps. Load time only.
+int PhysicsStepsPer(const Scenario& scenario, double rate_hz, const char* what);
 
 }  // namespace burrow::sim

@@ -270,7 +270,7 @@ void SimRobot::MoveObstacles() {
   }
 }
 
-bool SimRobot::Accepts(const MotorCommand& command) const {
+int SimRobot::RejectedMotor(const MotorCommand& command) const {
   const auto& bounds = scenario_.robot.motors;
   for (int i = 0; i < kNumJoints; ++i) {
     if (command.mode[i] == 0) continue;  // an off motor's fields are ignored, as on the robot
@@ -278,13 +278,13 @@ bool SimRobot::Accepts(const MotorCommand& command) const {
     const bool valid = Finite(t.q[i]) && Finite(t.dq[i]) && Finite(t.kp[i]) && Finite(t.kd[i]) &&
                        Finite(t.tau_ff[i]) && t.kp[i] >= 0.0 && t.kp[i] <= bounds.max_kp && t.kd[i] >= 0.0 &&
                        t.kd[i] <= bounds.max_kd && std::fabs(t.tau_ff[i]) <= bounds.max_feedforward;
-    if (!valid) return false;
+    if (!valid) return i;
   }
-  return true;
+  return -1;
 }
 
 bool SimRobot::SetCommand(const MotorCommand& command) {
-  if (!Accepts(command)) {
+  if (RejectedMotor(command) >= 0) {
     ++commands_rejected_;
     return false;
   }
@@ -404,6 +404,13 @@ GroundTruth SimRobot::ReadTruth() const {
   truth.tilt = std::acos(std::clamp(1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]), -1.0, 1.0));
   truth.progress_x = p[0] - (scene_.has_pipe ? pipe.x_start : scenario_.robot.spawn_x);
   return truth;
+}
+
+bool SimRobot::depth_due() const {
+  if (!camera_) return false;
+  const double now = data_->time + 0.5 * model_->opt.timestep;
+  const double fail_after = scenario_.camera.fail_after_s;
+  return now >= next_depth_time_ && !(fail_after > 0.0 && now >= fail_after);
 }
 
 const DepthCamera& SimRobot::RenderDepth() {

@@ -70,6 +70,11 @@ struct GroundTruth {
   double progress_x = 0.0;           // m along +x from the pipe entrance (flat: from the spawn)
 };
 
+// Robot "fell" thresholds (burrow-sim, the batch env, burrow-eval): the base lower than this above
+// the ground beneath it (GroundTruth::height_above_ground), or tilted further (GroundTruth::tilt).
+inline constexpr double kFallHeight = 0.15;  // m; the Go2 stands at ~0.32 m and lies at ~0.06 m
+inline constexpr double kFallTilt = 1.0;     // rad (57 deg) between the base z axis and world up
+
 // One episode's parameters that change without recompiling the model (SimRobot::Reset). The
 // defaults are no change; SimRobot::NominalVariation() fills in the scenario's values.
 struct EpisodeVariation {
@@ -110,9 +115,10 @@ class SimRobot {
   // Takes a command for the following physics steps; false if rejected (and counted).
   // Real-time safe.
   bool SetCommand(const MotorCommand& command);
-  // Whether SetCommand would accept `command` (every enabled motor finite and within the
-  // scenario's bounds). Real-time safe.
-  bool Accepts(const MotorCommand& command) const;
+  // The first motor (SDK index) for which SetCommand would reject `command` — enabled, with a
+  // non-finite field or gains/feedforward outside the scenario's bounds — or -1 if it would accept
+  // it. Real-time safe.
+  int RejectedMotor(const MotorCommand& command) const;
 
   // Advances `physics_steps` steps of scenario.timestep, running the motor law before each.
   // Returns kFailed (and stops early) once the episode has failed. Real-time safe.
@@ -125,9 +131,10 @@ class SimRobot {
   // Renders the head camera at the current state (the camera must be enabled) and schedules the
   // next frame at the next instant k / rate_hz. Real-time safe.
   const DepthCamera& RenderDepth();
-  // Whether simulated time has reached the next frame of the camera's rate (within half a
-  // physics step, so a frame due at 0.1 s is due at the step that lands on 0.1 s).
-  bool depth_due() const { return camera_ && data_->time + 0.5 * model_->opt.timestep >= next_depth_time_; }
+  // Whether simulated time has reached the next frame of the camera's rate and not yet the
+  // scenario's camera.fail_after_s (fault injection), both within half a physics step, so a frame
+  // due at 0.1 s is due at the step that lands on 0.1 s and none is due at fail_after_s itself.
+  bool depth_due() const;
   // nullptr when the scenario disables the camera.
   const DepthCamera* camera() const { return camera_.get(); }
   // Ray casts against the world surfaces the camera sees (floor, platform, obstacles, the exact

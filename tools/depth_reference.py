@@ -83,33 +83,42 @@ def spec_from_block(block):
     camera = block["camera"]
     crop = block.get("crop", {})
     near, far = block["clip_m"]
-    low, high = block.get("output_range", [-0.5, 0.5])
-    return DepthSpec(
-        camera_width=int(camera["width"]), camera_height=int(camera["height"]),
-        horizontal_fov_deg=float(camera.get("horizontal_fov_deg", 0.0)),
-        fov_tolerance_deg=float(camera.get("fov_tolerance_deg", 3.0)),
-        crop_top=int(crop.get("top", 0)), crop_bottom=int(crop.get("bottom", 0)),
-        crop_left=int(crop.get("left", 0)), crop_right=int(crop.get("right", 0)),
-        output_height=int(block["size"]["height"]), output_width=int(block["size"]["width"]),
-        interpolation=block.get("interpolation", "area"),
-        invalid_fill=block.get("invalid_fill", "farthest_neighbour"),
-        near_m=float(near), far_m=float(far), output_min=float(low), output_max=float(high),
-        temporal_alpha=float(block.get("temporal_alpha", 1.0)),
-        delay_frames=int(block.get("delay_frames", 0)))
+    kwargs = dict(camera_width=int(camera["width"]), camera_height=int(camera["height"]),
+                  output_height=int(block["size"]["height"]), output_width=int(block["size"]["width"]),
+                  near_m=float(near), far_m=float(far))
+    # Optional keys: (mapping, key, DepthSpec field, conversion); absent ones keep DepthSpec's default.
+    optional = [(camera, "horizontal_fov_deg", "horizontal_fov_deg", float),
+                (camera, "fov_tolerance_deg", "fov_tolerance_deg", float),
+                (crop, "top", "crop_top", int), (crop, "bottom", "crop_bottom", int),
+                (crop, "left", "crop_left", int), (crop, "right", "crop_right", int),
+                (block, "temporal_alpha", "temporal_alpha", float),
+                (block, "delay_frames", "delay_frames", int)]
+    for mapping, key, field, convert in optional:
+        if key in mapping.keys():  # not `in mapping`: a crop that is not a mapping must fail
+            kwargs[field] = convert(mapping[key])
+    for name in ("interpolation", "invalid_fill"):  # as given: DepthSpec checks them
+        if name in block:
+            kwargs[name] = block[name]
+    if "output_range" in block:
+        low, high = block["output_range"]
+        kwargs.update(output_min=float(low), output_max=float(high))
+    return DepthSpec(**kwargs)
+
+
+def _spec_from_file(path, load):
+    """DepthSpec from a file `load` parses: a policy.yaml (its `depth:` block) or only that block."""
+    with open(path) as f:
+        document = load(f)
+    return spec_from_block(document.get("depth", document))
 
 
 def spec_from_yaml_file(path):
-    """DepthSpec from a policy.yaml (its `depth:` block) or a file holding only that block."""
     import yaml
-    with open(path) as f:
-        document = yaml.safe_load(f)
-    return spec_from_block(document.get("depth", document))
+    return _spec_from_file(path, yaml.safe_load)
 
 
 def spec_from_json_file(path):
-    with open(path) as f:
-        document = json.load(f)
-    return spec_from_block(document.get("depth", document))
+    return _spec_from_file(path, json.load)
 
 
 # --- the steps -----------------------------------------------------------------------------------

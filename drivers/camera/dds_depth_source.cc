@@ -64,19 +64,13 @@ DdsDepthSource::~DdsDepthSource() {
   dds_sample_free(&scratch_, dds::MessageTraits<DepthImageMsg>::descriptor(), DDS_FREE_CONTENTS);
 }
 
-std::uint32_t DdsDepthSource::matched_writers() const {
-  dds_subscription_matched_status_t status{};
-  return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK ? status.current_count
-                                                                                       : 0;
-}
-
 bool DdsDepthSource::UpdateConnection() {
   const bool has_writer = matched_writers() > 0;  // reading the status also resets its trigger
   const bool lost = had_writer_ && !has_writer;
-  if (has_writer && !had_writer_ && ever_had_writer_) ++stats_.reconnects;
+  // Regaining a writer is a reconnect only if one was lost before (counted as a disconnect).
+  if (has_writer && !had_writer_ && stats_.disconnects > 0) ++stats_.reconnects;
   if (lost) ++stats_.disconnects;
   had_writer_ = has_writer;
-  ever_had_writer_ = ever_had_writer_ || has_writer;
   return lost;
 }
 

@@ -54,7 +54,7 @@ class DdsDepthSource final : public DepthSource {
   // Why the last invalid sample was skipped ("" if none was). Depth thread.
   const char* last_rejection() const { return last_rejection_; }
   // Writers of the topic currently matched. Any thread.
-  std::uint32_t matched_writers() const;
+  std::uint32_t matched_writers() const { return dds::MatchedWriters(reader_.get()); }
 
  private:
   // Takes what has arrived; true once a new valid frame is in *frame.
@@ -70,7 +70,6 @@ class DdsDepthSource final : public DepthSource {
   dds::Entity condition_;
   DepthImageMsg scratch_{};  // depth thread only; its data buffer is Cyclone-allocated (dds_alloc)
   bool had_writer_ = false;
-  bool ever_had_writer_ = false;
   CameraIntrinsics intrinsics_;
   const char* last_rejection_ = "";
   SequenceTracker tracker_;

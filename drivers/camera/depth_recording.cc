@@ -209,12 +209,7 @@ bool DepthRecorder::Record(const DepthFrame& frame) {
     return false;
   }
   Slot& slot = slots_[static_cast<std::size_t>(index)];
-  slot.frame.intrinsics = frame.intrinsics;
-  slot.frame.depth_unit_m = frame.depth_unit_m;
-  slot.frame.capture_time_ns = frame.capture_time_ns;
-  slot.frame.receive_time_ns = frame.receive_time_ns;
-  slot.frame.sequence = frame.sequence;
-  slot.frame.data.assign(frame.data.begin(), frame.data.end());  // within the reserved capacity
+  slot.frame = frame;  // the data fits the reserved capacity, so the copy reuses it
   slot.file_index = next_file_index_++;
   filled_.TryPush(index);  // cannot fail: at most slots_.size() indices circulate
   sem_post(&work_);

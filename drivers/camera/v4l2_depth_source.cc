@@ -91,6 +91,7 @@ V4l2DepthSource::V4l2DepthSource(const V4l2Options& options) : options_(options)
   CheckOptions(options);
   intrinsics_ =
       options.intrinsics ? *options.intrinsics : D435DefaultIntrinsics(options.width, options.height);
+  reopen_interval_ns_ = static_cast<std::int64_t>(options.reopen_interval_s * 1e9);
   buffers_.reserve(static_cast<std::size_t>(options.buffers));
   Open();
 }
@@ -195,12 +196,12 @@ void V4l2DepthSource::MarkDisconnected(const std::string& why) {
   Close();
   ++stats_.disconnects;
   disconnect_reason_ = why;
-  next_reopen_ns_ = common::MonotonicNs() + static_cast<std::int64_t>(options_.reopen_interval_s * 1e9);
+  next_reopen_ns_ = common::MonotonicNs() + reopen_interval_ns_;
 }
 
 bool V4l2DepthSource::TryReopen(std::int64_t now) {
   if (now < next_reopen_ns_) return false;
-  next_reopen_ns_ = now + static_cast<std::int64_t>(options_.reopen_interval_s * 1e9);
+  next_reopen_ns_ = now + reopen_interval_ns_;
   try {
     Open();
   } catch (const CameraError& e) {

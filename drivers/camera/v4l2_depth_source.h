@@ -93,8 +93,9 @@ class V4l2DepthSource final : public DepthSource {
   std::string card_;
   std::uint32_t bytes_per_line_ = 0;
   std::vector<Buffer> buffers_;
-  bool driver_timestamps_ = true;    // the last buffer carried a CLOCK_MONOTONIC timestamp
-  std::uint64_t sequence_base_ = 0;  // added to the driver's sequence (which restarts on reopen)
+  bool driver_timestamps_ = true;        // the last buffer carried a CLOCK_MONOTONIC timestamp
+  std::uint64_t sequence_base_ = 0;      // added to the driver's sequence (which restarts on reopen)
+  std::int64_t reopen_interval_ns_ = 0;  // options_.reopen_interval_s
   std::int64_t next_reopen_ns_ = 0;
   std::string disconnect_reason_;
   SequenceTracker tracker_;

@@ -3,17 +3,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <utility>
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "common/numbered_nodes.h"
 #include "drivers/camera/internal/v4l2_ioctl.h"
 
 namespace burrow::drivers::camera {
@@ -130,20 +129,7 @@ std::string NoDepthNodeMessage(const std::string& device, const std::string& dir
 }
 
 std::vector<std::string> VideoNodes(const std::string& directory) {
-  std::vector<std::pair<long, std::string>> nodes;
-  if (DIR* dir = opendir(directory.c_str())) {
-    while (const dirent* entry = readdir(dir)) {
-      const char* name = entry->d_name;
-      if (std::strncmp(name, "video", 5) != 0 || !std::isdigit(static_cast<unsigned char>(name[5]))) continue;
-      nodes.emplace_back(std::strtol(name + 5, nullptr, 10), directory + "/" + name);
-    }
-    closedir(dir);
-  }
-  std::sort(nodes.begin(), nodes.end());
-  std::vector<std::string> paths;
-  paths.reserve(nodes.size());
-  for (auto& node : nodes) paths.push_back(std::move(node.second));
-  return paths;
+  return common::NumberedNodes(directory, "video");
 }
 
 V4l2Candidate QueryV4l2Candidate(const std::string& path) {

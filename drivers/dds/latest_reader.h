@@ -113,12 +113,7 @@ class LatestReader {
   }
 
   // Writers currently matched on this topic (0: nobody publishes it on this domain/interface).
-  std::uint32_t matched_writers() const {
-    dds_subscription_matched_status_t status{};
-    return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK
-               ? status.current_count
-               : 0;
-  }
+  std::uint32_t matched_writers() const { return MatchedWriters(reader_.get()); }
 
  private:
   static void OnDataAvailable(dds_entity_t reader, void* arg) {

@@ -56,6 +56,13 @@ class Entity {
   dds_entity_t handle_ = 0;
 };
 
+// Writers currently matched by `reader` (0 if Cyclone cannot say). Reading the status also resets
+// its trigger in a waitset. Any thread.
+inline std::uint32_t MatchedWriters(dds_entity_t reader) {
+  dds_subscription_matched_status_t status{};
+  return dds_get_subscription_matched_status(reader, &status) == DDS_RETCODE_OK ? status.current_count : 0;
+}
+
 // History and reliability of one reader or writer (notes §6).
 struct EndpointQos {
   bool reliable = false;
@@ -134,12 +141,7 @@ class LowCmdWriter {
   bool Write(const LowCmd& cmd) { return writer_.Write(cmd); }
   std::uint32_t matched_readers() const { return writer_.matched_readers(); }
   // rt/lowcmd writers outside this participant, as discovered so far. Any thread.
-  std::uint32_t other_writers() const {
-    dds_subscription_matched_status_t status{};
-    return dds_get_subscription_matched_status(monitor_.get(), &status) == DDS_RETCODE_OK
-               ? status.current_count
-               : 0;
-  }
+  std::uint32_t other_writers() const { return MatchedWriters(monitor_.get()); }
 
  private:
   Writer<LowCmd> writer_;

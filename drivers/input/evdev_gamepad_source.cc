@@ -1,18 +1,16 @@
 #include "drivers/input/evdev_gamepad_source.h"
 
-#include <algorithm>
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
-#include <vector>
+#include <utility>
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "common/numbered_nodes.h"
 #include "drivers/input/internal/evdev_decoder.h"
 
 namespace burrow::drivers::input {
@@ -52,27 +50,10 @@ bool OpenGamepad(const std::string& path, EvdevDevice* device) {
   return true;
 }
 
-// event* nodes of `directory` in numeric order (event2 before event10).
-std::vector<std::string> EventNodes(const std::string& directory) {
-  std::vector<std::pair<long, std::string>> nodes;
-  if (DIR* dir = opendir(directory.c_str())) {
-    while (const dirent* entry = readdir(dir)) {
-      if (std::strncmp(entry->d_name, "event", 5) != 0) continue;
-      nodes.emplace_back(std::strtol(entry->d_name + 5, nullptr, 10), directory + "/" + entry->d_name);
-    }
-    closedir(dir);
-  }
-  std::sort(nodes.begin(), nodes.end());
-  std::vector<std::string> paths;
-  paths.reserve(nodes.size());
-  for (auto& n : nodes) paths.push_back(std::move(n.second));
-  return paths;
-}
-
 EvdevOpener DiscoveringOpener(const EvdevOptions& options) {
   return [device = options.device, directory = options.directory](EvdevDevice* out) {
     if (device != "auto") return OpenGamepad(device, out);
-    for (const std::string& path : EventNodes(directory)) {
+    for (const std::string& path : common::NumberedNodes(directory, "event")) {
       if (OpenGamepad(path, out)) return true;
     }
     return false;

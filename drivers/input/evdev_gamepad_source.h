@@ -34,7 +34,7 @@ class EvdevDecoder;
 
 struct EvdevOptions {
   std::string device = "auto";           // "auto": discover under `directory`; else an event node path
-  std::string directory = "/dev/input";  // where "auto" looks for event* nodes
+  std::string directory = "/dev/input";  // where "auto" looks for event<N> nodes
   std::string profile = "xbox";          // xbox, playstation, f710
   double silence_timeout_s = 0.5;        // no event this long with a stick deflected -> inactive, s
   double rescan_interval_s = 0.5;        // while no device is open, look again this often, s

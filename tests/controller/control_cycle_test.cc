@@ -16,14 +16,10 @@ namespace burrow::controller {
 namespace {
 
 const std::string kSource = BURROW_SOURCE_DIR;
-const std::string kFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fixtures";
 constexpr double kDt = 0.02;  // 50 Hz
 
-const common::RobotModel& Robot() {
-  static const common::RobotModel robot =
-      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
-  return robot;
-}
+using policy::testing::kProbeFixtures;
+using policy::testing::Robot;
 
 // A probe bundle whose actor returns the first 12 observation values (base_ang_vel, gravity,
 // command, joint_pos...), so a test can drive the action through the state.
@@ -34,7 +30,7 @@ std::string ProbeBundle(const std::string& model, double action_scale) {
                     "      - {type: projected_gravity}\n      - {type: command}\n      - {type: joint_pos}\n"
                     "      - {type: joint_vel}\n      - {type: last_action}\n"
                     "stages:\n  - name: actor\n    model: " +
-                    kFixtures + "/" + model + "\n    inputs: {obs: observation.policy}\n");
+                    kProbeFixtures + "/" + model + "\n    inputs: {obs: observation.policy}\n");
 }
 
 // A bundle with a depth stage (the depth probe of probe_bundles.h), its action scaled to zero.

@@ -24,13 +24,7 @@ namespace {
 
 namespace camera = drivers::camera;
 
-const std::string kSource = BURROW_SOURCE_DIR;
-
-const common::RobotModel& Robot() {
-  static const common::RobotModel robot =
-      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
-  return robot;
-}
+using policy::testing::Robot;
 
 // The depth probe bundle of probe_bundles.h (10 Hz, a 12 x 8 camera) with a 63 deg field of view:
 // its `runs` output counts the frames it processed.
@@ -131,7 +125,7 @@ TEST_F(DepthWorkerTest, FramesFasterThanTheStageRateAreCountedNotProcessed) {
   worker_->PollInline();
   policy::DepthSnapshot snapshot;
   worker_->ReadLatest(&snapshot);
-  EXPECT_EQ(worker_->counters().frames.load(), 10u);
+  EXPECT_EQ(source_->stats().frames, 10u);
   EXPECT_EQ(worker_->counters().processed.load(), 4u);  // 0, 0.1, 0.2, 0.3 s
   EXPECT_EQ(worker_->counters().not_due.load(), 6u);
   EXPECT_EQ(snapshot.frame_sequence, 10u);

@@ -8,17 +8,14 @@
 #include <sys/stat.h>
 
 #include "common/yaml_reader.h"
+#include "tests/policy/probe_bundles.h"
 
 namespace burrow::policy {
 namespace {
 
 const std::string kSource = BURROW_SOURCE_DIR;
 
-const common::RobotModel& Robot() {
-  static const common::RobotModel robot =
-      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
-  return robot;
-}
+using testing::Robot;
 
 // A small valid bundle; each error test replaces one piece of it.
 std::string ValidYaml() {

@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -41,18 +43,14 @@ std::vector<T> ReadRaw(const std::string& name, std::size_t count) {
   return values;
 }
 
-DepthInterpolation InterpolationNamed(const std::string& name) {
-  if (name == "nearest") return DepthInterpolation::kNearest;
-  if (name == "linear") return DepthInterpolation::kLinear;
-  EXPECT_EQ(name, "area");
-  return DepthInterpolation::kArea;
-}
-
-InvalidFill FillNamed(const std::string& name) {
-  if (name == "far_clip") return InvalidFill::kFarClip;
-  if (name == "near_clip") return InvalidFill::kNearClip;
-  EXPECT_EQ(name, "farthest_neighbour");
-  return InvalidFill::kFarthestNeighbour;
+// The value `name` stands for in `names` (kInterpolations, kInvalidFills); fails the test if none.
+template <typename Enum, std::size_t N>
+Enum Named(const std::pair<const char*, Enum> (&names)[N], const std::string& name) {
+  for (const auto& [known, value] : names) {
+    if (name == known) return value;
+  }
+  ADD_FAILURE() << "unknown name '" << name << "'";
+  return names[0].second;
 }
 
 // The manifest's spec: depth_reference.DepthSpec's fields, named as DepthSpec's.
@@ -68,8 +66,8 @@ DepthSpec SpecFrom(const nlohmann::json& j) {
   s.crop_right = j.at("crop_right");
   s.output_height = j.at("output_height");
   s.output_width = j.at("output_width");
-  s.interpolation = InterpolationNamed(j.at("interpolation"));
-  s.invalid_fill = FillNamed(j.at("invalid_fill"));
+  s.interpolation = Named(kInterpolations, j.at("interpolation"));
+  s.invalid_fill = Named(kInvalidFills, j.at("invalid_fill"));
   s.near_m = j.at("near_m");
   s.far_m = j.at("far_m");
   s.output_min = j.at("output_min");

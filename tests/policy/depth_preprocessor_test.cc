@@ -18,11 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kUnit = 0.001;  // m per count, the D435 default
 constexpr float kTol = 1e-6f;    // float arithmetic on values of order 1
 
-constexpr DepthInterpolation kInterpolations[] = {DepthInterpolation::kNearest, DepthInterpolation::kLinear,
-                                                  DepthInterpolation::kArea};
-constexpr InvalidFill kFills[] = {InvalidFill::kFarClip, InvalidFill::kNearClip,
-                                  InvalidFill::kFarthestNeighbour};
-
 // A camera of `width` x `height` whose output is the same size, clipped to [0.1, 2] m and mapped
 // to [-0.5, 0.5].
 DepthSpec SameSizeSpec(int width, int height) {
@@ -166,8 +161,8 @@ TEST(DepthPreprocessorCheckCamera, IgnoresFocalLengthWhenFovIsUnset) {
 // --- per-frame edge cases --------------------------------------------------------------------
 
 TEST(DepthPreprocessor, AllZeroFrameGivesEachFillRulesValue) {
-  for (const InvalidFill fill : kFills) {
-    for (const DepthInterpolation interpolation : kInterpolations) {
+  for (const auto& [fill_name, fill] : kInvalidFills) {
+    for (const auto& [interpolation_name, interpolation] : kInterpolations) {
       DepthSpec spec;
       spec.camera_width = 106;
       spec.camera_height = 60;
@@ -181,8 +176,7 @@ TEST(DepthPreprocessor, AllZeroFrameGivesEachFillRulesValue) {
       const auto out = ProcessOne(pre, std::vector<std::uint16_t>(106 * 60, 0), &stats);
       // far_clip and farthest_neighbour (no valid neighbour anywhere): far; near_clip: near.
       const float expected = fill == InvalidFill::kNearClip ? -0.5f : 0.5f;
-      for (float v : out)
-        ASSERT_NEAR(v, expected, kTol) << static_cast<int>(fill) << static_cast<int>(interpolation);
+      for (float v : out) ASSERT_NEAR(v, expected, kTol) << fill_name << ", " << interpolation_name;
       EXPECT_EQ(stats.valid_pixels, 0);
       EXPECT_EQ(stats.roi_pixels, 98 * 58);
       EXPECT_EQ(stats.valid_fraction, 0.0);
@@ -191,7 +185,7 @@ TEST(DepthPreprocessor, AllZeroFrameGivesEachFillRulesValue) {
 }
 
 TEST(DepthPreprocessor, AllBeyondFarFrameReadsFarEverywhere) {
-  for (const DepthInterpolation interpolation : kInterpolations) {
+  for (const auto& [interpolation_name, interpolation] : kInterpolations) {
     DepthSpec spec = MetresSpec(424, 240, 87, 58, interpolation);
     spec.far_m = 2.0;
     spec.output_min = -0.5;
@@ -209,7 +203,7 @@ TEST(DepthPreprocessor, SameSizeWithoutCropIsTheIdentityUpToClipAndMap) {
   std::vector<std::uint16_t> counts(w * h);
   for (int i = 0; i < w * h; ++i)
     counts[i] = static_cast<std::uint16_t>(50 + (i * 7919) % 2500);  // 0.05..2.55 m
-  for (const DepthInterpolation interpolation : kInterpolations) {
+  for (const auto& [interpolation_name, interpolation] : kInterpolations) {
     DepthSpec spec = SameSizeSpec(w, h);
     spec.interpolation = interpolation;
     DepthPreprocessor pre(spec);
@@ -410,8 +404,8 @@ TEST(DepthPreprocessor, ProcessAndResetDoNotAllocate) {
   for (std::size_t i = 0; i < frame.size(); ++i)
     frame[i] = i % 11 == 0 ? 0 : static_cast<std::uint16_t>(300 + i % 3000);
   std::vector<float> out(58 * 87);
-  for (const DepthInterpolation interpolation : kInterpolations) {
-    for (const InvalidFill fill : kFills) {
+  for (const auto& [interpolation_name, interpolation] : kInterpolations) {
+    for (const auto& [fill_name, fill] : kInvalidFills) {
       DepthSpec spec;
       spec.camera_width = 424;
       spec.camera_height = 240;

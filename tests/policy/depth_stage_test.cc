@@ -4,7 +4,6 @@
 #include "policy/depth_stage.h"
 
 #include <cmath>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,23 +21,20 @@ namespace {
 const std::string kSource = BURROW_SOURCE_DIR;
 const std::string kReferenceStudent = std::string(BURROW_BINARY_DIR) + "/policies/go2_pipe_student_reference";
 
-const common::RobotModel& Robot() {
-  static const common::RobotModel robot =
-      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
-  return robot;
-}
+using testing::Robot;
+// The depth probe bundle's pieces and the probe graphs (probe_bundles.h), for bundles that vary one.
+using testing::DepthProbeBlock;
+using testing::DepthProbeStages;
+using testing::kDepthProbeObservations;
+using testing::kProbeFixtures;
 
 // A probe bundle with `body` after the shared header and the action line.
 std::string WriteBundle(const std::string& body) {
   return testing::WriteProbeBundle("depth_", "action: {from: actor.actions, scale: 1.0, clip: 100}\n" + body);
 }
 
-// The depth probe bundle of probe_bundles.h, and its pieces for bundles that vary one of them.
+// The depth probe bundle itself.
 std::string LoadBundleDir() { return testing::WriteProbeBundle("depth_", testing::DepthProbeBody(1.0)); }
-const std::string kDepthBlock = testing::DepthProbeBlock();
-const std::string& kObservations = testing::kDepthProbeObservations;
-std::string DepthStages(const std::string& rate = "rate_hz: 10") { return testing::DepthProbeStages(rate); }
-const std::string& kProbeFixtures = testing::kProbeFixtures;
 
 std::string LoadError(const std::string& body) {
   try {
@@ -81,15 +77,16 @@ TEST(DepthBundleTest, StagesReadingTheImageRunOnTheDepthThread) {
 }
 
 TEST(DepthBundleTest, TheDepthImageNeedsADepthBlock) {
-  EXPECT_NE(LoadError(kObservations + DepthStages()).find("'depth.image' needs a depth: block"),
-            std::string::npos);
+  EXPECT_NE(
+      LoadError(kDepthProbeObservations + DepthProbeStages()).find("'depth.image' needs a depth: block"),
+      std::string::npos);
 }
 
 TEST(DepthBundleTest, ADepthStageCannotReadLoopObservations) {
   const std::string stages =
       "stages:\n  - name: actor\n    model: " + kProbeFixtures +
       "/slice_probe_15.onnx\n    inputs: {obs: observation.policy, depth: depth.image}\n";
-  const std::string error = LoadError(kDepthBlock +
+  const std::string error = LoadError(DepthProbeBlock() +
                                       "observations:\n  - name: policy\n    terms:\n"
                                       "      - {type: constant, values: [0, 0, 0]}\n" +
                                       stages);
@@ -98,15 +95,9 @@ TEST(DepthBundleTest, ADepthStageCannotReadLoopObservations) {
 }
 
 TEST(DepthBundleTest, TheActionMustComeFromALoopStage) {
-  const std::string body = kDepthBlock + kObservations + DepthStages();
-  const std::string dir = WriteBundle(body);
-  std::string text;
-  {
-    std::ifstream in(dir + "/policy.yaml");
-    text.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  text.replace(text.find("from: actor.actions"), 19, "from: encoder.pixels");
-  std::ofstream(dir + "/policy.yaml") << text;
+  const std::string dir = testing::WriteProbeBundle(
+      "depth_", "action: {from: encoder.pixels, scale: 1.0, clip: 100}\n" + DepthProbeBlock() +
+                    kDepthProbeObservations + DepthProbeStages());
   try {
     LoadPolicyBundle(dir, Robot());
     FAIL() << "loaded";
@@ -118,7 +109,7 @@ TEST(DepthBundleTest, TheActionMustComeFromALoopStage) {
 }
 
 TEST(DepthBundleTest, DepthBlockMistakesNameTheKey) {
-  const std::string rest = kObservations + DepthStages();
+  const std::string rest = kDepthProbeObservations + DepthProbeStages();
   EXPECT_NE(LoadError("depth:\n  camera: {width: 12, height: 8}\n  crop: {left: 6, right: 6}\n"
                       "  size: {height: 8, width: 12}\n  clip_m: [0, 2]\n" +
                       rest)
@@ -140,8 +131,9 @@ TEST(DepthBundleTest, DepthBlockMistakesNameTheKey) {
                       rest)
                 .find("depth.smoothing: unknown key"),
             std::string::npos);
-  EXPECT_NE(LoadError(kDepthBlock + kObservations + "stages:\n  - name: encoder\n    model: " +
-                      kProbeFixtures + "/depth_probe.onnx\n    inputs: {depth: depth.picture}\n")
+  EXPECT_NE(LoadError(DepthProbeBlock() + kDepthProbeObservations +
+                      "stages:\n  - name: encoder\n    model: " + kProbeFixtures +
+                      "/depth_probe.onnx\n    inputs: {depth: depth.picture}\n")
                 .find("the depth input is 'depth.image'"),
             std::string::npos);
 }

@@ -18,14 +18,10 @@ namespace burrow::policy {
 namespace {
 
 const std::string kSource = BURROW_SOURCE_DIR;
-const std::string kFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fixtures";
 const std::string kRobotLab = kSource + "/config/policies/go2_robot_lab";
 
-const common::RobotModel& Robot() {
-  static const common::RobotModel robot =
-      common::RobotModel::FromConfig(kSource + "/config/robots/go2/robot.yaml");
-  return robot;
-}
+using testing::kProbeFixtures;
+using testing::Robot;
 
 PolicyRuntime LoadRuntime(const std::string& dir) {
   return PolicyRuntime(LoadPolicyBundle(dir, Robot()), Robot());
@@ -51,7 +47,7 @@ std::string HistoryObservation(const std::string& history) {
          "\n    terms:\n      - {type: joint_pos}\n      - {type: constant, values: [7, 8, 9]}\n";
 }
 const std::string kSliceStage60 =
-    "    model: " + kFixtures + "/slice_probe_60.onnx\n    inputs: {obs: observation.policy}\n";
+    "    model: " + kProbeFixtures + "/slice_probe_60.onnx\n    inputs: {obs: observation.policy}\n";
 
 // Steps with q = default + (k + 1) * 0.01 on every joint at step k; frame k's joint_pos is (k + 1) * 0.01.
 void StepWithRisingPose(PolicyRuntime& runtime, int steps) {
@@ -117,7 +113,7 @@ const std::string kRecurrentObservation = "  - name: policy\n    terms:\n      -
 
 TEST(PolicyRuntimeTest, RecurrentStateIsCarriedAndZeroedOnReset) {
   PolicyRuntime runtime(LoadRuntime(WriteProbeBundle(
-      kRecurrentObservation, "    model: " + kFixtures +
+      kRecurrentObservation, "    model: " + kProbeFixtures +
                                  "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n"
                                  "    recurrent: [{input: h_in, output: h_out}]\n")));
   common::RobotState state = Standing();
@@ -135,7 +131,7 @@ TEST(PolicyRuntimeTest, RecurrentStateIsCarriedAndZeroedOnReset) {
 TEST(PolicyRuntimeTest, UnboundRecurrentInputIsALoadError) {
   const std::string dir = WriteProbeBundle(
       kRecurrentObservation,
-      "    model: " + kFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
+      "    model: " + kProbeFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
   try {
     LoadRuntime(dir);
     FAIL() << "expected a ConfigError";
@@ -147,7 +143,7 @@ TEST(PolicyRuntimeTest, UnboundRecurrentInputIsALoadError) {
 TEST(PolicyRuntimeTest, ObservationSizeDisagreeingWithGraphIsALoadError) {
   const std::string dir = WriteProbeBundle(
       HistoryObservation("{length: 1}"),
-      "    model: " + kFixtures + "/slice_probe_45.onnx\n    inputs: {obs: observation.policy}\n");
+      "    model: " + kProbeFixtures + "/slice_probe_45.onnx\n    inputs: {obs: observation.policy}\n");
   try {
     LoadRuntime(dir);
     FAIL() << "expected a ConfigError";
@@ -176,7 +172,8 @@ TEST(PolicyRuntimeTest, NonFiniteActionIsReported) {
       "      - {type: command}\n      - {type: joint_pos}\n      - {type: joint_vel}\n      - {type: "
       "last_action}\n";
   PolicyRuntime runtime(LoadRuntime(WriteProbeBundle(
-      observation, "    model: " + kFixtures + "/nan_probe.onnx\n    inputs: {obs: observation.policy}\n")));
+      observation,
+      "    model: " + kProbeFixtures + "/nan_probe.onnx\n    inputs: {obs: observation.policy}\n")));
   common::JointCommand command;
   command.q.fill(42.0);
   EXPECT_EQ(runtime.Step(Standing(), {}, &command), StepStatus::kNonFiniteAction);
@@ -186,8 +183,8 @@ TEST(PolicyRuntimeTest, NonFiniteActionIsReported) {
 // The go2_robot_lab bundle against an independent Python implementation of its documented recipe
 // (tests/policy/make_runtime_fixtures.py), step by step over 40 pseudo-random states.
 TEST(PolicyRuntimeTest, RobotLabMatchesPythonRecipe) {
-  std::ifstream in(kFixtures + "/robot_lab_sequence.txt");
-  ASSERT_TRUE(in) << "fixture missing: " << kFixtures << "/robot_lab_sequence.txt";
+  std::ifstream in(kProbeFixtures + "/robot_lab_sequence.txt");
+  ASSERT_TRUE(in) << "fixture missing: " << kProbeFixtures << "/robot_lab_sequence.txt";
   int steps = 0;
   in >> steps;
   ASSERT_GT(steps, 0);

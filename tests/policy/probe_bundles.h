@@ -1,6 +1,7 @@
 #pragma once
 // Test helper: policy bundles around the probe graphs of make_runtime_fixtures.py, written into a
-// directory per test. Shared by the policy, depth and controller tests.
+// directory per test, and the Go2 they are loaded for. Shared by the policy, depth and controller
+// tests.
 
 #include <fstream>
 #include <string>
@@ -8,9 +9,18 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include "common/robot_model.h"
+
 namespace burrow::policy::testing {
 
 inline const std::string kProbeFixtures = std::string(BURROW_BINARY_DIR) + "/tests/policy_fixtures";
+
+// The Go2 of config/robots/go2/robot.yaml, loaded once.
+inline const common::RobotModel& Robot() {
+  static const common::RobotModel robot =
+      common::RobotModel::FromConfig(std::string(BURROW_SOURCE_DIR) + "/config/robots/go2/robot.yaml");
+  return robot;
+}
 
 // Writes <TempDir>/<prefix><test name>/policy.yaml: the lines every probe bundle shares (name,
 // 50 Hz, the 12 joints in SDK order, default pose, gains) followed by `body` (action, observations,

@@ -14,7 +14,6 @@
 
 #include "drivers/dds/state_conversion.h"
 #include "shipped_scenarios.h"
-#include "sim_bridge/dds_bridge.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
@@ -493,11 +492,6 @@ TEST(BatchEnv, TimeoutAndPassedExitEndTheEpisode) {
   BatchEnv beyond(scenario, options);
   EXPECT_EQ(Bytes(beyond, "done_reason")[0], static_cast<std::uint8_t>(DoneReason::kPassedExit));
   EXPECT_GT(Floats(beyond, "progress")[0], scenario.pipe.length);
-}
-
-TEST(BatchEnv, FallThresholdsAreBurrowSims) {
-  EXPECT_EQ(BatchOptions{}.fall_height, kFallHeight);
-  EXPECT_EQ(BatchOptions{}.fall_tilt, kFallTilt);
 }
 
 TEST(BatchEnv, DepthIsFreshAtTheCameraRateForBothTimesteps) {

@@ -31,10 +31,10 @@ constexpr int kStartupPolls = 300;           // 30 s for start-up, model compile
 
 // The simulated camera of the shipped pipe scenario, and its frame at t = 0 rendered in-process.
 struct LocalCamera {
-  LocalCamera() : robot(sim::testing::PipeScenario()), first_frame(robot.RenderDepth().depth_mm()) {
-    const sim::DepthIntrinsics& k = robot.camera()->intrinsics();
-    intrinsics = CameraIntrinsics{k.width, k.height, k.fx, k.fy, k.cx, k.cy};
-  }
+  LocalCamera()
+      : robot(sim::testing::PipeScenario()),
+        first_frame(robot.RenderDepth().depth_mm()),
+        intrinsics(robot.camera()->intrinsics()) {}
   sim::SimRobot robot;
   std::vector<std::uint16_t> first_frame;
   CameraIntrinsics intrinsics;
