@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   options.duration_s = seconds;
   options.shutdown_damping_s = 0.2;
   controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, nullptr, nullptr, nullptr,
-                               options);
+                               nullptr, options);
   std::atomic<bool> stop{false};
   config.realtime.sched_fifo_priority = fifo_priority;
   for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime))

@@ -9,6 +9,7 @@ add_library(burrow_controller
   depth_worker.cc
   operator_input.cc
   preflight_check.cc
+  privileged_feed.cc
   realtime.cc
   run_log.cc
   state_machine.cc

@@ -35,7 +35,8 @@ const char* SafetyFlagName(int bit) {
   static const char* const kNames[kSafetyFlagCount] = {
       "state_missing",     "state_stale",   "state_non_finite",    "tilt_limit",    "torque_limit",
       "policy_non_finite", "joint_clamped", "target_rate_limited", "joystick_lost", "request_refused",
-      "other_writer",      "estop",         "depth_stale",         "depth_dead"};
+      "other_writer",      "estop",         "depth_stale",         "depth_dead",
+      "privileged_stale"};
   return bit >= 0 && bit < kSafetyFlagCount ? kNames[bit] : "?";
 }
 
@@ -47,7 +48,8 @@ ControlCycle::ControlCycle(const DeployConfig& config, const common::RobotModel&
       stand_pose_(robot.Pose("stand")),
       lie_down_pose_(robot.Pose("lie_down")),
       policy_(policy),
-      depth_required_(policy->depth_stage() != nullptr) {}
+      depth_required_(policy->depth_stage() != nullptr),
+      privileged_required_(policy->bundle().has_privileged) {}
 
 void ControlCycle::OnEnter(Mode mode, const CycleInputs& in) {
   // Interpolation starts where the previous command left off when that one held torque (no jump
@@ -105,6 +107,7 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
   if (in.other_writer) flags |= kOtherWriter;
   const bool depth_fresh = !depth_required_ || in.depth_age_s <= safety_.depth_stale_s;
   const bool depth_dead = depth_required_ && !(in.depth_age_s <= safety_.depth_dead_s);
+  const bool privileged_fresh = !privileged_required_ || in.privileged_age_s <= safety_.privileged_stale_s;
 
   // Requests.
   if (in.shutting_down) {
@@ -116,7 +119,7 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
     record->request_accepted = false;
   } else if (in.request == Request::kStand && fsm_.mode() == Mode::kWalk) {
     if (walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;  // zero command first, then Stand
-  } else if (in.request == Request::kWalk && !depth_fresh) {
+  } else if (in.request == Request::kWalk && (!depth_fresh || !privileged_fresh)) {
     record->request_accepted = false;  // never start walking blind
   } else {
     record->request_accepted = fsm_.Apply(in.request, in.now_s);
@@ -148,6 +151,10 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
   if (fsm_.mode() == Mode::kWalk && !depth_fresh) {
     flags |= depth_dead ? kDepthDead : kDepthStale;
     if (depth_dead && walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;
+  }
+  if (fsm_.mode() == Mode::kWalk && !privileged_fresh) {
+    flags |= kPrivilegedStale;
+    if (walk_exit_since_s_ < 0) walk_exit_since_s_ = in.now_s;
   }
   if (fsm_.mode() == Mode::kWalk && walk_exit_since_s_ >= 0 &&
       in.now_s - walk_exit_since_s_ >= posture_.walk_exit_s) {

@@ -15,6 +15,9 @@
 //  - for a policy with depth stages: depth output older than safety.depth_stale_s -> the last
 //    output is held (and a walk request refused); older than safety.depth_dead_s while walking ->
 //    the command goes to zero for posture.walk_exit_s, then Stand
+//  - for a simulation-only policy with privileged terms: privileged input older than
+//    safety.privileged_stale_s (or none yet) -> a walk request refused; while walking -> the
+//    command goes to zero for posture.walk_exit_s, then Stand
 //  - position targets clamped to the URDF limits minus safety.joint_limit_margin_rad; posture
 //    targets move at most safety.max_target_step_rad per cycle
 // Each intervention sets a SafetyFlag in the cycle record and counts in counters().
@@ -50,8 +53,9 @@ enum SafetyFlag : uint32_t {
   kEstop = 1u << 11,             // damp request (e-stop)
   kDepthStale = 1u << 12,        // depth output older than depth_stale_s: the last one is held
   kDepthDead = 1u << 13,         // depth output older than depth_dead_s: slow to a stop, then Stand
+  kPrivilegedStale = 1u << 14,   // privileged input older than privileged_stale_s: slow to a stop
 };
-inline constexpr int kSafetyFlagCount = 14;
+inline constexpr int kSafetyFlagCount = 15;
 const char* SafetyFlagName(int bit);
 
 // Everything the loop gathered for this cycle.
@@ -67,6 +71,9 @@ struct CycleInputs {
   // now - capture time of the depth frame behind policy->depth_input(), s; infinite if none.
   // Ignored for a policy without depth stages.
   double depth_age_s = std::numeric_limits<double>::infinity();
+  // now - time of the privileged observation behind policy->privileged_input(), s; infinite if
+  // none. Ignored for a policy without privileged terms.
+  double privileged_age_s = std::numeric_limits<double>::infinity();
 };
 
 // Values of the policy's first observation kept per cycle for the log.
@@ -123,7 +130,8 @@ class ControlCycle {
   common::JointVector last_target_{};  // previous cycle's position targets
   double walk_exit_since_s_ = -1.0;    // >= 0 while leaving Walk with a zero command
   int torque_over_cycles_ = 0;
-  bool depth_required_;  // the policy has depth stages
+  bool depth_required_;       // the policy has depth stages
+  bool privileged_required_;  // the policy has privileged terms (simulation only)
   std::array<uint64_t, kSafetyFlagCount> counters_{};
 };
 

@@ -14,11 +14,13 @@ namespace burrow::controller {
 
 ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& robot,
                          policy::PolicyRuntime* policy, DdsRobot* robot_io, OperatorInput* operator_input,
-                         ControlSocket* socket, RunLog* log, DepthWorker* depth, const LoopOptions& options)
+                         ControlSocket* socket, RunLog* log, DepthWorker* depth, PrivilegedFeed* privileged,
+                         const LoopOptions& options)
     : config_(config),
       policy_(policy),
       cycle_(config, robot, policy),
       depth_(depth),
+      privileged_(privileged),
       robot_io_(robot_io),
       operator_(operator_input),
       socket_(socket),
@@ -28,6 +30,9 @@ ControlLoop::ControlLoop(const DeployConfig& config, const common::RobotModel& r
   if (policy->depth_stage() && !depth)
     throw std::invalid_argument("policy '" + policy->bundle().name +
                                 "' has depth stages but no camera is configured");
+  if (policy->bundle().has_privileged && !privileged)
+    throw std::invalid_argument("policy '" + policy->bundle().name +
+                                "' has privileged terms but no privileged feed (simulation only)");
   monitor_ = std::thread([this] {
     while (!monitor_stop_.load()) {
       other_writer_.store(robot_io_->other_writers() > 0);
@@ -99,7 +104,9 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
   std::int64_t deadline_ns = start_ns;
   std::int64_t previous_start_ns = start_ns;
   double stop_since_s = -1.0;
-  std::uint64_t depth_version = 0;  // of the snapshot in policy_->depth_input()
+  std::uint64_t depth_version = 0;       // of the snapshot in policy_->depth_input()
+  std::uint64_t privileged_version = 0;  // of the sample in policy_->privileged_input()
+  std::int64_t privileged_receive_ns = 0;
 
   for (std::uint32_t index = 0;; ++index) {
     const bool got_cycle = WaitForCycle(&deadline_ns, &last_sequence, stop, &summary);
@@ -140,6 +147,20 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
                            ? std::numeric_limits<double>::infinity()
                            : now_clock_s - static_cast<double>(snapshot.capture_time_ns) * 1e-9;
       if (snapshot.frame_sequence != 0) summary.depth_age.Add(in.depth_age_s * 1e6);
+    }
+    if (privileged_) {
+      // A 2 KB copy when a new sample arrived (once per simulated control period).
+      const std::uint64_t version = privileged_->version();
+      if (version != privileged_version &&
+          privileged_->Read(policy_->privileged_input(), &privileged_receive_ns))
+        privileged_version = version;
+      const policy::PrivilegedInput& sample = *policy_->privileged_input();
+      // Lockstep: simulated time, as the state's; real time: since it arrived.
+      in.privileged_age_s = !sample.valid ? std::numeric_limits<double>::infinity()
+                            : options_.lockstep
+                                ? in.now_s - sample.tick * 1e-3
+                                : static_cast<double>(cycle_start_ns - privileged_receive_ns) * 1e-9;
+      if (sample.valid) summary.privileged_age.Add(in.privileged_age_s * 1e6);
     }
     in.other_writer = other_writer_.load(std::memory_order_relaxed);
     operator_->Read(cycle_start_ns, have_state ? state.imu_rpy[2] : 0.0, cycle_.mode(), &in);
@@ -201,6 +222,7 @@ std::string FormatSummary(const LoopSummary& s) {
     out << "  cycles without a new LowState in time: " << s.state_waits_timed_out << "\n";
   if (s.state_to_publish.count() > 0) line("state->cmd", s.state_to_publish);
   if (s.depth_age.count() > 0) line("depth age", s.depth_age);
+  if (s.privileged_age.count() > 0) line("privileged age", s.privileged_age);
   out << "  safety interventions:";
   bool any = false;
   for (int bit = 0; bit < kSafetyFlagCount; ++bit) {

@@ -27,6 +27,7 @@
 #include "controller/deploy_config.h"
 #include "controller/depth_worker.h"
 #include "controller/operator_input.h"
+#include "controller/privileged_feed.h"
 #include "controller/realtime.h"
 #include "controller/run_log.h"
 #include "policy/policy_runtime.h"
@@ -48,6 +49,7 @@ struct LoopSummary {
   TimingHistogram state_age;                // age of the state used
   TimingHistogram state_to_publish;         // state received -> command handed to the publisher
   TimingHistogram depth_age;                // age of the depth output used (policies with depth)
+  TimingHistogram privileged_age;           // age of the privileged input used (simulation only)
   std::array<std::uint64_t, kSafetyFlagCount> safety_counters{};
   Mode final_mode = Mode::kPassive;
 };
@@ -55,10 +57,11 @@ struct LoopSummary {
 class ControlLoop {
  public:
   // All pointers must outlive the loop; `log` may be null, and so may `depth` for a policy without
-  // depth stages (it is required for one with). Not real-time.
+  // depth stages and `privileged` for one without privileged terms (each is required for a policy
+  // with). Not real-time.
   ControlLoop(const DeployConfig& config, const common::RobotModel& robot, policy::PolicyRuntime* policy,
               DdsRobot* robot_io, OperatorInput* operator_input, ControlSocket* socket, RunLog* log,
-              DepthWorker* depth, const LoopOptions& options);
+              DepthWorker* depth, PrivilegedFeed* privileged, const LoopOptions& options);
 
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
@@ -78,6 +81,7 @@ class ControlLoop {
   policy::PolicyRuntime* policy_;
   ControlCycle cycle_;
   DepthWorker* depth_;
+  PrivilegedFeed* privileged_;
   DdsRobot* robot_io_;
   OperatorInput* operator_;
   ControlSocket* socket_;  // for the status snapshot; may be null

@@ -60,10 +60,18 @@ __attribute__((format(printf, 2, 3))) void Print(JournalLevel level, const char*
 
 #ifdef BURROW_TEST_HOOKS
 // Test builds only (burrow-controller-test-hooks, tests/controller/CMakeLists.txt): SIGUSR1 stalls
-// the control thread, the only thread that does not block it, for kTestStallS inside this handler,
-// so the watchdog test sees the WATCHDOG=1 pings stop. The burrow-controller binary has no such hook.
+// the control thread for kTestStallS inside this handler, so the watchdog test sees the WATCHDOG=1
+// pings stop. The signal is process-directed and may land on a thread that no code of ours started
+// (OpenBLAS, loaded through OpenCV, starts its pool before main), so the handler passes it on to
+// the control thread. The burrow-controller binary has no such hook.
 constexpr time_t kTestStallS = 3;
+pthread_t g_control_thread;
+std::atomic<bool> g_control_thread_known{false};
 void StallControlThread(int) {
+  if (!g_control_thread_known.load() || !pthread_equal(pthread_self(), g_control_thread)) {
+    if (g_control_thread_known.load()) pthread_kill(g_control_thread, SIGUSR1);
+    return;
+  }
   timespec left{kTestStallS, 0};
   while (nanosleep(&left, &left) != 0) {
   }
@@ -162,6 +170,15 @@ int main(int argc, char** argv) {
           config.dds.domain, config.dds.interface.c_str(), policy.bundle().name.c_str(), control_hz,
           lockstep ? " (lockstep)" : "");
 
+    // A simulation-only policy (privileged terms): burrow-sim must be the one answering. Subscribed
+    // before the first LowState, so discovery is done by the time the first cycle needs it.
+    std::unique_ptr<controller::PrivilegedFeed> privileged;
+    if (policy.bundle().has_privileged) {
+      Print(JournalLevel::kWarning, "burrow-controller: policy %s is simulation-only (privileged terms from %s)\n",
+            policy.bundle().name.c_str(), burrow::drivers::dds::kTopicSimPrivileged);
+      privileged = std::make_unique<controller::PrivilegedFeed>(robot_io.participant(), policy.bundle().privileged);
+    }
+
     if (config.dds.release_sport_mode) {
       Print(JournalLevel::kInfo, "burrow-controller: releasing sport mode through motion_switcher...\n");
       burrow::drivers::dds::MotionSwitcherClient(robot_io.participant()).ReleaseSportMode({});
@@ -189,6 +206,7 @@ int main(int argc, char** argv) {
     }
 
     if (depth) depth->WaitFirstFrame(lockstep ? controller::kLockstepFirstFrameTimeoutS : controller::kFirstFrameTimeoutS);
+    if (privileged) privileged->WaitFirstSample(controller::kFirstFrameTimeoutS);
 
     controller::ControlSocket socket(socket_path);
     controller::RunLog log(config.logging, controller::RunLogHeaderJson(config.file, policy.bundle().name,
@@ -201,12 +219,15 @@ int main(int argc, char** argv) {
     options.duration_s = duration_s;
     controller::OperatorInput operator_input(config, policy.bundle(), robot_io.participant(), &socket);
     controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, &socket, &log, depth.get(),
+                                 privileged.get(),
                                  options);
     if (depth && !lockstep) depth->Start();
     controller::LoopSummary summary;
     std::atomic<bool> loop_done{false};
     std::thread control_thread([&] {
 #ifdef BURROW_TEST_HOOKS
+      g_control_thread = pthread_self();
+      g_control_thread_known.store(true);
       pthread_sigmask(SIG_UNBLOCK, &stall_signal, nullptr);
 #endif
       for (const std::string& warning : controller::ApplyRealtimeSettings(config.realtime)) {

@@ -29,6 +29,7 @@ constexpr std::pair<const char*, TermType> kTermNames[] = {
     {"stage_output", TermType::kStageOutput},
     {"constant", TermType::kConstant},
     {"phase", TermType::kPhase},
+    {"privileged", TermType::kPrivileged},
 };
 static_assert(std::size(kTermNames) == static_cast<std::size_t>(TermType::kCount),
               "every term type needs a name");
@@ -93,7 +94,8 @@ std::pair<std::string, std::string> SplitReference(const YamlReader& r, const st
   return {value.substr(0, dot), value.substr(dot + 1)};
 }
 
-TermSpec ParseTerm(const YamlReader& r) {
+// `privileged`: null without a privileged: block.
+TermSpec ParseTerm(const YamlReader& r, const PrivilegedSpec* privileged) {
   TermSpec term;
   term.type = r.GetEnum("type", kTermNames, TermType::kCount);
   if (term.type == TermType::kCount) r.Fail("type", "required key is missing");
@@ -137,6 +139,32 @@ TermSpec ParseTerm(const YamlReader& r) {
       term.size = static_cast<int>(term.constants.size());
       if (term.size == 0) r.Fail("values", "needs at least one value");
       break;
+    case TermType::kPrivileged: {
+      if (!privileged)
+        r.Fail("type", "privileged terms need a privileged: block (simulation only, docs/policy-bundles.md)");
+      term.quantity = r.GetEnum("quantity", kPrivilegedQuantities, PrivilegedQuantity::kCount);
+      switch (term.quantity) {
+        case PrivilegedQuantity::kScanDown:
+        case PrivilegedQuantity::kScanUp:
+          term.size = privileged->scan_points();
+          break;
+        case PrivilegedQuantity::kBaseLinVel:
+          term.size = 3;
+          break;
+        case PrivilegedQuantity::kFriction:
+          term.size = 2;
+          break;
+        case PrivilegedQuantity::kAddedMass:
+          term.size = 1;
+          break;
+        case PrivilegedQuantity::kMotorStrength:
+          term.size = kNumJoints;
+          break;
+        case PrivilegedQuantity::kCount:
+          r.Fail("quantity", "required key is missing");
+      }
+      break;
+    }
     case TermType::kCount:
       break;
   }
@@ -148,11 +176,11 @@ TermSpec ParseTerm(const YamlReader& r) {
   return term;
 }
 
-ObservationSpec ParseObservation(const YamlReader& r) {
+ObservationSpec ParseObservation(const YamlReader& r, const PrivilegedSpec* privileged) {
   ObservationSpec obs;
   obs.name = r.Get<std::string>("name");
   obs.clip = r.GetInRange<float>("clip", 0.0f, 1e9f, obs.clip);
-  for (const YamlReader& term : r.ChildList("terms")) obs.terms.push_back(ParseTerm(term));
+  for (const YamlReader& term : r.ChildList("terms")) obs.terms.push_back(ParseTerm(term, privileged));
   if (obs.terms.empty()) r.Fail("terms", "needs at least one term");
   if (r.Has("history")) {
     const YamlReader h = r.Child("history");
@@ -251,6 +279,24 @@ DepthSpec ParseDepth(const YamlReader& r) {
   d.delay_frames = r.GetInRange<int>("delay_frames", 0, 10, d.delay_frames);
   r.RejectUnknownKeys();
   return d;
+}
+
+// The `privileged:` block: simulation_only must say so; the height-scan grid, increasing per axis.
+PrivilegedSpec ParsePrivileged(const YamlReader& r) {
+  if (!r.Get<bool>("simulation_only"))
+    r.Fail("simulation_only", "privileged terms only exist in simulation; this must be true");
+  PrivilegedSpec p;
+  for (auto [key, axis] : {std::pair{"scan_x", &p.scan_x}, std::pair{"scan_y", &p.scan_y}}) {
+    *axis = r.GetList<double>(key);
+    if (axis->empty() || axis->size() > static_cast<std::size_t>(kMaxScanAxis))
+      r.Fail(key, "expected 1 to " + std::to_string(kMaxScanAxis) + " points");
+    for (std::size_t i = 1; i < axis->size(); ++i) {
+      if (!((*axis)[i] > (*axis)[i - 1])) r.Fail(key, "points must increase");
+    }
+  }
+  p.scan_range = r.GetInRange<double>("scan_range", 1e-3, 100.0);
+  r.RejectUnknownKeys();
+  return p;
 }
 
 // Cross-references: names unique, every source exists, stage inputs come from earlier stages,
@@ -399,8 +445,10 @@ PolicyBundle LoadPolicyBundle(const std::string& directory, const common::RobotM
   b.action.low_pass_alpha = action.GetInRange<double>("low_pass_alpha", 1e-3, 1.0, 1.0);
   action.RejectUnknownKeys();
 
+  b.has_privileged = root.Has("privileged");
+  if (b.has_privileged) b.privileged = ParsePrivileged(root.Child("privileged"));
   for (const YamlReader& obs : root.ChildList("observations"))
-    b.observations.push_back(ParseObservation(obs));
+    b.observations.push_back(ParseObservation(obs, b.has_privileged ? &b.privileged : nullptr));
   if (b.observations.empty()) root.Fail("observations", "a bundle needs at least one observation");
   for (const YamlReader& stage : root.ChildList("stages")) b.stages.push_back(ParseStage(stage));
   if (b.stages.empty()) root.Fail("stages", "a bundle needs at least one stage");

@@ -11,6 +11,7 @@
 
 #include "common/robot_model.h"
 #include "policy/depth_spec.h"
+#include "policy/privileged.h"
 
 namespace burrow::policy {
 
@@ -27,6 +28,7 @@ enum class TermType {
   kStageOutput,       // an output of a stage, from its latest completed run (its size)
   kConstant,          // fixed values (their count)
   kPhase,             // sin, cos of 2*pi*t/period, t since reset (2)
+  kPrivileged,        // simulation only: a PrivilegedQuantity (its size; privileged.h)
   kCount
 };
 
@@ -45,6 +47,7 @@ struct TermSpec {
   double phase_period_s = 0.0;   // kPhase: period, s
   double contact_threshold = 0;  // kFootContact: foot force threshold, sensor units
   std::vector<int> components;   // kCommand: which of vx (0), vy (1), wz (2), in output order
+  PrivilegedQuantity quantity = PrivilegedQuantity::kCount;  // kPrivileged: what it reads
 };
 
 enum class HistoryOrder { kOldestFirst, kNewestFirst };
@@ -127,6 +130,9 @@ struct PolicyBundle {
   std::vector<StageSpec> stages;  // run in this order
   bool has_depth = false;         // a `depth:` block is present (needed by depth.image)
   DepthSpec depth;
+  // A `privileged:` block is present (needed by privileged terms): simulation only.
+  bool has_privileged = false;
+  PrivilegedSpec privileged;
 };
 
 // Loads <directory>/policy.yaml; throws common::ConfigError naming file, key path and value.

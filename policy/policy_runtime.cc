@@ -23,6 +23,28 @@ std::string LegOf(const std::string& joint) { return joint.substr(0, joint.find(
 
 float Clip(float value, float limit) { return std::min(limit, std::max(-limit, value)); }
 
+// Element k of a privileged quantity; motor strength already in policy order.
+float PrivilegedValue(const PrivilegedInput& in, const std::array<float, kNumJoints>& motor_strength,
+                      PrivilegedQuantity quantity, int k) {
+  switch (quantity) {
+    case PrivilegedQuantity::kScanDown:
+      return in.scan_down[k];
+    case PrivilegedQuantity::kScanUp:
+      return in.scan_up[k];
+    case PrivilegedQuantity::kBaseLinVel:
+      return in.base_lin_vel[k];
+    case PrivilegedQuantity::kFriction:
+      return in.friction[k];
+    case PrivilegedQuantity::kAddedMass:
+      return in.added_mass;
+    case PrivilegedQuantity::kMotorStrength:
+      return motor_strength[k];
+    case PrivilegedQuantity::kCount:
+      break;
+  }
+  return 0.0f;
+}
+
 }  // namespace
 
 const char* ToString(StepStatus status) {
@@ -60,6 +82,7 @@ struct PolicyRuntime::Impl {
   std::vector<Stage> stages;                // loop stages, in bundle order
   std::unique_ptr<DepthStage> depth_stage;  // the depth thread's stages, if any
   DepthSnapshot depth_input;                // their latest outputs, as handed over by the caller
+  PrivilegedInput privileged_input;         // the latest privileged observation, likewise
   const float* action = nullptr;            // 12 floats, policy order
   common::JointOrder sdk_to_policy;
   common::JointOrder policy_to_sdk;
@@ -177,6 +200,8 @@ DepthStage* PolicyRuntime::depth_stage() { return impl_->depth_stage.get(); }
 
 DepthSnapshot* PolicyRuntime::depth_input() { return &impl_->depth_input; }
 
+PrivilegedInput* PolicyRuntime::privileged_input() { return &impl_->privileged_input; }
+
 const std::vector<float>& PolicyRuntime::observation(int index) const {
   return impl_->observations.at(index).stacked;
 }
@@ -212,6 +237,9 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
   const double cmd[3] = {clamp(velocity.vx, b.command_ranges.vx), clamp(velocity.vy, b.command_ranges.vy),
                          clamp(velocity.wz, b.command_ranges.wz)};
   const double time_s = static_cast<double>(m.step) / b.control_hz;
+  const PrivilegedInput& privileged = m.privileged_input;
+  std::array<float, kNumJoints> motor_strength{};
+  m.sdk_to_policy.Apply(privileged.motor_strength, motor_strength);
 
   bool finite = true;
   for (Observation& obs : m.observations) {
@@ -257,6 +285,9 @@ StepStatus PolicyRuntime::Step(const common::RobotState& state, const common::Ve
             raw = k == 0 ? std::sin(angle) : std::cos(angle);
             break;
           }
+          case TermType::kPrivileged:
+            raw = PrivilegedValue(privileged, motor_strength, term.quantity, k);
+            break;
           case TermType::kCount:
             break;
         }

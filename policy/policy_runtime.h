@@ -58,6 +58,9 @@ class PolicyRuntime {
   // The depth stages' outputs that Step reads. The loop thread copies the latest snapshot here
   // before Step (e.g. SeqLock::Read); Reset leaves it alone.
   DepthSnapshot* depth_input();
+  // The privileged observation that privileged terms read (simulation only, privileged.h); the
+  // loop copies the latest one here before Step. Reset leaves it alone.
+  PrivilegedInput* privileged_input();
   // The latest stacked observation `index` of bundle().observations (size() floats).
   const std::vector<float>& observation(int index) const;
   // The latest clipped raw action, policy joint order.

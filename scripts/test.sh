@@ -5,7 +5,8 @@ set -euo pipefail
 BURROW_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs=$(nproc 2>/dev/null || echo 2)
 if [[ "${1:-}" == "--sanitize" ]]; then
-  "${BURROW_ROOT}/scripts/setup.sh" --build-dir "${BURROW_ROOT}/build-asan" --sanitize
+  "${BURROW_ROOT}/scripts/setup.sh" --build-dir "${BURROW_ROOT}/build-asan" --sanitize \
+    --target burrow_unit_tests
   cd "${BURROW_ROOT}/build-asan"
   exec ctest --output-on-failure -j "${jobs}" -L unit
 elif [[ $# -gt 0 ]]; then

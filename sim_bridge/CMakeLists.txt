@@ -31,6 +31,7 @@ add_library(burrow_sim
   depth_recorder.cc
   internal/mujoco_model.cc
   internal/worker_pool.cc
+  privileged_observation.cc
   ray_caster.cc
   remote.cc
   robot_mjcf.cc

@@ -22,11 +22,6 @@ constexpr int kRewardTerms = static_cast<int>(RewardTerm::kCount);
 
 double WrapAngle(double angle) { return std::remainder(angle, 2.0 * kPi); }
 
-// Yaw of a w, x, y, z quaternion (heading of the body x axis in the world x-y plane).
-double YawOf(const std::array<double, 4>& q) {
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
-}
-
 void CheckRange(const Range& range, double min, double max, const char* name) {
   if (!(range.lo <= range.hi) || range.lo < min || range.hi > max) {
     throw std::invalid_argument("BatchEnv: randomisation." + std::string(name) + " must satisfy " +
@@ -42,8 +37,8 @@ const BatchOptions& Checked(const Scenario& scenario, const BatchOptions& o) {
   if (o.threads < 1 || o.threads > 2) fail("threads must be 1 or 2");
   if (!(o.control_hz > 0.0)) fail("control_hz must be positive");
   if (!(o.episode_length_s > 0.0)) fail("episode_length_s must be positive");
-  if (o.scan_x.empty() || o.scan_y.empty()) fail("the height-scan grid needs at least one point per axis");
-  if (!(o.scan_range > 0.0)) fail("scan_range must be positive");
+  if (o.scan.x.empty() || o.scan.y.empty()) fail("the height-scan grid needs at least one point per axis");
+  if (!(o.scan.range > 0.0)) fail("scan_range must be positive");
   if (o.depth && !scenario.camera.enabled) fail("depth needs the scenario's camera (camera.enabled)");
   const DomainRandomisation& r = o.randomisation;
   const bool pipe = scenario.world == WorldType::kPipe;
@@ -190,7 +185,7 @@ BatchEnv::BatchEnv(const Scenario& scenario, const BatchOptions& options)
   physics_steps_ = PhysicsStepsPer(scenario, options.control_hz, "BatchEnv: control_hz");
   control_period_ = physics_steps_ * scenario.timestep;
   max_episode_steps_ = static_cast<int>(std::lround(options.episode_length_s * options.control_hz));
-  scan_points_ = static_cast<int>(options.scan_x.size() * options.scan_y.size());
+  scan_points_ = options.scan.points();
   const int n = options.num_worlds;
   const int height = options.depth ? scenario.camera.height : 0;
   const int width = options.depth ? scenario.camera.width : 0;
@@ -233,8 +228,8 @@ BatchEnv::BatchEnv(const Scenario& scenario, const BatchOptions& options)
     const auto& entry = catalogue[arrays_.size()];
     arrays_.push_back({entry.first, entry.second, TypeOf<T>(), writable, std::move(shape), buffer.data()});
   };
-  const int scan_x = static_cast<int>(options.scan_x.size());
-  const int scan_y = static_cast<int>(options.scan_y.size());
+  const int scan_x = static_cast<int>(options.scan.x.size());
+  const int scan_y = static_cast<int>(options.scan.y.size());
   add(kp_, true, {kNumJoints});
   add(kd_, true, {kNumJoints});
   add(target_speed_, true, {});
@@ -420,31 +415,6 @@ void BatchEnv::StepWorld(int index) {
   Publish(index, true);
 }
 
-void BatchEnv::MeasureScans(int index) {
-  const SimRobot& robot = *worlds_[index].robot;
-  const mjData* d = robot.data();
-  const mjtNum* base = d->xpos + 3 * robot.base_body();
-  const mjtNum* quat = d->xquat + 4 * robot.base_body();
-  const double yaw = YawOf({quat[0], quat[1], quat[2], quat[3]});
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  const mjtNum down[3] = {0.0, 0.0, -1.0};
-  const mjtNum up[3] = {0.0, 0.0, 1.0};
-  const double range = options_.scan_range;
-  float* out_down = &scan_down_[index * scan_points_];
-  float* out_up = &scan_up_[index * scan_points_];
-  int p = 0;
-  for (const double x : options_.scan_x) {
-    for (const double y : options_.scan_y) {
-      const mjtNum origin[3] = {base[0] + c * x - s * y, base[1] + s * x + c * y, base[2]};
-      const double below = robot.surfaces().Cast(d, origin, down);
-      const double above = robot.surfaces().Cast(d, origin, up);
-      out_down[p] = static_cast<float>(below < 0.0 ? -range : std::max(-below, -range));
-      out_up[p] = static_cast<float>(above < 0.0 ? range : std::min(above, range));
-      ++p;
-    }
-  }
-}
-
 void BatchEnv::MeasureContacts(int index, int* pressing_bodies) {
   const SimRobot& robot = *worlds_[index].robot;
   const mjModel* m = robot.model();
@@ -520,13 +490,9 @@ void BatchEnv::Publish(int index, bool stepped) {
   int pressing_bodies = 0;
   if (options_.privileged || stepped) MeasureContacts(index, &pressing_bodies);
   if (options_.privileged) {
-    MeasureScans(index);
-    // World velocity into the base frame: v_base = R^T v_world (xmat rows are world axes' components).
-    const mjtNum* r = robot.data()->xmat + 9 * robot.base_body();
-    const auto& v = truth.base_linear_velocity;
-    for (int k = 0; k < 3; ++k) {
-      base_lin_vel_[3 * index + k] = static_cast<float>(r[k] * v[0] + r[3 + k] * v[1] + r[6 + k] * v[2]);
-    }
+    MeasureHeightScans(robot, options_.scan, &scan_down_[index * scan_points_], &scan_up_[index * scan_points_]);
+    const std::array<double, 3> velocity = BaseLinearVelocity(robot, truth);
+    for (int k = 0; k < 3; ++k) base_lin_vel_[3 * index + k] = static_cast<float>(velocity[k]);
   }
 
   float* rewards = &rewards_[kRewardTerms * index];

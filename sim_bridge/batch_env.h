@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "sim_bridge/internal/worker_pool.h"
+#include "sim_bridge/privileged_observation.h"
 #include "sim_bridge/scenario.h"
 #include "sim_bridge/sim_robot.h"
 
@@ -70,11 +71,7 @@ struct BatchOptions {
   double episode_length_s = 20.0;  // timeout
   bool privileged = true;          // compute the height scans and contact forces
   bool depth = false;              // render depth frames at the scenario's camera rate
-  // Height-scan grid in the heading frame (x forward, y left of the base), m. Defaults: 12 x 11
-  // points (the seed's 132 scandots per direction), 0.45 m behind to 1.2 m ahead, +-0.5 m aside.
-  std::vector<double> scan_x{-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2};
-  std::vector<double> scan_y{-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5};
-  double scan_range = 1.0;  // m; heights are clipped to +-scan_range, no surface reads the bound
+  ScanGrid scan;  // height-scan points (privileged_observation.h)
   // Fell: the base lower than this above the ground beneath it, or tilted further, after having
   // been up (burrow-sim's definition and thresholds, sim_robot.h).
   double fall_height = kFallHeight;  // m
@@ -178,7 +175,6 @@ class BatchEnv {
   void StepWorld(int index);
   // Writes world `index`'s outputs from its current state; `stepped`: after a control step (else a reset).
   void Publish(int index, bool stepped);
-  void MeasureScans(int index);
   void MeasureContacts(int index, int* pressing_bodies);
   Scenario EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count) const;
 

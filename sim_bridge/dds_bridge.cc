@@ -73,9 +73,15 @@ DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, 
       participant_(dds_config),
       state_writer_(participant_, dds::kTopicLowState, kRobotStreamWriterQos),
       command_reader_(participant_, dds::kTopicLowCmd),
-      truth_writer_(participant_, kTopicTruth, kRobotStreamWriterQos) {
+      truth_writer_(participant_, kTopicTruth, kRobotStreamWriterQos),
+      privileged_writer_(participant_, dds::kTopicSimPrivileged, kRobotStreamWriterQos) {
   if (options.lockstep_timeout_s <= 0.0 || options.republish_period_s <= 0.0) {
     throw std::invalid_argument("lockstep timeout and republish period must be positive");
+  }
+  if (options.scan.x.empty() || options.scan.y.empty() || options.scan.x.size() > dds::kMaxScanAxis ||
+      options.scan.y.size() > dds::kMaxScanAxis || !(options.scan.range > 0.0)) {
+    throw std::invalid_argument("height-scan grid: 1 to " + std::to_string(dds::kMaxScanAxis) +
+                                " points per axis and a positive range");
   }
   if (remote_.active()) {
     remote_writer_ = std::make_unique<dds::Writer<dds::WirelessController>>(
@@ -125,6 +131,7 @@ void DdsBridge::RepublishState(RunSummary* summary) {
 
 void DdsBridge::RepublishAll(RunSummary* summary) {
   truth_writer_.Write(truth_msg_);
+  PublishPrivileged(nullptr);
   if (remote_writer_) remote_writer_->Write(remote_msg_);
   if (frame_is_current_) depth_writer_->Write(depth_msg_);
   RepublishState(summary);
@@ -157,10 +164,24 @@ void DdsBridge::PublishPeriodic() {
   msg.fell = fell_;
   msg.failed = robot_->failed();
   truth_writer_.Write(msg);
+  privileged_is_current_ = false;
+  PublishPrivileged(&truth);
   if (remote_writer_) {
     ToWirelessController(remote_.At(truth.time), &remote_msg_);
     remote_writer_->Write(remote_msg_);
   }
+}
+
+void DdsBridge::PublishPrivileged(const GroundTruth* truth) {
+  // 2 x 132 rays: only while a (teacher) controller reads them. A reader that matched while
+  // lockstep waits gets the current instant's sample with the next repeat.
+  if (privileged_writer_.matched_readers() == 0) return;
+  if (!privileged_is_current_) {
+    FillPrivilegedState(*robot_, truth ? *truth : robot_->ReadTruth(), options_.scan, truth_msg_.tick,
+                        &privileged_msg_);
+    privileged_is_current_ = true;
+  }
+  privileged_writer_.Write(privileged_msg_);
 }
 
 void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
@@ -222,7 +243,8 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
   const std::int64_t start = common::MonotonicNs();
   std::int64_t first_answer = 0;
   for (;;) {
-    // Remote and depth before the LowState, so both are there when the controller wakes on it.
+    // Truth, remote, privileged observation and depth before the LowState, so they are there when
+    // the controller wakes on it.
     PublishPeriodic();
     PublishDepthIfDue(&summary);
     PublishState(&summary);

@@ -1,7 +1,8 @@
 #pragma once
 // DdsBridge: SimRobot on the Go2's own DDS interface — the process a controller cannot tell from
 // the robot at the wire (rt/lowstate with CRC, rt/lowcmd with CRC checked, rt/wirelesscontroller),
-// plus burrow-sim's own topics (sim_messages.h: depth frames, ground truth).
+// plus burrow-sim's own topics (sim_messages.h: depth frames, ground truth; and, while someone
+// reads it, the privileged observation a teacher policy needs, privileged_observation.h).
 //
 // Two ways to advance time (docs/sim.md, "Lockstep protocol"):
 //  - lockstep: publish LowState (tick = simulated ms), wait for a LowCmd whose `reserve` equals that
@@ -30,6 +31,7 @@
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
 #include "sim_bridge/depth_recorder.h"
+#include "sim_bridge/privileged_observation.h"
 #include "sim_bridge/remote.h"
 #include "sim_bridge/sim_messages.h"
 #include "sim_bridge/sim_robot.h"
@@ -46,6 +48,7 @@ struct BridgeOptions {
   double lockstep_timeout_s = 10.0;  // wall s without the awaited LowCmd (after the first) -> failure
   double republish_period_s = 0.05;  // lockstep: wall s between repeats of an unanswered LowState
   std::string record_path;           // non-empty: MP4 of the colourised depth view (DepthRecorder)
+  ScanGrid scan;                     // height scans of burrow/sim/privileged
 };
 
 // What the run did; printed as one JSON line by FormatSummaryJson.
@@ -104,8 +107,11 @@ class DdsBridge {
   void RepublishState(RunSummary* summary);
   // Lockstep, while waiting: the LowState and everything published with it at this instant.
   void RepublishAll(RunSummary* summary);
-  // Truth, remote and fall check: once per control period.
+  // Truth, remote, privileged observation and fall check: once per control period.
   void PublishPeriodic();
+  // The privileged observation of the current instant, if anyone reads it; `truth`: its
+  // ReadTruth(), or null to read it.
+  void PublishPrivileged(const GroundTruth* truth);
   void PublishDepthIfDue(RunSummary* summary);
   void Finish(RunSummary* summary) const;
 
@@ -119,6 +125,7 @@ class DdsBridge {
   drivers::dds::Writer<drivers::dds::LowState> state_writer_;
   drivers::dds::LatestReader<drivers::dds::LowCmd> command_reader_;
   drivers::dds::Writer<GroundTruthMsg> truth_writer_;
+  drivers::dds::Writer<drivers::dds::PrivilegedState> privileged_writer_;
   std::unique_ptr<drivers::dds::Writer<drivers::dds::WirelessController>> remote_writer_;  // with a script
   std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                      // with a camera
   std::unique_ptr<DepthRecorder> recorder_;                                                // with --record
@@ -126,6 +133,8 @@ class DdsBridge {
   // The last message of each topic (a depth frame points into the camera's buffer).
   drivers::dds::LowState low_state_{};
   GroundTruthMsg truth_msg_{};
+  drivers::dds::PrivilegedState privileged_msg_{};
+  bool privileged_is_current_ = false;  // privileged_msg_ is of the current instant
   drivers::dds::WirelessController remote_msg_{};
   DepthImageMsg depth_msg_{};
   bool frame_is_current_ = false;  // depth_msg_ was rendered at the current simulated time

@@ -64,6 +64,10 @@ bool Finite(double value) { return std::isfinite(value); }
 
 }  // namespace
 
+double YawOf(const std::array<double, 4>& q) {
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
 SimRobot::SimRobot(const Scenario& scenario)
     : scenario_(scenario),
       robot_(common::RobotModel::FromConfig(scenario.robot.description_path)),

@@ -94,6 +94,9 @@ struct EpisodeVariation {
 
 enum class StepStatus { kOk, kFailed };
 
+// Yaw of a w, x, y, z quaternion (heading of the body x axis in the world x-y plane), rad.
+double YawOf(const std::array<double, 4>& q);
+
 class SimRobot {
  public:
   // Builds and compiles the scene, checks that the robot fits the pipe and spawns it. Throws

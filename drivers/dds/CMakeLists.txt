@@ -6,7 +6,8 @@ set(BURROW_DDS_IDL_OUT ${BURROW_DDS_GENERATED_DIR}/drivers/dds/idl)
 set(BURROW_DDS_GENERATED_SOURCES)
 include(BurrowIdl)
 burrow_idl_c_sources(BURROW_DDS_GENERATED_SOURCES ${BURROW_DDS_IDL_OUT}
-  ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_go.idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_api.idl)
+  ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_go.idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_api.idl
+  ${CMAKE_CURRENT_SOURCE_DIR}/idl/privileged_state.idl)
 
 add_library(burrow_drivers_dds
   ${BURROW_DDS_GENERATED_SOURCES}

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "drivers/dds/idl/privileged_state.h"
 #include "drivers/dds/idl/unitree_api.h"
 #include "drivers/dds/idl/unitree_go.h"
 
@@ -23,6 +24,10 @@ using WirelessController = unitree_go_msg_dds__WirelessController_;
 using SportModeState = unitree_go_msg_dds__SportModeState_;
 using Request = unitree_api_msg_dds__Request_;
 using Response = unitree_api_msg_dds__Response_;
+// burrow-sim's privileged observation (idl/privileged_state.idl): simulation only.
+using PrivilegedState = burrow_msg_PrivilegedState;
+inline constexpr int kMaxScanAxis = 16;     // points per axis of PrivilegedState's grid
+inline constexpr int kMaxScanPoints = 256;  // kMaxScanAxis²
 
 // DDS topic names (notes §1.2).
 inline constexpr const char* kTopicLowState = "rt/lowstate";
@@ -31,6 +36,7 @@ inline constexpr const char* kTopicWirelessController = "rt/wirelesscontroller";
 inline constexpr const char* kTopicSportModeState = "rt/sportmodestate";
 inline constexpr const char* kTopicMotionSwitcherRequest = "rt/api/motion_switcher/request";
 inline constexpr const char* kTopicMotionSwitcherResponse = "rt/api/motion_switcher/response";
+inline constexpr const char* kTopicSimPrivileged = "burrow/sim/privileged";  // burrow-sim only
 
 // Motor slots on the wire, of which the Go2 uses the first 12 (SDK order FR, FL, RR, RL; each
 // hip, thigh, calf).
@@ -62,6 +68,7 @@ BURROW_DDS_MESSAGE_TRAITS(WirelessController, unitree_go_msg_dds__WirelessContro
 BURROW_DDS_MESSAGE_TRAITS(SportModeState, unitree_go_msg_dds__SportModeState_);
 BURROW_DDS_MESSAGE_TRAITS(Request, unitree_api_msg_dds__Request_);
 BURROW_DDS_MESSAGE_TRAITS(Response, unitree_api_msg_dds__Response_);
+BURROW_DDS_MESSAGE_TRAITS(PrivilegedState, burrow_msg_PrivilegedState);
 #undef BURROW_DDS_MESSAGE_TRAITS
 
 }  // namespace burrow::drivers::dds

@@ -67,4 +67,20 @@ SampleCheck CheckSample(const SportModeState& sport, const CheckOptions&) {
   return SampleCheck::kValid;
 }
 
+SampleCheck CheckSample(const PrivilegedState& p, const CheckOptions&) {
+  if (p.scan_columns < 1 || p.scan_columns > kMaxScanAxis || p.scan_rows < 1 || p.scan_rows > kMaxScanAxis)
+    return SampleCheck::kOutOfRange;
+  const int points = p.scan_columns * p.scan_rows;
+  const auto finite = [](const float* values, int count) {
+    for (int i = 0; i < count; ++i)
+      if (!std::isfinite(values[i])) return false;
+    return true;
+  };
+  if (!std::isfinite(p.scan_range) || !finite(p.scan_x, p.scan_columns) || !finite(p.scan_y, p.scan_rows) ||
+      !finite(p.scan_down, points) || !finite(p.scan_up, points) || !AllFinite(p.base_lin_vel) ||
+      !AllFinite(p.friction) || !std::isfinite(p.added_mass) || !AllFinite(p.motor_strength))
+    return SampleCheck::kNonFinite;
+  return SampleCheck::kValid;
+}
+
 }  // namespace burrow::drivers::dds

@@ -32,10 +32,16 @@ SampleCheck CheckSample(const LowState& state, const CheckOptions& options);
 SampleCheck CheckSample(const LowCmd& cmd, const CheckOptions& options);
 SampleCheck CheckSample(const WirelessController& remote, const CheckOptions& options);
 SampleCheck CheckSample(const SportModeState& sport, const CheckOptions& options);
+// Grid sizes within the message's arrays and every used value finite.
+SampleCheck CheckSample(const PrivilegedState& privileged, const CheckOptions& options);
 
 // The publisher's tick, for messages that carry one; used to detect reordering.
 inline bool TickOf(const LowState& state, std::uint32_t* tick) {
   *tick = state.tick;
+  return true;
+}
+inline bool TickOf(const PrivilegedState& privileged, std::uint32_t* tick) {
+  *tick = privileged.tick;
   return true;
 }
 template <typename Msg>

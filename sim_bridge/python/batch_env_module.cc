@@ -158,9 +158,9 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
   options.depth = depth;
   options.seed = seed;
   options.randomisation = ToRandomisation(randomisation);
-  if (scan_x) options.scan_x = *scan_x;
-  if (scan_y) options.scan_y = *scan_y;
-  options.scan_range = scan_range;
+  if (scan_x) options.scan.x = *scan_x;
+  if (scan_y) options.scan.y = *scan_y;
+  options.scan.range = scan_range;
   return std::make_unique<BatchEnv>(scenario, options);
 }
 
@@ -259,8 +259,8 @@ PYBIND11_MODULE(burrow_sim_py, module) {
   env.def_property_readonly(
       "timestep", [](const BatchEnv& self) { return self.scenario().timestep; }, "s");
   env.def_property_readonly("rebuilds", &BatchEnv::rebuilds, "worlds recompiled by reset() so far");
-  env.def_property_readonly("scan_x", [](const BatchEnv& self) { return self.options().scan_x; });
-  env.def_property_readonly("scan_y", [](const BatchEnv& self) { return self.options().scan_y; });
+  env.def_property_readonly("scan_x", [](const BatchEnv& self) { return self.options().scan.x; });
+  env.def_property_readonly("scan_y", [](const BatchEnv& self) { return self.options().scan.y; });
   env.def_property_readonly("reward_names", [](const BatchEnv&) {
     std::vector<std::string> names;
     for (int t = 0; t < static_cast<int>(burrow::sim::RewardTerm::kCount); ++t) {

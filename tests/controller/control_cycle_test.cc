@@ -347,5 +347,59 @@ TEST_F(ControlCycleTest, APolicyWithoutDepthIgnoresTheDepthAge) {
   EXPECT_FALSE(r.safety_flags & (kDepthStale | kDepthDead));
 }
 
+// A simulation-only bundle (privileged terms), its action scaled to zero.
+std::string PrivilegedProbeBundle() {
+  return policy::testing::WriteProbeBundle(
+      "cycle_",
+      "action: {from: actor.actions, clip: 100, scale: 0.0}\n"
+      "privileged: {simulation_only: true, scan_x: [0.0], scan_y: [0.0], scan_range: 1.0}\n"
+      "observations:\n  - name: policy\n    terms:\n"
+      "      - {type: privileged, quantity: motor_strength}\n      - {type: privileged, quantity: friction}\n"
+      "      - {type: privileged, quantity: scan_down}\n"
+      "stages:\n  - name: actor\n    model: " +
+          kProbeFixtures + "/slice_probe_15.onnx\n    inputs: {obs: observation.policy}\n");
+}
+
+class PrivilegedControlCycleTest : public ControlCycleTest {
+ protected:
+  void SetUp() override { Load(PrivilegedProbeBundle()); }
+};
+
+TEST_F(PrivilegedControlCycleTest, WalkIsRefusedWithoutFreshPrivilegedInput) {
+  StandUpAndSettle();
+  in_.privileged_age_s = std::numeric_limits<double>::infinity();  // nothing from the simulator yet
+  const CycleRecord& r = Step(Request::kWalk);
+  EXPECT_FALSE(r.request_accepted);
+  EXPECT_TRUE(r.safety_flags & kRequestRefused);
+  EXPECT_EQ(r.mode, Mode::kStand);
+  in_.privileged_age_s = config_.safety.privileged_stale_s + 0.01;
+  EXPECT_EQ(Step(Request::kWalk).mode, Mode::kStand);
+  in_.privileged_age_s = 0.0;
+  EXPECT_EQ(Step(Request::kWalk).mode, Mode::kWalk);
+}
+
+TEST_F(PrivilegedControlCycleTest, StalePrivilegedInputStopsTheWalkThenStands) {
+  StandUpAndSettle();
+  in_.privileged_age_s = 0.0;
+  in_.velocity = {0.5, 0.0, 0.0};
+  Step(Request::kWalk);
+  EXPECT_DOUBLE_EQ(Step().velocity.vx, 0.5);
+  in_.privileged_age_s = config_.safety.privileged_stale_s + 0.01;
+  const CycleRecord& r = Step();
+  EXPECT_EQ(r.mode, Mode::kWalk);  // brought to rest by the policy first
+  EXPECT_TRUE(r.safety_flags & kPrivilegedStale);
+  EXPECT_DOUBLE_EQ(r.velocity.vx, 0.0);
+  StepFor(config_.posture.walk_exit_s);
+  EXPECT_EQ(cycle_->mode(), Mode::kStand);
+}
+
+TEST_F(ControlCycleTest, APolicyWithoutPrivilegedTermsIgnoresTheirAge) {
+  StandUpAndSettle();
+  in_.privileged_age_s = std::numeric_limits<double>::infinity();
+  const CycleRecord& r = Step(Request::kWalk);
+  EXPECT_EQ(r.mode, Mode::kWalk);
+  EXPECT_FALSE(r.safety_flags & kPrivilegedStale);
+}
+
 }  // namespace
 }  // namespace burrow::controller

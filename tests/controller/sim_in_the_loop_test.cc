@@ -35,6 +35,8 @@
 #include "controller/run_log.h"
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/participant.h"
+#include "policy/privileged.h"
+#include "tests/policy/probe_bundles.h"
 #include "policy/bundle.h"
 #include "tests/drivers/dds/peer_process.h"
 #include "tools/allocation_counter/allocation_counter.h"
@@ -259,6 +261,65 @@ TEST(SimInTheLoopTest, DepthStoppingWhileWalkingEndsInStand) {
   EXPECT_FALSE(damped_before_end) << "a dead camera is not a fault that drops the robot";
 }
 
+// A simulation-only bundle (privileged terms) on burrow-sim's default 12 x 11 scan grid: scan_down
+// then base_lin_vel, 135 values, its action scaled to zero. `grid` replaces the privileged: block.
+std::string PrivilegedProbeBundle(const std::string& grid =
+                                      "scan_x: [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, "
+                                      "1.2], scan_y: [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, "
+                                      "0.5]") {
+  return policy::testing::WriteProbeBundle(
+      "sil_", "action: {from: actor.actions, clip: 100, scale: 0.0}\n"
+              "privileged: {simulation_only: true, " +
+                  grid +
+                  ", scan_range: 1.0}\n"
+                  "observations:\n  - name: policy\n    terms:\n"
+                  "      - {type: privileged, quantity: scan_down}\n"
+                  "      - {type: privileged, quantity: base_lin_vel}\n"
+                  "stages:\n  - name: actor\n    model: " +
+                  kFixtures + "/slice_probe_135.onnx\n    inputs: {obs: observation.policy}\n");
+}
+
+// The teacher's path: every Walk cycle sees the privileged observation of its own instant — the
+// scan point under the base reads the base's height above the pipe floor that the truth reports.
+TEST(SimInTheLoopTest, PrivilegedPolicySeesTheSimulatorsScansOfEachInstant) {
+  const RunResult r = RunTrial(WriteScenario(WalkScript(0.0, 6.0), "pipe"), 6.5, {"--policy", PrivilegedProbeBundle()});
+  ASSERT_FALSE(r.log.empty()) << r.controller_stderr;
+  EXPECT_NE(r.controller_stderr.find("simulation-only"), std::string::npos) << r.controller_stderr;
+  constexpr int kUnderTheBase = 3 * 11 + 5;  // x = 0 (4th of 12), y = 0 (6th of 11)
+  int walking = 0;
+  for (const LogRecord& rec : r.log) {
+    if (rec.mode != static_cast<std::uint8_t>(Mode::kWalk)) continue;
+    ++walking;
+    EXPECT_EQ(rec.safety_flags & kPrivilegedStale, 0u) << "t=" << rec.time_s;
+    ASSERT_GT(rec.observation_size, kUnderTheBase);
+    const double height = TruthHeightAt(r.truth, rec.time_s + 1e-6);
+    ASSERT_TRUE(std::isfinite(height)) << "t=" << rec.time_s;
+    EXPECT_NEAR(-rec.observation[kUnderTheBase], height, 5e-3) << "t=" << rec.time_s;
+  }
+  EXPECT_GT(walking, 50) << "walk is accepted with fresh privileged input";
+}
+
+TEST(SimInTheLoopTest, PrivilegedPolicyOnAnotherScanGridIsRefusedNamingBothGrids) {
+  common::DomainLease lease;
+  const std::string domain = std::to_string(lease.id());
+  PeerProcess sim(kBin + "/burrow-sim", {"--scenario", WriteScenario(WalkScript(0.0, 5.0)), "--mode", "lockstep",
+                                         "--domain", domain, "--duration", "2"});
+  PeerProcess controller(kBin + "/burrow-controller",
+                         {kSource + "/config/deploy/sim.yaml", "--lockstep", "--domain", domain, "--policy",
+                          PrivilegedProbeBundle("scan_x: [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, "
+                                                "0.9, 1.05, 1.35], scan_y: [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, "
+                                                "0.1, 0.2, 0.3, 0.4, 0.5]"),
+                          "--log-dir",
+                          ::testing::TempDir() + "/sil_logs_" + TestName()},
+                         {}, /*with_stderr=*/true);
+  std::string output;
+  EXPECT_NE(controller.Wait(&output), 0);  // before anything is commanded; the sim is then killed
+  EXPECT_NE(output.find("height-scan grid x [-0.45, -0.3"), std::string::npos) << output;
+  EXPECT_NE(output.find("1.2], y [-0.5"), std::string::npos) << output;
+  EXPECT_NE(output.find("is not the policy's x [-0.45"), std::string::npos) << output;
+  EXPECT_NE(output.find("1.35], y [-0.5"), std::string::npos) << output;
+}
+
 TEST(SimInTheLoopTest, EstopDampsInTheSameCycle) {
   const RunResult r =
       RunTrial(WriteScenario(WalkScript(0.5, 7.0) + "  - {t: 7.5, buttons: [l2, b]}\n  - {t: 7.8}\n"), 9.0);
@@ -368,7 +429,7 @@ LoopSummary RunLoopCountingAllocations(const std::string& policy_dir, const std:
   options.duration_s = 6.5;
   options.shutdown_damping_s = 0.2;
   ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, nullptr, nullptr, depth.get(),
-                   options);
+                   nullptr, options);
   std::atomic<bool> stop{false};
   LoopSummary summary;
   {

@@ -207,5 +207,55 @@ TEST(BundleTest, HistoryIsParsed) {
   EXPECT_EQ(obs.size(), 90);
 }
 
+// A teacher-style observation: privileged terms next to proprioception, on a 3 x 2 grid.
+std::string PrivilegedYaml() {
+  return Replace(ValidYaml(), "      - {type: joint_pos}\n",
+                 "      - {type: joint_pos}\n"
+                 "      - {type: privileged, quantity: scan_down}\n"
+                 "      - {type: privileged, quantity: scan_up, scale: 2.0}\n"
+                 "      - {type: privileged, quantity: base_lin_vel}\n"
+                 "      - {type: privileged, quantity: friction}\n"
+                 "      - {type: privileged, quantity: added_mass}\n"
+                 "      - {type: privileged, quantity: motor_strength}\n"
+                 "privileged: {simulation_only: true, scan_x: [-0.1, 0.0, 0.1], scan_y: [-0.2, 0.2], "
+                 "scan_range: 1.0}\n");
+}
+
+TEST(BundleTest, PrivilegedTermsTakeTheirSizesFromTheGrid) {
+  const PolicyBundle b = LoadPolicyBundle(WriteBundle(PrivilegedYaml()), Robot());
+  ASSERT_TRUE(b.has_privileged);
+  EXPECT_EQ(b.privileged.scan_points(), 6);
+  const auto& terms = b.observations[0].terms;
+  ASSERT_EQ(terms.size(), 8u);
+  const int sizes[] = {3, 12, 6, 6, 3, 2, 1, 12};
+  for (std::size_t t = 0; t < terms.size(); ++t) EXPECT_EQ(terms[t].size, sizes[t]) << t;
+  EXPECT_EQ(terms[2].quantity, PrivilegedQuantity::kScanDown);
+  EXPECT_EQ(terms[7].quantity, PrivilegedQuantity::kMotorStrength);
+  EXPECT_EQ(terms[3].scale, std::vector<float>(6, 2.0f));
+  EXPECT_FALSE(LoadPolicyBundle(WriteBundle(ValidYaml()), Robot()).has_privileged);
+}
+
+TEST(BundleTest, PrivilegedTermWithoutTheBlockSaysSimulationOnly) {
+  const std::string yaml = Replace(ValidYaml(), "      - {type: joint_pos}\n",
+                                   "      - {type: privileged, quantity: friction}\n");
+  const std::string error = LoadError(yaml);
+  EXPECT_NE(error.find("observations[0].terms[1].type"), std::string::npos) << error;
+  EXPECT_NE(error.find("simulation only"), std::string::npos) << error;
+}
+
+TEST(BundleTest, PrivilegedBlockMistakesAreNamed) {
+  const std::string yaml = PrivilegedYaml();
+  std::string error = LoadError(Replace(yaml, "simulation_only: true", "simulation_only: false"));
+  EXPECT_NE(error.find("privileged.simulation_only"), std::string::npos) << error;
+  error = LoadError(Replace(yaml, "scan_x: [-0.1, 0.0, 0.1]", "scan_x: [0.1, 0.0]"));
+  EXPECT_NE(error.find("privileged.scan_x"), std::string::npos) << error;
+  EXPECT_NE(error.find("increase"), std::string::npos) << error;
+  error = LoadError(Replace(yaml, "quantity: friction", "quantity: wind"));
+  EXPECT_NE(error.find("terms[5].quantity"), std::string::npos) << error;
+  EXPECT_NE(error.find("motor_strength"), std::string::npos) << error;  // lists the known ones
+  error = LoadError(Replace(yaml, "{type: privileged, quantity: added_mass}", "{type: privileged}"));
+  EXPECT_NE(error.find("terms[6].quantity"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace burrow::policy

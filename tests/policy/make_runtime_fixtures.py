@@ -136,7 +136,7 @@ def depth_probe():
 
 
 depth_probe()
-for size in (15, 45, 60):
+for size in (15, 30, 45, 60, 135):
     slice_probe(size)
 recurrent_probe()
 nan_probe()

@@ -267,5 +267,47 @@ TEST(PolicyRuntimeTest, StepAndResetDoNotAllocate) {
   EXPECT_EQ(counter.count(), 0);
 }
 
+TEST(PolicyRuntimeTest, PrivilegedTermsReadThePrivilegedInputScaled) {
+  const std::string dir = testing::WriteProbeBundle(
+      "runtime_",
+      "action: {from: actor.actions, scale: 1.0, clip: 100}\n"
+      "privileged: {simulation_only: true, scan_x: [0.0, 0.3, 0.6], scan_y: [-0.1, 0.1], scan_range: 1.0}\n"
+      "observations:\n  - name: policy\n    terms:\n"
+      "      - {type: privileged, quantity: motor_strength}\n"
+      "      - {type: privileged, quantity: added_mass}\n"
+      "      - {type: privileged, quantity: friction}\n"
+      "      - {type: privileged, quantity: base_lin_vel, scale: 2.0}\n"
+      "      - {type: privileged, quantity: scan_down}\n"
+      "      - {type: privileged, quantity: scan_up, scale: 0.5}\n"
+      "stages:\n  - name: actor\n    model: " +
+          kProbeFixtures + "/slice_probe_30.onnx\n    inputs: {obs: observation.policy}\n");
+  PolicyRuntime runtime(LoadPolicyBundle(dir, Robot()), Robot());
+  common::JointCommand command;
+  // No sample yet: zeros, not garbage.
+  ASSERT_EQ(runtime.Step(Standing(), {}, &command), StepStatus::kOk);
+  for (const float v : runtime.observation(0)) EXPECT_EQ(v, 0.0f);
+
+  PrivilegedInput& in = *runtime.privileged_input();
+  in.valid = true;
+  for (int j = 0; j < common::kNumJoints; ++j) in.motor_strength[j] = 0.9f + 0.01f * j;
+  in.added_mass = 2.5f;
+  in.friction = {1.2f, 0.2f};
+  in.base_lin_vel = {0.3f, -0.1f, 0.05f};
+  for (int p = 0; p < 6; ++p) {
+    in.scan_down[p] = -0.3f - 0.01f * p;
+    in.scan_up[p] = 0.2f + 0.01f * p;
+  }
+  in.scan_down[6] = 99.0f;  // beyond the grid's 6 points: never read
+  ASSERT_EQ(runtime.Step(Standing(), {}, &command), StepStatus::kOk);
+  std::vector<float> expected(in.motor_strength.begin(), in.motor_strength.end());
+  expected.push_back(2.5f);
+  expected.insert(expected.end(), {1.2f, 0.2f, 0.6f, -0.2f, 0.1f});
+  for (int p = 0; p < 6; ++p) expected.push_back(-0.3f - 0.01f * p);
+  for (int p = 0; p < 6; ++p) expected.push_back((0.2f + 0.01f * p) * 0.5f);
+  EXPECT_EQ(runtime.observation(0), expected);
+  // The probe's actions are its first 12 inputs: the motor strengths.
+  for (int j = 0; j < common::kNumJoints; ++j) EXPECT_FLOAT_EQ(runtime.last_action()[j], in.motor_strength[j]);
+}
+
 }  // namespace
 }  // namespace burrow::policy

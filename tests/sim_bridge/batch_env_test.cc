@@ -14,6 +14,7 @@
 
 #include "drivers/dds/state_conversion.h"
 #include "shipped_scenarios.h"
+#include "sim_bridge/privileged_observation.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
@@ -311,14 +312,14 @@ TEST(BatchEnv, InsideThePipeTheScansMatchTheWallAroundTheAxis) {
   ASSERT_EQ(base[1], 0.0);
   const double r = pipe.radius;
   const double outer = r + scenario.pipe.wall_thickness;
-  const auto& ys = options.scan_y;
-  for (std::size_t ix = 0; ix < options.scan_x.size(); ++ix) {
+  const auto& ys = options.scan.y;
+  for (std::size_t ix = 0; ix < options.scan.x.size(); ++ix) {
     for (std::size_t iy = 0; iy < ys.size(); ++iy) {
       const std::size_t p = ix * ys.size() + iy;
       const double y = std::fabs(ys[iy]);
       const double expected = y < r       ? std::sqrt(r * r - y * y)
                               : y < outer ? std::sqrt(outer * outer - y * y)
-                                          : options.scan_range;  // beside the pipe: nothing
+                                          : options.scan.range;  // beside the pipe: nothing
       EXPECT_NEAR(Floats(env, "scan_up")[p], expected, 1e-5) << ix << ", " << iy;
       EXPECT_NEAR(Floats(env, "scan_down")[p], -expected, 1e-5) << ix << ", " << iy;
     }
@@ -468,6 +469,31 @@ TEST(BatchEnv, PrivilegedBodyStateMatchesTheSimulator) {
                             r[6 + k] * truth.base_linear_velocity[2];
     EXPECT_NEAR(Floats(env, "base_lin_vel")[k], expected, 1e-6);
   }
+}
+
+// burrow-sim's burrow/sim/privileged message and the batch arrays come from the same code: for a
+// randomised world after some steps, every value is the same float.
+TEST(BatchEnv, TheSimulatorsPrivilegedMessageIsTheBatchObservation) {
+  BatchEnv env(testing::PipeScenario(), RandomisedOptions(2));
+  Wave(env, 30);
+  const int world = 1;
+  drivers::dds::PrivilegedState message;
+  FillPrivilegedState(env.world(world), env.world(world).ReadTruth(), env.options().scan, 600, &message);
+  EXPECT_EQ(message.tick, 600u);
+  ASSERT_EQ(message.scan_columns, env.options().scan.x.size());
+  ASSERT_EQ(message.scan_rows, env.options().scan.y.size());
+  const int points = message.scan_columns * message.scan_rows;
+  const auto expect_world_values = [&](const char* name, const float* values, int count) {
+    const float* batch = Floats(env, name) + world * count;
+    for (int k = 0; k < count; ++k) EXPECT_EQ(values[k], batch[k]) << name << "[" << k << "]";
+  };
+  expect_world_values("scan_down", message.scan_down, points);
+  expect_world_values("scan_up", message.scan_up, points);
+  expect_world_values("base_lin_vel", message.base_lin_vel, 3);
+  expect_world_values("friction", message.friction, 2);
+  expect_world_values("added_mass", &message.added_mass, 1);
+  expect_world_values("motor_strength", message.motor_strength, 12);
+  EXPECT_NE(message.added_mass, 0.0f) << "a randomised world, not the nominal one";
 }
 
 TEST(BatchEnv, TimeoutAndPassedExitEndTheEpisode) {

@@ -105,7 +105,8 @@ TEST(DdsDepthSourceWithBurrowSim, RealtimeFramesHaveTheCameraModelIncreasingSequ
   EXPECT_EQ(stats.frames, frames.size());
   EXPECT_EQ(stats.invalid, 0u);
   EXPECT_EQ(stats.repeated, 0u);  // real time never repeats a frame
-  EXPECT_EQ(stats.missed, 21u - frames.front().sequence + 1u - frames.size());
+  // A gap is only seen once a later frame arrives, so a lost last frame is not "missed".
+  EXPECT_EQ(stats.missed, frames.back().sequence - frames.front().sequence + 1u - frames.size());
   EXPECT_EQ(stats.disconnects, 1u);
 }
 

@@ -217,5 +217,25 @@ TEST(ValidationFuzzTest, RandomBytesThroughResponseDecoderDoNotCrash) {
   }
 }
 
+TEST(ValidationTest, PrivilegedStateChecksOnlyTheUsedGrid) {
+  PrivilegedState p{};
+  p.scan_columns = 3;
+  p.scan_rows = 2;
+  p.scan_range = 1.0f;
+  p.scan_down[6] = NAN;  // beyond the 3 x 2 points: unused
+  EXPECT_EQ(CheckSample(p, CheckOptions{}), SampleCheck::kValid);
+  p.scan_up[5] = INFINITY;
+  EXPECT_EQ(CheckSample(p, CheckOptions{}), SampleCheck::kNonFinite);
+  p.scan_up[5] = 0.0f;
+  p.motor_strength[11] = NAN;
+  EXPECT_EQ(CheckSample(p, CheckOptions{}), SampleCheck::kNonFinite);
+  p.motor_strength[11] = 1.0f;
+  for (const auto& [columns, rows] : {std::pair{0, 2}, std::pair{3, 0}, std::pair{17, 2}, std::pair{3, 17}}) {
+    p.scan_columns = static_cast<std::uint16_t>(columns);
+    p.scan_rows = static_cast<std::uint16_t>(rows);
+    EXPECT_EQ(CheckSample(p, CheckOptions{}), SampleCheck::kOutOfRange) << columns << " x " << rows;
+  }
+}
+
 }  // namespace
 }  // namespace burrow::drivers::dds
