@@ -41,7 +41,7 @@ add_library(burrow_sim
 )
 burrow_target_defaults(burrow_sim)
 target_include_directories(burrow_sim PUBLIC ${PROJECT_SOURCE_DIR} ${BURROW_SIM_GENERATED_DIR})
-target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds burrow_drivers_camera mujoco::mujoco
+target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds burrow_drivers_camera burrow_drivers_input mujoco::mujoco
   PRIVATE PkgConfig::URDFDOM ${OpenCV_LIBS})
 target_include_directories(burrow_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # The batch environment's worker pool (batch_env.h).

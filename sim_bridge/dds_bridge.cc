@@ -69,7 +69,7 @@ DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, 
       options_(options),
       steps_per_period_(PhysicsStepsPer(robot->scenario(), options.control_hz, "--control-hz")),
       steps_per_state_(PhysicsStepsPer(robot->scenario(), options.state_hz, "--state-hz")),
-      remote_(robot->scenario().remote),
+      remote_(robot->scenario().remote, robot->scenario().remote_operator),
       participant_(dds_config),
       state_writer_(participant_, dds::kTopicLowState, kRobotStreamWriterQos),
       command_reader_(participant_, dds::kTopicLowCmd),
@@ -120,7 +120,7 @@ bool DdsBridge::TakeCommand(const std::uint32_t* tick, RunSummary* summary) {
 
 void DdsBridge::PublishState(RunSummary* summary) {
   robot_->ReadState(&state_);
-  if (remote_.active()) EncodeWirelessRemote(remote_.At(robot_->data()->time), low_state_.wireless_remote);
+  if (remote_.active()) EncodeWirelessRemote(remote_now_, low_state_.wireless_remote);
   dds::ToLowState(state_, &low_state_);  // last: the CRC covers the remote bytes too
   RepublishState(summary);
 }
@@ -167,7 +167,8 @@ void DdsBridge::PublishPeriodic() {
   privileged_is_current_ = false;
   PublishPrivileged(&truth);
   if (remote_writer_) {
-    ToWirelessController(remote_.At(truth.time), &remote_msg_);
+    remote_now_ = remote_.At(truth.time, YawOf(truth.base_quaternion), truth.base_position[1]);
+    ToWirelessController(remote_now_, &remote_msg_);
     remote_writer_->Write(remote_msg_);
   }
 }

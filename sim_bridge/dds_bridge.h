@@ -136,6 +136,7 @@ class DdsBridge {
   drivers::dds::PrivilegedState privileged_msg_{};
   bool privileged_is_current_ = false;  // privileged_msg_ is of the current instant
   drivers::dds::WirelessController remote_msg_{};
+  RemoteKeyframe remote_now_{};  // the remote of the current control period (script + operator)
   DepthImageMsg depth_msg_{};
   bool frame_is_current_ = false;  // depth_msg_ was rendered at the current simulated time
   common::RobotState state_{};

@@ -1,8 +1,10 @@
 #include "sim_bridge/remote.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
+#include "drivers/input/command_shaper.h"
 #include "drivers/input/gamepad.h"
 
 namespace burrow::sim {
@@ -29,6 +31,26 @@ RemoteKeyframe RemoteScript::At(double time) const {
   const auto after = std::upper_bound(keyframes_.begin(), keyframes_.end(), time,
                                       [](double t, const RemoteKeyframe& k) { return t < k.time; });
   return after == keyframes_.begin() ? RemoteKeyframe{} : *(after - 1);
+}
+
+RemoteKeyframe RemoteScript::At(double time, double yaw, double y) const {
+  RemoteKeyframe remote = At(time);
+  const RemoteOperator& op = operator_;
+  if (!op.enabled || time < op.start_s) return remote;
+  const auto after = std::upper_bound(op.profile.begin(), op.profile.end(), time - op.start_s,
+                                      [](double t, const OperatorVelocity& v) { return t < v.t; });
+  const OperatorVelocity& v = *(after - 1);  // the first entry is at t = 0
+  const double steer = std::clamp(-op.heading_gain * std::remainder(yaw, 2.0 * M_PI) - op.centering_gain * y,
+                                  -op.max_steer_rate, op.max_steer_rate);
+  const auto stick = [&](double command, const std::array<double, 2>& range) {
+    return static_cast<float>(
+        drivers::input::CommandToStick(command, {range[0], range[1]}, op.deadzone, op.expo));
+  };
+  // The Unitree convention (drivers/input/command_shaper.cc): vx = ly, vy = -lx, wz = -rx.
+  remote.ly = stick(v.vx, op.vx_range);
+  remote.lx = -stick(v.vy, op.vy_range);
+  remote.rx = -stick(v.wz + steer, op.wz_range);
+  return remote;
 }
 
 void EncodeWirelessRemote(const RemoteKeyframe& remote, std::uint8_t (&bytes)[kWirelessRemoteBytes]) {

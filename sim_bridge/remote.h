@@ -3,7 +3,9 @@
 // the two ways the robot reports its remote (notes go2_dds_interface.md §1.5-1.6): the
 // WirelessController_ message on rt/wirelesscontroller, and the 40 wireless_remote bytes of every
 // LowState_ (buttons as little-endian uint16 at bytes 2..3, floats lx, rx, ry, L2, ly at bytes 4,
-// 8, 12, 16, 20). drivers/input/go2_remote.h decodes both. Real-time safe, no allocation.
+// 8, 12, 16, 20). drivers/input/go2_remote.h decodes both. With the scenario's `operator:` the
+// sticks follow a velocity profile closed on the ground truth (RemoteOperator). Real-time safe, no
+// allocation.
 
 #include <cstdint>
 #include <vector>
@@ -17,15 +19,20 @@ inline constexpr int kWirelessRemoteBytes = 40;
 
 class RemoteScript {
  public:
-  explicit RemoteScript(const std::vector<RemoteKeyframe>& keyframes) : keyframes_(keyframes) {}
+  explicit RemoteScript(const std::vector<RemoteKeyframe>& keyframes, const RemoteOperator& op = {})
+      : keyframes_(keyframes), operator_(op) {}
 
   // False when the scenario has no remote (nothing to publish).
-  bool active() const { return !keyframes_.empty(); }
+  bool active() const { return !keyframes_.empty() || operator_.enabled; }
   // The keyframe in force at `time` (s); all zero before the first one. Real-time safe.
   RemoteKeyframe At(double time) const;
+  // The same, with the operator's sticks from its start_s on, for a base at `yaw` (rad) and
+  // lateral position `y` (m, world). Real-time safe.
+  RemoteKeyframe At(double time, double yaw, double y) const;
 
  private:
   std::vector<RemoteKeyframe> keyframes_;
+  RemoteOperator operator_;
 };
 
 // Real-time safe.

@@ -163,6 +163,39 @@ std::vector<RemoteKeyframe> ReadRemote(const YamlReader& yaml) {
   return script;
 }
 
+RemoteOperator ReadOperator(const YamlReader& yaml) {
+  RemoteOperator op;
+  op.enabled = true;
+  op.start_s = yaml.GetInRange("start_s", 0.0, 1e6);
+  for (const YamlReader& entry : yaml.ChildList("profile")) {
+    OperatorVelocity v;
+    v.t = entry.GetInRange("t", 0.0, 1e6);
+    if (op.profile.empty() && v.t != 0.0) entry.Fail("t", "the first profile entry is at t = 0");
+    if (!op.profile.empty() && v.t <= op.profile.back().t) entry.Fail("t", "profile times must increase");
+    v.vx = entry.GetInRange("vx", -10.0, 10.0, 0.0);
+    v.vy = entry.GetInRange("vy", -10.0, 10.0, 0.0);
+    v.wz = entry.GetInRange("wz", -10.0, 10.0, 0.0);
+    entry.RejectUnknownKeys();
+    op.profile.push_back(v);
+  }
+  if (op.profile.empty()) yaml.Fail("profile", "needs at least one entry");
+  const YamlReader shaping = yaml.Child("shaping");
+  for (auto [key, range] : {std::pair{"vx", &op.vx_range}, std::pair{"vy", &op.vy_range},
+                            std::pair{"wz", &op.wz_range}}) {
+    const std::vector<double> r = shaping.GetList<double>(key, 2);
+    if (!(r[0] <= 0.0 && r[1] >= 0.0)) shaping.Fail(key, "expected [min <= 0, max >= 0]");
+    *range = {r[0], r[1]};
+  }
+  op.deadzone = shaping.GetInRange("deadzone", 0.0, 0.9, 0.0);
+  op.expo = shaping.GetInRange("expo", 0.0, 1.0, 0.0);
+  shaping.RejectUnknownKeys();
+  op.heading_gain = yaml.GetInRange("heading_gain", 0.0, 20.0, 0.0);
+  op.centering_gain = yaml.GetInRange("centering_gain", 0.0, 20.0, 0.0);
+  op.max_steer_rate = yaml.GetInRange("max_steer_rate", 0.0, 10.0, op.max_steer_rate);
+  yaml.RejectUnknownKeys();
+  return op;
+}
+
 Scenario Read(const YamlReader& yaml) {
   Scenario scenario;
   scenario.source = yaml.file();
@@ -197,6 +230,7 @@ Scenario Read(const YamlReader& yaml) {
   }
   if (yaml.Has("camera")) scenario.camera = ReadCamera(yaml.Child("camera"));
   if (yaml.Has("remote")) scenario.remote = ReadRemote(yaml);
+  if (yaml.Has("operator")) scenario.remote_operator = ReadOperator(yaml.Child("operator"));
   yaml.RejectUnknownKeys();
   return scenario;
 }

@@ -8,6 +8,7 @@
 // geometry (obstacles taller than the pipe) are ConfigErrors naming the file and key path. Load time
 // only.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -110,6 +111,31 @@ struct RemoteKeyframe {
   std::uint16_t buttons = 0;  // drivers::input::Button bits held down
 };
 
+// A closed-loop operator on the simulated remote (burrow-eval's driver, docs/sim.md "The remote"):
+// from start_s of simulated time it sets the sticks so that the controller's stick shaping yields
+// the velocity profile, plus a steering law on the ground truth; the buttons stay the script's.
+// Everything is a function of simulated time and state, so lockstep runs are deterministic.
+struct OperatorVelocity {
+  double t = 0.0;  // s after start_s; held until the next
+  double vx = 0.0, vy = 0.0, wz = 0.0;  // m/s, m/s, rad/s
+};
+struct RemoteOperator {
+  bool enabled = false;
+  double start_s = 0.0;
+  std::vector<OperatorVelocity> profile;  // at least one, the first at t = 0
+  // The controller's shaping (its deploy joystick block and the policy's command ranges), inverted.
+  std::array<double, 2> vx_range{-1.0, 1.0};  // m/s at stick -1, +1
+  std::array<double, 2> vy_range{-1.0, 1.0};  // m/s
+  std::array<double, 2> wz_range{-1.0, 1.0};  // rad/s
+  double deadzone = 0.0;
+  double expo = 0.0;
+  // Steering on the ground truth: wz += clamp(-heading_gain * yaw - centering_gain * y,
+  // +-max_steer_rate); 0 gains: off.
+  double heading_gain = 0.0;      // rad/s per rad
+  double centering_gain = 0.0;    // rad/s per m
+  double max_steer_rate = 0.5;    // rad/s
+};
+
 struct Scenario {
   std::string source;       // file the scenario was read from (or the name given to FromString)
   std::uint64_t seed = 0;   // drives every random choice (obstacles, camera noise)
@@ -128,6 +154,7 @@ struct Scenario {
   // The remote's script, keyframe times strictly increasing; empty: no remote (burrow-sim then
   // publishes no rt/wirelesscontroller and LowState's wireless_remote reads zero, a remote that is off).
   std::vector<RemoteKeyframe> remote;
+  RemoteOperator remote_operator;  // `operator:`
 
   // Reads and validates a scenario file; relative paths in it are resolved against its directory.
   static Scenario FromFile(const std::string& path);

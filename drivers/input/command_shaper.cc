@@ -79,6 +79,22 @@ double CommandShaper::StickToCommand(float stick, const CommandRange& range) con
   return s > 0.0 ? u * range.max : u * range.min;
 }
 
+double CommandToStick(double command, const CommandRange& range, double deadzone, double expo) {
+  const double full = command > 0.0 ? range.max : range.min;
+  if (command == 0.0 || full == 0.0) return 0.0;
+  const double f = Clamp(command / full, 0.0, 1.0);  // wanted (1 - e) u + e u^3, monotonic in u
+  double u = f;
+  if (expo > 0.0) {
+    double lo = 0.0, hi = 1.0;  // bisection to float precision: no derivative trouble at expo 1
+    for (int i = 0; i < 60; ++i) {
+      u = 0.5 * (lo + hi);
+      ((1.0 - expo) * u + expo * u * u * u < f ? lo : hi) = u;
+    }
+  }
+  const double magnitude = deadzone + u * (1.0 - deadzone);
+  return command > 0.0 ? magnitude : -magnitude;
+}
+
 CommandStatus CommandShaper::Shape(const GamepadState& pad, std::int64_t now_ns, double yaw_rad,
                                    common::VelocityCommand* out) {
   CommandStatus status = CommandStatus::kLive;

@@ -48,6 +48,11 @@ struct ShaperConfig {
   double timeout_s = 0.1;         // state older than this -> zero command, s
 };
 
+// The stick deflection in [-1, 1] that the shaping of `config` (deadzone, expo, `range`) turns
+// into `command` (clamped to the range): the exact inverse of what Shape does to one stick, for a
+// driver that wants a given command through the joystick path (burrow-sim's remote operator).
+double CommandToStick(double command, const CommandRange& range, double deadzone, double expo);
+
 // The dead-man button in the Go2 layout (R1 on the remote, RB / R1 on gamepads).
 inline constexpr std::uint16_t kDeadmanButton = kButtonR1;
 

@@ -1,8 +1,12 @@
 #include "sim_bridge/remote.h"
 
+#include <cmath>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "common/yaml_reader.h"
+#include "drivers/input/command_shaper.h"
 #include "drivers/input/go2_remote.h"
 
 namespace burrow::sim {
@@ -79,6 +83,85 @@ TEST(RemoteScript, ScenarioErrorsNameTheKey) {
   } catch (const common::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("lj"), std::string::npos) << e.what();
   }
+}
+
+// The operator as burrow-eval writes it: the controller's stick shaping (asymmetric ranges, a
+// deadzone and expo) and steering gains.
+Scenario WithOperator() {
+  return Scenario::FromString(
+      "robot:\n  description: " BURROW_SOURCE_DIR
+      "/config/robots/go2/robot.yaml\nworld:\n  type: flat\nremote:\n  - {t: 4.0, buttons: [start]}\n"
+      "operator:\n  start_s: 4.0\n  profile: [{t: 0, vx: 0.5}, {t: 2, vx: 0.2, vy: -0.1, wz: 0.3}]\n"
+      "  shaping: {vx: [-0.6, 1.5], vy: [-0.5, 0.5], wz: [-1.0, 1.0], deadzone: 0.1, expo: 0.3}\n"
+      "  heading_gain: 1.0\n  centering_gain: 2.0\n  max_steer_rate: 0.5\n",
+      "operator.yaml");
+}
+
+// What the controller makes of the operator's sticks: its own shaper with the same shaping.
+common::VelocityCommand Shaped(const RemoteKeyframe& remote) {
+  drivers::input::ShaperConfig c;
+  c.vx = {-0.6, 1.5};
+  c.vy = {-0.5, 0.5};
+  c.wz = {-1.0, 1.0};
+  c.deadzone = 0.1;
+  c.expo = 0.3;
+  c.max_accel_vx = c.max_accel_vy = c.max_accel_wz = 0.0;
+  drivers::input::CommandShaper shaper(c);
+  drivers::input::GamepadState pad;
+  pad.lx = remote.lx;
+  pad.ly = remote.ly;
+  pad.rx = remote.rx;
+  pad.active = true;
+  pad.sequence = 1;
+  common::VelocityCommand out;
+  EXPECT_EQ(shaper.Shape(pad, 0, 0.0, &out), drivers::input::CommandStatus::kLive);
+  return out;
+}
+
+TEST(RemoteScript, OperatorSticksGiveTheProfileThroughTheControllersShaping) {
+  const Scenario scenario = WithOperator();
+  const RemoteScript script(scenario.remote, scenario.remote_operator);
+  // Before start_s: the script alone (no sticks).
+  EXPECT_EQ(script.At(3.99, 0.0, 0.0).ly, 0.0f);
+  const RemoteKeyframe first = script.At(4.5, 0.0, 0.0);
+  EXPECT_EQ(first.buttons, drivers::input::kButtonStart);  // the script's buttons stay
+  EXPECT_NEAR(Shaped(first).vx, 0.5, 1e-6);
+  EXPECT_NEAR(Shaped(first).wz, 0.0, 1e-9);
+  const common::VelocityCommand later = Shaped(script.At(6.0, 0.0, 0.0));
+  EXPECT_NEAR(later.vx, 0.2, 1e-6);
+  EXPECT_NEAR(later.vy, -0.1, 1e-6);
+  EXPECT_NEAR(later.wz, 0.3, 1e-6);
+}
+
+TEST(RemoteScript, OperatorSteersOnTheTruthYawAndLateralOffsetWithinItsLimit) {
+  const Scenario scenario = WithOperator();
+  const RemoteScript script(scenario.remote, scenario.remote_operator);
+  EXPECT_NEAR(Shaped(script.At(4.5, 0.2, 0.0)).wz, -0.2, 1e-6);   // turned left: turn right
+  EXPECT_NEAR(Shaped(script.At(4.5, 0.0, 0.1)).wz, -0.2, 1e-6);   // left of the line: turn right
+  EXPECT_NEAR(Shaped(script.At(4.5, 0.0, -1.0)).wz, 0.5, 1e-6);   // clamped at max_steer_rate
+  EXPECT_GT(Shaped(script.At(4.5, 2.0 * M_PI - 0.1, 0.0)).wz, 0.0);  // yaw wraps
+}
+
+TEST(RemoteScript, OperatorMistakesAreNamed) {
+  const std::string base = "robot:\n  description: " BURROW_SOURCE_DIR
+                           "/config/robots/go2/robot.yaml\nworld:\n  type: flat\n";
+  const auto error = [&](const std::string& op) {
+    try {
+      Scenario::FromString(base + "operator:\n" + op, "bad.yaml");
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string shaping = "  shaping: {vx: [-1, 1], vy: [-1, 1], wz: [-1, 1]}\n";
+  EXPECT_NE(error("  start_s: 1\n  profile: [{t: 1, vx: 0.5}]\n" + shaping).find("operator.profile[0].t"),
+            std::string::npos);
+  EXPECT_NE(error("  start_s: 1\n  profile: [{t: 0, vx: 0.5}]\n  shaping: {vx: [0.2, 1], vy: [-1, 1], wz: "
+                  "[-1, 1]}\n")
+                .find("operator.shaping.vx"),
+            std::string::npos);
+  EXPECT_NE(error("  start_s: 1\n  profile: [{t: 0, vx: 0.5}]\n" + shaping + "  steer: 1\n").find("steer"),
+            std::string::npos);
 }
 
 }  // namespace

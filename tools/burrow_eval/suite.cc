@@ -163,7 +163,7 @@ Suite Read(const YamlReader& yaml) {
     // The simulator's own checks (obstacles taller than the pipe, a pipe the robot cannot fit in,
     // ...) before anything is spawned: the world is built once here.
     try {
-      const sim::SimRobot world(sim::Scenario::FromString(TrialScenarioYaml(row, row.seed), row.scenario));
+      const sim::SimRobot world(sim::Scenario::FromString(TrialScenarioYaml(row, row.seed, OperatorPlan{}), row.scenario));
     } catch (const std::exception& e) {  // ConfigError, or MuJoCo refusing the generated model
       entry.Fail("name", "row '" + row.name + "' makes a scenario burrow-sim rejects: " + e.what());
     }
@@ -196,7 +196,7 @@ Suite Suite::FromString(const std::string& text, const std::string& name) {
   return Read(YamlReader::FromString(text, name));
 }
 
-std::string TrialScenarioYaml(const Row& row, std::uint64_t seed) {
+std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const OperatorPlan& plan) {
   YAML::Node scenario;
   try {
     scenario = YAML::LoadFile(row.scenario);
@@ -233,6 +233,42 @@ std::string TrialScenarioYaml(const Row& row, std::uint64_t seed) {
   } else {
     scenario.remove("pushes");
   }
+  // The remote: stand up, then (unless the row only stands) walk with the operator on the sticks.
+  YAML::Node remote(YAML::NodeType::Sequence);
+  const auto keyframe = [&](double t, std::vector<std::string> buttons) {
+    YAML::Node frame;
+    frame["t"] = t;
+    if (!buttons.empty()) frame["buttons"] = buttons;
+    remote.push_back(frame);
+  };
+  keyframe(0.5, {"l2", "a"});
+  keyframe(0.8, {});
+  scenario.remove("operator");
+  if (row.command.walk) {
+    keyframe(plan.walk_at_s, {"start"});
+    keyframe(plan.walk_at_s + 0.3, {});
+    YAML::Node op;
+    op["start_s"] = plan.walk_at_s;
+    for (const CommandKeyframe& k : row.command.keyframes) {
+      YAML::Node v;
+      v["t"] = k.t;
+      v["vx"] = k.vx;
+      v["vy"] = k.vy;
+      v["wz"] = k.wz;
+      op["profile"].push_back(v);
+    }
+    const auto range = [](const std::array<double, 2>& r) { return std::vector<double>{r[0], r[1]}; };
+    op["shaping"]["vx"] = range(plan.vx_range);
+    op["shaping"]["vy"] = range(plan.vy_range);
+    op["shaping"]["wz"] = range(plan.wz_range);
+    op["shaping"]["deadzone"] = plan.deadzone;
+    op["shaping"]["expo"] = plan.expo;
+    op["heading_gain"] = row.command.heading_hold ? row.command.heading_gain : 0.0;
+    op["centering_gain"] = row.command.centering_gain;
+    op["max_steer_rate"] = row.command.heading_max_rate;
+    scenario["operator"] = op;
+  }
+  scenario["remote"] = remote;
   YAML::Emitter out;
   out << scenario;
   return std::string(out.c_str()) + "\n";

@@ -6,6 +6,7 @@
 // and out-of-range values are ConfigErrors naming the file and key path. A `defaults` mapping gives
 // values to every row that does not set them. Load time only.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,12 +24,12 @@ struct CommandKeyframe {
   double wz = 0.0;  // rad/s, yaw rate (added to the heading hold's)
 };
 
-// The joystick the harness plays over the controller's control socket while the robot walks.
+// The joystick burrow-sim's remote operator plays while the robot walks (OperatorPlan).
 struct CommandProfile {
   bool walk = true;  // false: never leave Stand (the zero-action baseline)
   std::vector<CommandKeyframe> keyframes;  // at least one; the first at t = 0
-  // Heading hold closed by the harness on the ground-truth yaw (the controller's socket commands
-  // bypass its joystick shaper): wz += clamp(-gain * yaw, +-max_rate).
+  // Heading hold closed by burrow-sim's remote operator on the ground-truth yaw:
+  // wz += clamp(-gain * yaw, +-max_rate).
   bool heading_hold = false;
   double heading_gain = 1.0;      // rad/s per rad
   double heading_max_rate = 0.5;  // rad/s
@@ -87,9 +88,24 @@ struct Suite {
   static Suite FromString(const std::string& text, const std::string& name);
 };
 
+// How burrow-sim's remote operator drives a trial (docs/eval.md, "Driving a trial"): L2+A (stand
+// up) at 0.5 s, Start (walk) at walk_at_s, the row's command profile from walk_at_s on, through the
+// controller's own stick shaping, inverted. All in simulated time: a lockstep trial is a function of
+// its seed.
+struct OperatorPlan {
+  double walk_at_s = 4.0;  // simulated s; the judge's clock starts here
+  // The controller's stick shaping: the policy's command ranges, the deploy joystick's deadzone/expo.
+  std::array<double, 2> vx_range{-1.0, 1.0};
+  std::array<double, 2> vy_range{-1.0, 1.0};
+  std::array<double, 2> wz_range{-1.0, 1.0};
+  double deadzone = 0.0;
+  double expo = 0.0;
+};
+
 // The scenario YAML text for one trial of `row`: its base scenario with the row's world, friction,
-// obstacles, pushes and `seed` written in, and relative paths made absolute so the text can live
-// anywhere. Throws common::ConfigError if the base scenario cannot be read.
-std::string TrialScenarioYaml(const Row& row, std::uint64_t seed);
+// obstacles, pushes, `seed` and the remote that drives it (`plan`) written in, and relative paths
+// made absolute so the text can live anywhere. Throws common::ConfigError if the base scenario
+// cannot be read.
+std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const OperatorPlan& plan);
 
 }  // namespace burrow::eval

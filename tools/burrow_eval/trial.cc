@@ -14,7 +14,10 @@
 #include <nlohmann/json.hpp>
 
 #include "common/domain_lease.h"
+#include "common/robot_model.h"
 #include "controller/control_socket.h"
+#include "controller/deploy_config.h"
+#include "policy/bundle.h"
 #include "tools/burrow_eval/child_process.h"
 #include "tools/burrow_eval/truth_recorder.h"
 
@@ -24,16 +27,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr auto kCommandPeriod = std::chrono::milliseconds(10);  // wall; well inside joystick_timeout_s
-constexpr double kStatusPeriodS = 0.25;                        // wall s between status polls
-constexpr double kStartupWallS = 60.0;      // wall s for both processes to come up and reach Stand
+constexpr auto kPollPeriod = std::chrono::milliseconds(10);  // wall s between truth polls
+constexpr double kStatusPeriodS = 0.25;                     // wall s between status polls
+constexpr double kStartupWallS = 60.0;       // wall s for the controller's socket to answer
+constexpr double kWalkGraceS = 1.0;          // simulated s after Start by which Walk must be entered
+constexpr double kSettleS = 1.0;             // simulated s in Stand before Start is pressed
 constexpr double kTruthSilenceWallS = 30.0;  // wall s without ground truth -> error
 constexpr double kStopGraceS = 5.0;          // wall s after SIGTERM before SIGKILL
 // Simulated s past the walking timeout after which the children end by themselves, should the
 // harness itself be killed without a chance to stop them.
 constexpr double kChildDurationMarginS = 120.0;
 constexpr int kSocketTimeoutMs = 500;
-constexpr int kMaxSocketFailures = 50;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -106,15 +110,22 @@ nlohmann::json Status(const std::string& socket_path) {
   }
 }
 
-bool Send(const std::string& socket_path, const std::string& command) {
-  try {
-    return controller::SendControlCommand(socket_path, command, kSocketTimeoutMs).rfind("ok", 0) == 0;
-  } catch (const std::exception&) {
-    return false;
-  }
+// The operator's plan for the trial: Start after the stand-up has settled, and the controller's
+// own stick shaping (deploy joystick block, the policy's command ranges) to invert.
+OperatorPlan PlanFor(const TrialSpec& spec) {
+  const controller::DeployConfig config = controller::LoadDeployConfig(spec.deploy);
+  const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
+  const policy::PolicyBundle bundle =
+      policy::LoadPolicyBundle(spec.policy.empty() ? config.policy : spec.policy, robot);
+  OperatorPlan plan;
+  plan.walk_at_s = 0.8 + config.posture.stand_up_s + kSettleS;
+  plan.vx_range = bundle.command_ranges.vx;
+  plan.vy_range = bundle.command_ranges.vy;
+  plan.wz_range = bundle.command_ranges.wz;
+  plan.deadzone = config.joystick.deadzone;
+  plan.expo = config.joystick.expo;
+  return plan;
 }
-
-enum class Phase { kConnecting, kStandingUp, kWalking };
 
 class Trial {
  public:
@@ -138,7 +149,7 @@ class Trial {
   }
   std::vector<std::string> SimArgs(const std::string& scenario_path, std::uint32_t domain) const;
   std::vector<std::string> ControllerArgs(std::uint32_t domain) const;
-  void Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* truth);
+  void Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* truth, const OperatorPlan& plan);
   void Collect(ChildProcess* sim, ChildProcess* controller);
 
   const TrialSpec& spec_;
@@ -189,7 +200,8 @@ TrialResult Trial::Run() {
   try {
     std::filesystem::create_directories(spec_.directory);
     const std::string scenario_path = spec_.directory + "/scenario.yaml";
-    std::ofstream(scenario_path) << TrialScenarioYaml(row_, spec_.seed);
+    const OperatorPlan plan = PlanFor(spec_);
+    std::ofstream(scenario_path) << TrialScenarioYaml(row_, spec_.seed, plan);
     file_sim_out_ = spec_.directory + "/sim.stdout";
     file_sim_err_ = spec_.directory + "/sim.stderr";
     file_ctl_out_ = spec_.directory + "/controller.stdout";
@@ -206,7 +218,7 @@ TrialResult Trial::Run() {
     {
       ChildProcess sim(spec_.programs.sim, SimArgs(scenario_path, lease.id()), file_sim_out_, file_sim_err_);
       ChildProcess controller(spec_.programs.controller, ControllerArgs(lease.id()), file_ctl_out_, file_ctl_err_);
-      Drive(&sim, &controller, &truth);
+      Drive(&sim, &controller, &truth, plan);
       Collect(&sim, &controller);
     }
   } catch (const std::exception& e) {
@@ -226,15 +238,13 @@ TrialResult Trial::Run() {
   return result_;
 }
 
-void Trial::Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* truth) {
-  Phase phase = Phase::kConnecting;
+// burrow-sim's operator presses the buttons and moves the sticks in simulated time; the harness
+// only watches: the judge's clock starts at the Start press, and the status shows the mode.
+void Trial::Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* truth, const OperatorPlan& plan) {
   const Clock::time_point started = Clock::now();
   Clock::time_point last_truth = started;
   Clock::time_point last_status = started - std::chrono::hours(1);
-  TruthSample latest;
-  bool have_truth = false;
-  double walk_start_s = 0.0;
-  int socket_failures = 0;
+  bool have_truth = false, connected = false, walked = false;
   while (judge_.outcome() == Outcome::kRunning) {
     const Clock::time_point now = Clock::now();
     if (stop_.load()) {
@@ -250,60 +260,41 @@ void Trial::Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* tr
       break;
     }
     for (const TruthSample& sample : truth->Take()) {
-      latest = sample;
       have_truth = true;
       last_truth = now;
-      if (phase == Phase::kWalking && judge_.Feed(sample) != Outcome::kRunning) break;
+      if (sample.time_s >= plan.walk_at_s - 1e-9) judge_.Start();
+      if (judge_.Feed(sample) != Outcome::kRunning) break;
     }
     if (judge_.outcome() != Outcome::kRunning) break;
     if (have_truth && Seconds(now - last_truth) > kTruthSilenceWallS) {
       judge_.Fail("no ground truth from burrow-sim for 30 s of wall time");
       break;
     }
-    if (phase != Phase::kWalking && Seconds(now - started) > kStartupWallS) {
-      judge_.Fail(phase == Phase::kConnecting ? "the controller's control socket never answered"
-                                              : "the controller never reached Stand");
+    if (!connected && Seconds(now - started) > kStartupWallS) {
+      judge_.Fail("the controller's control socket never answered");
       break;
     }
-    const bool poll_status = Seconds(now - last_status) >= kStatusPeriodS;
-    if (phase == Phase::kConnecting && poll_status) {
-      last_status = now;
-      if (!Status(socket_path_).is_null() && Send(socket_path_, "stand_up")) phase = Phase::kStandingUp;
-    } else if (phase == Phase::kStandingUp && poll_status) {
+    if (Seconds(now - last_status) >= kStatusPeriodS) {
       last_status = now;
       const nlohmann::json status = Status(socket_path_);
-      const std::string mode = status.is_null() ? "" : status.value("mode", "");
-      if (mode == "Damping") {
-        judge_.Fail("the controller went to Damping during StandUp (see controller.stderr)");
-        break;
-      }
-      if (mode == "Stand" && have_truth) {
-        if (row_.command.walk && !Send(socket_path_, "walk")) {
-          judge_.Fail("the controller refused walk");
+      if (!status.is_null()) {
+        connected = true;
+        const std::string mode = status.value("mode", "");
+        const double time_s = status.value("time_s", 0.0);
+        result_.controller.final_mode = mode;
+        walked = walked || mode == "Walk";
+        if (!walked && mode == "Damping") {
+          judge_.Fail("the controller went to Damping before walking (see controller.stderr)");
           break;
         }
-        walk_start_s = latest.time_s;
-        judge_.Start();
-        phase = Phase::kWalking;
-      }
-    } else if (phase == Phase::kWalking) {
-      if (row_.command.walk) {
-        const CommandKeyframe c = CommandFor(row_.command, latest.time_s - walk_start_s, latest);
-        char text[96];
-        std::snprintf(text, sizeof text, "velocity %.4f %.4f %.4f", c.vx, c.vy, c.wz);
-        socket_failures = Send(socket_path_, text) ? 0 : socket_failures + 1;
-        if (socket_failures > kMaxSocketFailures) {
-          judge_.Fail("the controller stopped answering its control socket");
+        if (row_.command.walk && !walked && time_s > plan.walk_at_s + kWalkGraceS) {
+          judge_.Fail("the controller did not enter Walk when Start was pressed at t = " +
+                      std::to_string(plan.walk_at_s) + " s (mode " + mode + ")");
           break;
         }
-      }
-      if (poll_status) {
-        last_status = now;
-        const nlohmann::json status = Status(socket_path_);
-        if (!status.is_null()) result_.controller.final_mode = status.value("mode", "");
       }
     }
-    std::this_thread::sleep_until(now + kCommandPeriod);
+    std::this_thread::sleep_until(now + kPollPeriod);
   }
 }
 
@@ -331,16 +322,6 @@ void Trial::Collect(ChildProcess* sim, ChildProcess* controller) {
 }
 
 }  // namespace
-
-CommandKeyframe CommandFor(const CommandProfile& profile, double t, const TruthSample& truth) {
-  CommandKeyframe c = profile.At(t);
-  double steer = 0.0;
-  if (profile.heading_hold) steer -= profile.heading_gain * std::remainder(truth.yaw, 2.0 * M_PI);
-  if (profile.centering_gain > 0.0) steer -= profile.centering_gain * truth.y;
-  steer = std::max(-profile.heading_max_rate, std::min(profile.heading_max_rate, steer));
-  c.wz += steer;
-  return c;
-}
 
 TrialResult RunTrial(const TrialSpec& spec, const std::atomic<bool>& stop) { return Trial(spec, stop).Run(); }
 

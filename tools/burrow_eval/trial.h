@@ -72,8 +72,4 @@ struct TrialResult {
 // Runs one trial; never throws (harness failures become outcome `error` with the reason).
 TrialResult RunTrial(const TrialSpec& spec, const std::atomic<bool>& stop);
 
-// Command sent at walking time `t` given the latest ground truth: the profile's keyframe plus the
-// heading hold and centring laws of the profile. Pure.
-CommandKeyframe CommandFor(const CommandProfile& profile, double t, const TruthSample& truth);
-
 }  // namespace burrow::eval

@@ -217,5 +217,29 @@ TEST(CommandShaperTest, ShapeDoesNotAllocate) {
   EXPECT_EQ(counter.count(), 0);
 }
 
+// CommandToStick is Shape's inverse: the stick it gives, shaped, is the command asked for — with
+// and without deadzone and expo, on asymmetric ranges, and clamped at the ends.
+TEST(CommandShaperTest, CommandToStickInvertsTheShaping) {
+  for (const double deadzone : {0.0, 0.1, 0.3}) {
+    for (const double expo : {0.0, 0.4, 1.0}) {
+      ShaperConfig c = Plain();
+      c.deadzone = deadzone;
+      c.expo = expo;
+      for (const double vx : {-0.6, -0.25, -0.01, 0.0, 0.03, 0.5, 1.7, 2.0}) {
+        CommandShaper shaper(c);
+        const double stick = CommandToStick(vx, c.vx, deadzone, expo);
+        ASSERT_LE(std::fabs(stick), 1.0);
+        common::VelocityCommand out;
+        ASSERT_EQ(shaper.Shape(Pad(0.0f, static_cast<float>(stick), 0.0f, kMs), kMs, 0.0, &out),
+                  CommandStatus::kLive);
+        // The stick travels as float32, as on the wire.
+        EXPECT_NEAR(out.vx, vx, 1e-6) << "deadzone " << deadzone << " expo " << expo;
+      }
+      EXPECT_DOUBLE_EQ(CommandToStick(5.0, c.vx, deadzone, expo), 1.0);
+      EXPECT_DOUBLE_EQ(CommandToStick(-5.0, c.vx, deadzone, expo), -1.0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace burrow::drivers::input

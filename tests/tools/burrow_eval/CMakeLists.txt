@@ -2,7 +2,6 @@
 # burrow-sim and burrow-controller processes (integration).
 burrow_add_test(burrow_eval_suite_test SOURCES suite_test.cc LIBS burrow_eval)
 burrow_add_test(burrow_eval_judge_test SOURCES judge_test.cc LIBS burrow_eval)
-burrow_add_test(burrow_eval_trial_test SOURCES trial_test.cc LIBS burrow_eval)
 burrow_add_test(burrow_eval_report_test SOURCES report_test.cc LIBS burrow_eval)
 burrow_add_test(burrow_eval_sil_test SOURCES eval_sil_test.cc LIBS burrow_eval
   LABELS integration TIMEOUT 300)

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -105,6 +106,29 @@ TEST_F(EvalSilTest, FlatWalkToAFinishLineIsSuccessWithAPlausibleTime) {
   EXPECT_LT(r.metrics.mean_speed_mps, 1.0);
   EXPECT_EQ(r.controller.policy_name, "go2_robot_lab");
   EXPECT_TRUE(fs::exists(out_ / "flat" / "trajectory.jsonl"));
+}
+
+// burrow-sim's operator drives the trial in simulated time, so a lockstep trial is a function of
+// its seed: the same trial twice gives the same result to the last bit, trajectory included.
+TEST_F(EvalSilTest, TheSameLockstepTrialTwiceIsBitIdentical) {
+  const Row row = RowFrom(
+      "{name: flat, world: flat, scenario: ../scenarios/flat.yaml, finish_x: 2.0, timeout_s: 20, stuck_s: 5, "
+      "command: {vx: 0.5, heading_hold: true, centering_gain: 1.0}}");
+  const TrialResult a = RunTrial(Spec(row, "a"), stop_);
+  const TrialResult b = RunTrial(Spec(row, "b"), stop_);
+  ASSERT_EQ(a.outcome, Outcome::kSuccess) << a.detail;
+  EXPECT_EQ(b.outcome, a.outcome) << b.detail;
+  EXPECT_EQ(b.metrics.time_s, a.metrics.time_s);
+  EXPECT_EQ(b.metrics.distance_m, a.metrics.distance_m);
+  EXPECT_EQ(b.metrics.max_centerline_dist_m, a.metrics.max_centerline_dist_m);
+  EXPECT_EQ(b.metrics.samples, a.metrics.samples);
+  const auto read = [](const fs::path& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string trajectory = read(out_ / "a" / "trajectory.jsonl");
+  EXPECT_FALSE(trajectory.empty());
+  EXPECT_EQ(read(out_ / "b" / "trajectory.jsonl"), trajectory);
 }
 
 TEST_F(EvalSilTest, StandingWithoutWalkingIsStuck) {

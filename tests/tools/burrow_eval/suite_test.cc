@@ -1,10 +1,11 @@
 #include "tools/burrow_eval/suite.h"
 
-#include <gtest/gtest.h>
-
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "common/yaml_reader.h"
+#include "drivers/input/gamepad.h"
 #include "sim_bridge/scenario.h"
 
 namespace burrow::eval {
@@ -134,7 +135,12 @@ TEST(SuiteTest, KeyframesArePiecewiseConstantFromZero) {
 
 TEST(SuiteTest, TrialScenarioCarriesTheRowIntoTheBaseScenario) {
   const Suite suite = Suite::FromString(kSuite, kName);
-  const sim::Scenario pipe = sim::Scenario::FromString(TrialScenarioYaml(suite.rows[0], 42), "trial.yaml");
+  OperatorPlan plan;
+  plan.walk_at_s = 3.8;
+  plan.vx_range = {-0.5, 1.5};
+  plan.deadzone = 0.1;
+  const sim::Scenario pipe =
+      sim::Scenario::FromString(TrialScenarioYaml(suite.rows[0], 42, plan), "trial.yaml");
   EXPECT_EQ(pipe.seed, 42u);
   EXPECT_EQ(pipe.world, sim::WorldType::kPipe);
   EXPECT_DOUBLE_EQ(pipe.pipe.radius, 0.2);
@@ -142,7 +148,21 @@ TEST(SuiteTest, TrialScenarioCarriesTheRowIntoTheBaseScenario) {
   EXPECT_DOUBLE_EQ(pipe.pipe.friction_dynamic, 0.1);
   EXPECT_EQ(pipe.pipe.obstacles.count, 4);
   EXPECT_DOUBLE_EQ(pipe.pipe.entrance_height, 0.0);
-  const sim::Scenario flat = sim::Scenario::FromString(TrialScenarioYaml(suite.rows[1], 7), "/elsewhere/trial.yaml");
+  // Stand up at 0.5 s, Start at walk_at_s, and the operator with the row's command from then on.
+  ASSERT_EQ(pipe.remote.size(), 4u);
+  EXPECT_EQ(pipe.remote[0].buttons, drivers::input::kButtonL2 | drivers::input::kButtonA);
+  EXPECT_DOUBLE_EQ(pipe.remote[2].time, 3.8);
+  EXPECT_EQ(pipe.remote[2].buttons, drivers::input::kButtonStart);
+  const sim::RemoteOperator& op = pipe.remote_operator;
+  ASSERT_TRUE(op.enabled);
+  EXPECT_DOUBLE_EQ(op.start_s, 3.8);
+  ASSERT_EQ(op.profile.size(), 1u);
+  EXPECT_DOUBLE_EQ(op.profile[0].vx, 0.4);
+  EXPECT_DOUBLE_EQ(op.vx_range[0], -0.5);
+  EXPECT_DOUBLE_EQ(op.deadzone, 0.1);
+  EXPECT_DOUBLE_EQ(op.heading_gain, suite.rows[0].command.heading_gain);  // heading_hold: true
+  const sim::Scenario flat =
+      sim::Scenario::FromString(TrialScenarioYaml(suite.rows[1], 7, plan), "/elsewhere/trial.yaml");
   EXPECT_EQ(flat.world, sim::WorldType::kFlat);
   EXPECT_DOUBLE_EQ(flat.flat.friction, 0.8);
 }
