@@ -79,6 +79,7 @@ SafetyConfig LoadSafety(const YamlReader& r) {
   c.depth_dead_s = r.GetInRange<double>("depth_dead_s", 0.01, 30.0, c.depth_dead_s);
   if (c.depth_dead_s < c.depth_stale_s) r.Fail("depth_dead_s", "must not be below depth_stale_s");
   c.privileged_stale_s = r.GetInRange<double>("privileged_stale_s", 0.01, 10.0, c.privileged_stale_s);
+  c.shutdown_damping_s = r.GetInRange<double>("shutdown_damping_s", 0.1, 10.0, c.shutdown_damping_s);
   c.joystick_timeout_s = r.GetInRange<double>("joystick_timeout_s", 0.01, 5.0, c.joystick_timeout_s);
   c.max_roll_rad = r.GetInRange<double>("max_roll_rad", 0.05, 3.14, c.max_roll_rad);
   c.max_pitch_rad = r.GetInRange<double>("max_pitch_rad", 0.05, 3.14, c.max_pitch_rad);

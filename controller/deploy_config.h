@@ -63,6 +63,7 @@ struct SafetyConfig {
   double depth_stale_s = 0.3;            // depth output older than this is held, s
   double depth_dead_s = 1.0;             // older than this -> slow to a stop, then Stand, s
   double privileged_stale_s = 0.1;       // privileged input older than this -> slow to a stop, s
+  double shutdown_damping_s = 1.0;       // on a stop (SIGTERM, watchdog): Damping this long, then exit, s
   double joystick_timeout_s = 0.1;       // joystick silent longer than this -> zero command, s
   double max_roll_rad = 0.8;             // |roll| beyond this -> Damping, rad
   double max_pitch_rad = 0.8;            // |pitch| beyond this -> Damping, rad

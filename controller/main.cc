@@ -117,6 +117,10 @@ int main(int argc, char** argv) {
                  "record every camera frame (16-bit PNG + index, docs/camera.md) into this new directory; "
                  "replay it with camera.source: replay");
   CLI11_PARSE(app, argc, argv);
+  // From here on a stop is a request: before anything is commanded it ends the start-up; after, the
+  // loop damps for safety.shutdown_damping_s first.
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
 
 #ifdef BURROW_TEST_HOOKS
   sigset_t stall_signal;
@@ -188,7 +192,11 @@ int main(int argc, char** argv) {
     const std::int64_t give_up = burrow::common::MonotonicNs() + static_cast<std::int64_t>(wait_state_s * 1e9);
     while (robot_io.state_sequence() == 0) {
       const std::int64_t now = burrow::common::MonotonicNs();
-      if (now > give_up || g_stop.load()) {
+      if (g_stop.load()) {
+        Print(JournalLevel::kInfo, "burrow-controller: stopped during start-up; nothing was commanded\n");
+        return 0;
+      }
+      if (now > give_up) {
         Print(
             JournalLevel::kError,
             "burrow-controller: no LowState on rt/lowstate (domain %d, interface %s) within %.1f s: is the "
@@ -211,12 +219,10 @@ int main(int argc, char** argv) {
     controller::ControlSocket socket(socket_path);
     controller::RunLog log(config.logging, controller::RunLogHeaderJson(config.file, policy.bundle().name,
                                                                         control_hz, robot.joint_names()));
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
-
     controller::LoopOptions options;
     options.lockstep = lockstep;
     options.duration_s = duration_s;
+    options.shutdown_damping_s = config.safety.shutdown_damping_s;
     controller::OperatorInput operator_input(config, policy.bundle(), robot_io.participant(), &socket);
     controller::ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, &socket, &log, depth.get(),
                                  privileged.get(),

@@ -21,6 +21,7 @@
 #include "controller/deploy_config.h"
 #include "controller/depth_worker.h"
 #include "controller/journal_stream.h"
+#include "controller/privileged_feed.h"
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/motion_switcher.h"
 #include "drivers/dds/participant.h"
@@ -84,6 +85,7 @@ CheckResult CheckPolicy(const DeployConfig& config, const std::optional<common::
     detail << b.name << ": " << b.stages.size() << " stage(s) at " << b.control_hz << " Hz, observations";
     for (const auto& obs : b.observations) detail << " " << obs.name << "[" << obs.size() << "]";
     if (runtime->depth_stage() != nullptr) detail << ", depth " << b.depth.camera_width << "x" << b.depth.camera_height;
+    if (b.has_privileged) detail << ", simulation only (privileged terms)";
     const double ratio = config.rates.publish_hz / b.control_hz;
     if (ratio < 1.0 || std::fabs(ratio - std::round(ratio)) > 1e-9) {
       return {"policy bundle", CheckStatus::kFail,
@@ -194,6 +196,20 @@ void CheckRobotLink(const DeployConfig& config, const PreflightOptions& options,
                             " other participant(s) write rt/lowcmd (a running burrow-controller, another "
                             "controller, sport mode): the controller would stay Passive"});
   }
+}
+
+// A simulation-only policy: burrow-sim's privileged observation arrives, on the policy's scan grid.
+CheckResult CheckPrivileged(const PreflightOptions& options, const dds::Participant& participant,
+                            const policy::PolicyBundle& bundle) {
+  const policy::PrivilegedSpec& spec = bundle.privileged;
+  try {
+    PrivilegedFeed(participant, spec).WaitFirstSample(options.state_timeout_s);
+  } catch (const std::exception& e) {
+    return {"privileged input", CheckStatus::kFail, e.what()};
+  }
+  return {"privileged input", CheckStatus::kPass,
+          std::string(dds::kTopicSimPrivileged) + " on the policy's " + std::to_string(spec.scan_x.size()) + " x " +
+              std::to_string(spec.scan_y.size()) + " scan grid"};
 }
 
 CheckResult CheckDepthCamera(const DeployConfig& config, const PreflightOptions& options, bool policy_ok,
@@ -324,6 +340,11 @@ std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, cons
 
   std::unique_ptr<dds::Participant> participant;
   CheckRobotLink(config, options, &participant, &results);
+  if (runtime && runtime->bundle().has_privileged) {
+    results.push_back(participant ? CheckPrivileged(options, *participant, runtime->bundle())
+                                  : CheckResult{"privileged input", CheckStatus::kWarn,
+                                                "not checked: no usable network interface"});
+  }
   results.push_back(CheckDepthCamera(config, options, runtime != nullptr, runtime.get()));
   results.push_back(CheckJoystick(config, options, participant.get()));
   return results;

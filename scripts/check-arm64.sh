@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Cross-builds burrow for arm64 (the Go2's companion computer) with Debian packages only and runs
 # the unit and golden tests of the inference engine and the policy runtime under qemu-user.
-# Usage: scripts/check-arm64.sh [--build-dir DIR] [--jobs N] [--tests REGEX]
+# Usage: scripts/check-arm64.sh [--build-dir DIR] [--jobs N] [--tests REGEX (only these)]
 # Not part of scripts/test.sh or CI (see docs/building.md, "arm64"): the first run downloads about
 # 240 MB of arm64 packages into DIR/sysroot and the build and emulated tests take a while.
 #
@@ -15,8 +15,9 @@ set -euo pipefail
 BURROW_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BURROW_ROOT}/build-arm64"
 jobs=$(nproc 2>/dev/null || echo 2)
-# The gtest suites of tests/policy/engine and tests/policy (their fixtures are generated on the host).
-tests='^(ArenaPlanner|Model|Session|LoaderFuzz|Engine/GoldenTest|GoldenModels|Bundle|PolicyRuntime|Depth|BadFields|ReferenceStudent|RlSarGolden)'
+# Every unit and golden test of tests/policy/engine and tests/policy runs by default (their fixtures
+# are generated on the host); --tests narrows them to the ctest names matching REGEX.
+tests=''
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build-dir) build_dir="$2"; shift 2 ;;
@@ -103,12 +104,12 @@ else
 fi
 export PKG_CONFIG_LIBDIR="${sysroot}/usr/lib/aarch64-linux-gnu/pkgconfig:${sysroot}/usr/share/pkgconfig"
 export PKG_CONFIG_SYSROOT_DIR="${sysroot}"
-if [[ ! -f "${build_dir}/cmake/CMakeCache.txt" ]]; then
-  log "configuring ${build_dir}/cmake"
-  cmake -S "${BURROW_ROOT}" -B "${build_dir}/cmake" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_TOOLCHAIN_FILE="${toolchain}" \
-    -DBURROW_BUILD_SIM=OFF -DBURROW_BUILD_BENCH=OFF
-fi
+# Configured on every run, not only the first: a make started on an older Makefile does not know
+# the test targets added since ("No rule to make target"), and a configure keeps the cache.
+log "configuring ${build_dir}/cmake"
+cmake -S "${BURROW_ROOT}" -B "${build_dir}/cmake" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_TOOLCHAIN_FILE="${toolchain}" \
+  -DBURROW_BUILD_SIM=OFF -DBURROW_BUILD_BENCH=OFF
 targets=(burrow-controller burrow-ctl burrow-dds burrow-infer burrow-camera)
 for dir in policy/engine policy; do  # their test executables (the simulator's renderer is not built)
   while read -r name; do targets+=("$name"); done < <(sed -n -E \
@@ -121,7 +122,15 @@ for t in "${targets[@]}"; do target_args+=(--target "$t"); done
 cmake --build "${build_dir}/cmake" -j "${jobs}" "${target_args[@]}"
 command -v file > /dev/null && file "${build_dir}/cmake/bin/burrow-controller" | sed "s|${build_dir}/||"
 
-# 4. The engine and policy tests under qemu-aarch64 (reference data from the host's Python).
-cd "${build_dir}/cmake"
-log "running the tests matching '${tests}' (unit and golden) under qemu-aarch64"
-ctest --output-on-failure -j "${jobs}" -L 'unit|golden' -R "${tests}"
+# 4. The engine and policy tests under qemu-aarch64 (reference data from the host's Python), by
+# directory, so a test added there runs without a change here. depth_reference_test checks the
+# host's Python reference only and runs no arm64 code.
+filter=()
+[[ -n "${tests}" ]] && filter=(-R "${tests}")
+status=0
+for dir in policy/engine policy; do
+  log "running the unit and golden tests of tests/${dir} under qemu-aarch64"
+  (cd "${build_dir}/cmake/tests/${dir}" && ctest --output-on-failure -j "${jobs}" -L 'unit|golden' \
+    -E '^depth_reference_test$' "${filter[@]}") || status=1
+done
+exit "${status}"

@@ -61,7 +61,8 @@ flags="${build_dir}/cmake/policy/engine/CMakeFiles/burrow_engine.dir/flags.make"
 grep -q -- "-isystem ${oldlibs}/usr/include/eigen3" "${flags}" || { log "Eigen is not the old one: ${flags}"; exit 1; }
 flags="${build_dir}/cmake/common/CMakeFiles/burrow_common.dir/flags.make"
 grep -q -- "-isystem ${oldlibs}/usr/include " "${flags}" || { log "yaml-cpp is not the old one: ${flags}"; exit 1; }
-grep -q "^CMAKE_CXX_COMPILER:FILEPATH=.*g++-11$" "${build_dir}/cmake/CMakeCache.txt"
+grep -q "^CMAKE_CXX_COMPILER:FILEPATH=.*g++-11$" "${build_dir}/cmake/CMakeCache.txt" ||
+  { log "the compiler is not g++-11: ${build_dir}/cmake/CMakeCache.txt (remove ${build_dir}/cmake)"; exit 1; }
 log "building with ${jobs} jobs"
 cmake --build "${build_dir}/cmake" -j "${jobs}"
 cd "${build_dir}/cmake"

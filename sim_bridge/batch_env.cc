@@ -134,7 +134,7 @@ const char* DoneReasonName(DoneReason reason) {
 struct BatchEnv::World {
   std::unique_ptr<SimRobot> robot;
   std::uint64_t episodes = 0;  // resets so far, for the default seeds
-  bool was_up = false;
+  FallDetector fall;
   MotorCommand command;        // this control step's, written by Step() before the workers run
   JointVector previous_tau{};  // torque of the last physics step of the previous control step
   JointVector previous_dq{};   // rad/s, at the end of the previous control step
@@ -362,7 +362,7 @@ void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius
   w.robot->Reset(variation);
 
   ++w.episodes;
-  w.was_up = false;
+  w.fall = FallDetector{options_.fall_height, options_.fall_tilt};
   done_[index] = 0;
   done_reason_[index] = static_cast<std::uint8_t>(DoneReason::kNone);
   episode_step_[index] = 0;
@@ -525,18 +525,17 @@ void BatchEnv::Publish(int index, bool stepped) {
   w.previous_dq = w.state.dq;
 
   // Done: the first reason sticks until the reset.
-  const bool up = truth.height_above_ground >= options_.fall_height && truth.tilt < options_.fall_tilt;
+  const bool fallen = w.fall.Fallen(truth.height_above_ground, truth.tilt);
   DoneReason reason = DoneReason::kNone;
   if (robot.failed()) {
     reason = DoneReason::kSimFailure;
-  } else if (!up && w.was_up) {
+  } else if (fallen) {
     reason = DoneReason::kFell;
   } else if (robot.scene().has_pipe && truth.base_position[0] > robot.scene().pipe.x_end) {
     reason = DoneReason::kPassedExit;
   } else if (episode_step_[index] >= max_episode_steps_) {
     reason = DoneReason::kTimeout;
   }
-  w.was_up = w.was_up || up;
   if (done_reason_[index] == static_cast<std::uint8_t>(DoneReason::kNone) && reason != DoneReason::kNone) {
     done_reason_[index] = static_cast<std::uint8_t>(reason);
     done_[index] = 1;

@@ -73,7 +73,7 @@ struct BatchOptions {
   bool depth = false;              // render depth frames at the scenario's camera rate
   ScanGrid scan;  // height-scan points (privileged_observation.h)
   // Fell: the base lower than this above the ground beneath it, or tilted further, after having
-  // been up (burrow-sim's definition and thresholds, sim_robot.h).
+  // been up (burrow-sim's FallDetector and thresholds, sim_robot.h).
   double fall_height = kFallHeight;  // m
   double fall_tilt = kFallTilt;      // rad
   // Yaw-rate command from the heading (Extreme Parkour's heading command, policy conventions notes

@@ -139,11 +139,7 @@ void DdsBridge::RepublishAll(RunSummary* summary) {
 
 void DdsBridge::PublishPeriodic() {
   const GroundTruth truth = robot_->ReadTruth();
-  if (truth.height_above_ground >= kFallHeight && truth.tilt < kFallTilt) {
-    was_up_ = true;
-  } else if (was_up_) {
-    fell_ = true;
-  }
+  if (fall_.Fallen(truth.height_above_ground, truth.tilt)) fell_ = true;
   if (truth.body_contacts > 0) ++collision_periods_;
 
   GroundTruthMsg& msg = truth_msg_;

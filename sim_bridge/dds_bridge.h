@@ -143,8 +143,8 @@ class DdsBridge {
   MotorCommand command_{};
   std::uint64_t last_command_sequence_ = 0;
   std::uint32_t depth_sequence_ = 0;
-  bool was_up_ = false;
-  bool fell_ = false;
+  FallDetector fall_;
+  bool fell_ = false;  // latched
   std::uint64_t collision_periods_ = 0;
 };
 

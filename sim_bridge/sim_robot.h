@@ -72,8 +72,27 @@ struct GroundTruth {
 
 // Robot "fell" thresholds (burrow-sim, the batch env, burrow-eval): the base lower than this above
 // the ground beneath it (GroundTruth::height_above_ground), or tilted further (GroundTruth::tilt).
-inline constexpr double kFallHeight = 0.15;  // m; the Go2 stands at ~0.32 m and lies at ~0.06 m
+// The Go2 stands at ~0.32 m, spawns lying at ~0.12 m and lies limp at ~0.07 m; crouching through a
+// 0.2 m pipe, or climbing its 0.1 m entrance step, its base comes to ~0.13 m above the floor beneath
+// it, which is not a fall. So: up from kUpHeight, fallen below kFallHeight.
+inline constexpr double kUpHeight = 0.20;    // m
+inline constexpr double kFallHeight = 0.10;  // m
 inline constexpr double kFallTilt = 1.0;     // rad (57 deg) between the base z axis and world up
+
+// burrow-sim's fall rule (the truth topic's `fell`, the batch env's done reason): a robot is up once
+// its base stood kUpHeight above the ground beneath it, upright; after that it fell when its base
+// is lower than fall_height or it tilts past fall_tilt. A robot that never stood up cannot fall.
+struct FallDetector {
+  double fall_height = kFallHeight;  // m
+  double fall_tilt = kFallTilt;      // rad
+  bool was_up = false;
+
+  // One state (base height above the ground beneath it, m; tilt, rad): whether it is fallen now.
+  bool Fallen(double height, double tilt) {
+    if (height >= kUpHeight && tilt < fall_tilt) was_up = true;
+    return was_up && (height < fall_height || tilt >= fall_tilt);
+  }
+};
 
 // One episode's parameters that change without recompiling the model (SimRobot::Reset). The
 // defaults are no change; SimRobot::NominalVariation() fills in the scenario's values.

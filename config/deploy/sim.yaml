@@ -35,6 +35,7 @@ safety:
   torque_limit_cycles: 10
   damping_kd: 5.0
   max_target_step_rad: 0.05
+  # privileged_stale_s (default 0.1): only for simulation-only policies with privileged terms
 
 posture:                 # StandUp / Stand / LieDown outside the policy
   kp: 60.0

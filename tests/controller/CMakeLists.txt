@@ -55,3 +55,5 @@ add_test(NAME systemd_unit_check_catches_errors
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_systemd_unit.sh --expect-failure
           ${PROJECT_BINARY_DIR}/tests/systemd/broken/burrow.service)
 set_tests_properties(systemd_unit_verifies systemd_unit_check_catches_errors PROPERTIES LABELS unit)
+# The unit's ExecStart must exist for systemd-analyze verify.
+add_dependencies(burrow_unit_tests burrow-controller)

@@ -670,6 +670,24 @@ TEST(SimInTheLoopTest, PreflightCheckPassesAgainstTheSimulator) {
   EXPECT_EQ(summary["lowcmd_received"].get<int>(), 0) << "the check commanded nothing";
 }
 
+// `--check` with a simulation-only policy: the privileged observation arrives from the simulator
+// (waiting for its first answer, so the sample comes with a repeat) on the policy's grid.
+TEST(SimInTheLoopTest, PreflightCheckOfASimulationOnlyPolicyChecksThePrivilegedInput) {
+  common::DomainLease lease;
+  const std::string domain = std::to_string(lease.id());
+  PeerProcess sim(kBin + "/burrow-sim", {"--scenario", WriteScenario("  - {t: 0.0}\n", "pipe"), "--mode",
+                                         "lockstep", "--domain", domain});
+  std::string output;
+  const int rc = PeerProcess(kBin + "/burrow-controller", {kSource + "/config/deploy/sim.yaml", "--check", "--domain",
+                                                           domain, "--policy", PrivilegedProbeBundle()})
+                     .Wait(&output);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("simulation only (privileged terms)"), std::string::npos) << output;
+  EXPECT_NE(output.find("[ok  ] privileged input   burrow/sim/privileged on the policy's 12 x 11 scan grid"),
+            std::string::npos)
+      << output;
+}
+
 TEST(SimInTheLoopTest, PreflightCheckFailsWhileAnotherParticipantWritesLowCmd) {
   common::DomainLease lease;
   const std::string domain = std::to_string(lease.id());

@@ -376,5 +376,20 @@ TEST(SimRobot, DepthIsDueAtTheCameraRate) {
   EXPECT_EQ(frames, 10);  // 10 Hz over 1 s
 }
 
+// The fall rule: a crouch (0.13 m, climbing the pipe's entrance step) is no fall, a robot that only
+// ever lay cannot fall, a stand followed by a collapse or a tip-over is one.
+TEST(FallDetector, StandingThenLowOrTippedIsAFallACrouchIsNot) {
+  FallDetector lying;
+  EXPECT_FALSE(lying.Fallen(0.12, 0.0));  // the lying spawn
+  EXPECT_FALSE(lying.Fallen(0.07, 0.0));  // limp, never stood: not a fall
+  FallDetector walker;
+  EXPECT_FALSE(walker.Fallen(0.32, 0.05));
+  EXPECT_FALSE(walker.Fallen(0.13, 0.3));  // crouching over the step
+  EXPECT_TRUE(walker.Fallen(0.08, 0.1));
+  FallDetector tipped;
+  EXPECT_FALSE(tipped.Fallen(0.30, 0.0));
+  EXPECT_TRUE(tipped.Fallen(0.25, kFallTilt + 0.01));
+}
+
 }  // namespace
 }  // namespace burrow::sim

@@ -41,7 +41,7 @@ struct JudgeParams {
   double timeout_s = 60.0;  // simulated walking time
   double stuck_s = 5.0;
   double stuck_progress_m = 0.1;
-  double fall_height_m = 0.15;
+  double fall_height_m = 0.10;
   double fall_tilt_rad = 1.0;
   // Centre-line distance counts only while 0 <= progress_x <= centerline_until_m (inside the pipe).
   double centerline_from_m = 0.0;

@@ -60,8 +60,8 @@ struct Row {
   double stuck_s = 5.0;         // simulated s without stuck_progress_m of new progress -> `stuck`
   double stuck_progress_m = 0.1;
   // Fall rule; burrow-sim's own thresholds by default. A crouching pipe policy may need a lower
-  // height (the base of a Go2 crawling through a 0.2 m pipe is well under 0.15 m above the bottom).
-  double fall_height_m = 0.15;  // m; default sim::kFallHeight
+  // height (the base of a Go2 crawling through a 0.2 m pipe is under 0.15 m above the bottom).
+  double fall_height_m = 0.10;  // m; default sim::kFallHeight
   double fall_tilt_rad = 1.0;   // rad; default sim::kFallTilt
   CommandProfile command;
   // Record the first trial's depth view as an MP4 (burrow-sim --record) for the report.

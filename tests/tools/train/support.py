@@ -1,0 +1,43 @@
+"""Shared set-up of the tools/train tests: arguments, paths, the tiny configuration, the CLI.
+
+Every test script is run as  SCRIPT MODULE_DIR BURROW_INFER WORK_DIR [unittest args]  with
+MODULE_DIR the directory of burrow_sim_py and WORK_DIR a scratch directory of its own.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+
+MODULE_DIR, INFER, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+del sys.argv[1:4]  # the rest is for unittest
+os.makedirs(WORK, exist_ok=True)
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+TEACHER = os.path.join(REPO, "tools", "train", "teacher.py")
+TINY = os.path.join(REPO, "tools", "train", "configs", "teacher_tiny.yaml")
+WALKER = os.path.join(REPO, "config", "policies", "go2_robot_lab")
+sys.path.insert(0, os.path.join(REPO, "tools"))
+sys.path.insert(0, MODULE_DIR)
+os.environ["BURROW_SIM_PY"] = MODULE_DIR
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from train import config  # noqa: E402
+
+
+def fresh_dir(name):
+    path = os.path.join(WORK, name)
+    shutil.rmtree(path, ignore_errors=True)
+    return path
+
+
+def tiny_config():
+    return config.load(TINY)
+
+
+def teacher(*args):
+    """Runs tools/train/teacher.py with `args`; returns its stdout, raises with stderr on failure."""
+    result = subprocess.run([sys.executable, TEACHER, "--sim-module", MODULE_DIR, *args], capture_output=True,
+                            text=True)
+    if result.returncode != 0:
+        raise AssertionError(f"teacher.py {' '.join(args)} failed ({result.returncode}):\n{result.stderr}")
+    return result.stdout

@@ -1,0 +1,1 @@
+"""tools/train: burrow's policy training (issue 11, the pipe teacher). Entry point: teacher.py."""

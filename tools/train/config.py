@@ -1,0 +1,149 @@
+"""The teacher's training configuration: YAML over the defaults below, strict (an unknown key or a
+value of the wrong kind is an error naming the file and key path). Relative paths are relative to
+the repository root. Every key is described in docs/training.md.
+"""
+
+import copy
+import os
+
+import yaml
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+DEFAULTS = {
+    "seed": 0,
+    "warm_start": "config/policies/go2_robot_lab",  # bundle: action mapping, gains and the actor to start from
+    "env": {
+        "scenario": "config/scenarios/pipe.yaml",
+        "scenario_overrides": {},         # merged into the scenario YAML (docs/sim.md, Scenario files)
+        "num_worlds": 128,
+        "threads": 2,
+        "episode_length_s": 20.0,
+        "target_speed": [0.4, 0.8],       # m/s, drawn per episode
+        "heading": 0.0,                   # rad, the pipe's axis
+        "randomisation": {},              # BatchEnv's randomisation dict (docs/sim.md)
+        "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],
+        "scan_y": [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5],
+        "scan_range": 1.0,
+    },
+    "curriculum": {
+        "levels": 10,
+        "radius": [0.5, 0.2],             # m at the first and the last level
+        "obstacles": [0, 4],              # count at the first and the last level
+        "initial_max_level": 2,           # worlds start uniformly in [0, initial_max_level]
+        "up": 0.8,                        # level up past up * v * T walked
+        "down": 0.4,                      # level down under down * v * T
+        "wall_friction": [],              # [first, last, until_level]: wall friction per level; [] off
+        "wall_friction_band": 0.05,       # accepted distance of the drawn wall friction from the level's
+    },
+    "rewards": {
+        "weights": {},                    # term -> weight; see rewards.py TERMS
+        "scale_by_dt": True,              # per-step reward = control period x sum(weight x term)
+    },
+    "observation": {
+        "privileged_scales": {},          # quantity -> scale
+    },
+    "model": {
+        "encoder_hidden": [128, 64],
+        "latent": 32,
+        "actor_hidden": [512, 256, 128],
+        "critic_hidden": [512, 256, 128],
+        "init_std": 0.2,
+        "warm_start": True,               # start the actor from the warm_start bundle's weights
+    },
+    "ppo": {
+        "steps_per_iteration": 24,
+        "epochs": 5,
+        "minibatches": 4,
+        "clip": 0.2,
+        "gamma": 0.99,
+        "lam": 0.95,
+        "learning_rate": 1.0e-3,
+        "schedule": "adaptive",           # adaptive (KL-driven, rsl_rl style) or fixed
+        "desired_kl": 0.01,
+        "min_learning_rate": 1.0e-5,
+        "max_learning_rate": 1.0e-3,
+        "value_coef": 1.0,
+        "entropy_coef": 0.0,
+        "max_grad_norm": 1.0,
+        "critic_warmup_iterations": 0,    # iterations that train only the critic (the actor is warm)
+    },
+    "train": {
+        "iterations": 1000,
+        "checkpoint_minutes": 5.0,
+        "keep_checkpoints": 3,
+        "torch_threads": 1,
+    },
+    "eval": {
+        "radii": [0.5, 0.4, 0.3, 0.25, 0.2],
+        "obstacles": [0, 4],
+        "trials": 16,
+        "target_speed": 0.8,
+        "episode_length_s": 60.0,
+        "wall_friction": 0.2,
+    },
+}
+
+# Mappings whose keys are free (checked where they are used).
+FREE_KEYS = {("env", "scenario_overrides"), ("env", "randomisation"), ("rewards", "weights"),
+             ("observation", "privileged_scales")}
+
+
+class ConfigError(Exception):
+    pass
+
+
+def _merge(defaults, values, path, where):
+    out = copy.deepcopy(defaults)
+    if not isinstance(values, dict):
+        raise ConfigError(f"{where}: {'.'.join(path) or 'top level'}: expected a mapping")
+    for key, value in values.items():
+        key_path = path + (key,)
+        if key not in defaults:
+            raise ConfigError(f"{where}: {'.'.join(key_path)}: unknown key")
+        default = defaults[key]
+        if key_path in FREE_KEYS:
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a mapping")
+            out[key] = value
+        elif isinstance(default, dict):
+            out[key] = _merge(default, value, key_path, where)
+        elif isinstance(default, bool) or isinstance(value, bool):
+            if not isinstance(value, bool) or not isinstance(default, bool):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected {type(default).__name__}, got {value!r}")
+            out[key] = value
+        elif isinstance(default, float):
+            if not isinstance(value, (int, float)):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a number, got {value!r}")
+            out[key] = float(value)
+        elif isinstance(default, int):
+            if not isinstance(value, int):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected an integer, got {value!r}")
+            out[key] = value
+        elif isinstance(default, list):
+            if not isinstance(value, list):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a list, got {value!r}")
+            out[key] = value
+        else:  # strings and nullable paths
+            if value is not None and not isinstance(value, str):
+                raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a string, got {value!r}")
+            out[key] = value
+    return out
+
+
+def load(path):
+    with open(path) as f:
+        values = yaml.safe_load(f) or {}
+    return _merge(DEFAULTS, values, (), path)
+
+
+def from_text(text, where):
+    return _merge(DEFAULTS, yaml.safe_load(text) or {}, (), where)
+
+
+def repo_path(path):
+    return path if os.path.isabs(path) else os.path.join(REPO, path)
+
+
+def dump(cfg):
+    return yaml.safe_dump(cfg, sort_keys=False)

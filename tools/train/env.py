@@ -1,0 +1,234 @@
+"""The teacher's training environment over burrow-sim's batch interface (burrow_sim_py.BatchEnv):
+observations and PD targets through the bundle's own terms and action mapping (policy_io), rewards
+(rewards), the curriculum's pipes at every reset (curriculum), and what a bit-exact resume needs.
+
+The batch environment cannot save its physics state, so a checkpoint stores, for every world, how
+its current episode was reset (seed, pipe, speed) and the PD targets it was given since; restoring
+replays them (a reset world stepped with the same float32 targets gives the same bits, docs/sim.md
+"Threads and determinism"), at most one episode of steps.
+"""
+
+import os
+import sys
+
+import numpy as np
+import yaml
+
+from . import config as config_module
+from .curriculum import Curriculum
+from .policy_io import ActionMapping, Observation
+from .rewards import ENV_TERMS, Reward
+
+DONE_FELL, DONE_TIMEOUT, DONE_PASSED_EXIT, DONE_SIM_FAILURE = 1, 2, 3, 4
+
+
+def import_batch_env(module_dir=None):
+    """burrow_sim_py from `module_dir`, $BURROW_SIM_PY or <repo>/build/python."""
+    path = module_dir or os.environ.get("BURROW_SIM_PY") or os.path.join(config_module.REPO, "build", "python")
+    if path not in sys.path:
+        sys.path.insert(0, path)
+    try:
+        import burrow_sim_py
+    except ImportError as e:
+        raise SystemExit(f"tools/train: cannot import burrow_sim_py from {path} ({e}); build the target "
+                         "burrow_sim_py and pass --sim-module <build>/python") from e
+    return burrow_sim_py
+
+
+def _deep_merge(base, overrides):
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = _deep_merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) \
+            else value
+    return out
+
+
+def scenario_text(env_cfg):
+    """The scenario file with the config's overrides merged in, as YAML text."""
+    path = config_module.repo_path(env_cfg["scenario"])
+    with open(path) as f:
+        scenario = yaml.safe_load(f)
+    return yaml.safe_dump(_deep_merge(scenario, env_cfg["scenario_overrides"]), sort_keys=False), path
+
+
+class TeacherEnv:
+    def __init__(self, cfg, bundle, observation_spec, rng, sim, episode_length_s=None, curriculum=True):
+        env_cfg = cfg["env"]
+        text, path = scenario_text(env_cfg)
+        self.episode_length_s = float(episode_length_s or env_cfg["episode_length_s"])
+        self.env = sim.BatchEnv(scenario_yaml=text, scenario_name=path, num_worlds=env_cfg["num_worlds"],
+                                threads=env_cfg["threads"], control_hz=float(bundle["control_hz"]),
+                                episode_length_s=self.episode_length_s, privileged=True, depth=False,
+                                seed=cfg["seed"], randomisation=env_cfg["randomisation"],
+                                scan_x=env_cfg["scan_x"], scan_y=env_cfg["scan_y"],
+                                scan_range=env_cfg["scan_range"])
+        if list(self.env.reward_names) != ENV_TERMS:
+            raise RuntimeError(f"the batch environment's reward terms are {self.env.reward_names}, not {ENV_TERMS}")
+        n = self.num_worlds = self.env.num_worlds
+        self.flat = yaml.safe_load(text)["world"]["type"] == "flat"  # no pipe: radius and obstacles unused
+        self.rng = rng
+        self.speed_range = env_cfg["target_speed"]
+        self.heading = float(env_cfg["heading"])
+        self.action = ActionMapping(bundle, n)
+        self.env.kp[:] = self.action.kp
+        self.env.kd[:] = self.action.kd
+        self.observation = Observation(observation_spec, bundle, len(env_cfg["scan_x"]) * len(env_cfg["scan_y"]))
+        self.reward = Reward(cfg["rewards"]["weights"], cfg["rewards"]["scale_by_dt"], self.env.control_period,
+                             self.action.default_pose[np.argsort(self.action.sdk_index)])
+        self.curriculum = Curriculum(cfg["curriculum"], n, rng) if curriculum else None
+        self.max_steps = int(round(self.episode_length_s / self.env.control_period)) + 1
+        # How each world's current episode began, and the targets since: what a resume replays.
+        self.reset_seed = np.zeros(n, np.uint64)
+        self.radius = np.zeros(n, np.float64)
+        self.obstacles = np.zeros(n, np.int64)
+        self.target_speed = np.zeros(n, np.float32)
+        self.age = np.zeros(n, np.int64)
+        self.targets = np.zeros((n, self.max_steps, 12), np.float32)
+        # Episode statistics.
+        self.start_progress = np.zeros(n, np.float64)
+        self.obs = np.zeros((n, self.observation.size), np.float32)
+        self.last_terms = np.zeros((n, len(self.reward.weights)), np.float64)  # of the last step
+
+    # --- episodes -------------------------------------------------------------------------------
+
+    def draw_episodes(self, worlds, radius=None, obstacles=None):
+        """Seeds, pipes and speeds for new episodes of `worlds` (curriculum levels unless given)."""
+        count = len(worlds)
+        self.reset_seed[worlds] = self.rng.integers(0, 2 ** 62, size=count, dtype=np.uint64)
+        if self.flat:
+            radius, obstacles = 0.0, 0
+        elif radius is None:
+            level = self.curriculum.level[worlds]
+            radius, obstacles = self.curriculum.radius[level], self.curriculum.obstacles[level]
+        self.radius[worlds] = radius
+        self.obstacles[worlds] = obstacles
+        lo, hi = self.speed_range
+        self.target_speed[worlds] = self.rng.uniform(lo, hi, size=count).astype(np.float32)
+
+    def _reset_worlds(self, worlds):
+        """Resets `worlds` to the episodes recorded for them (draw_episodes or a checkpoint)."""
+        if len(worlds) == 0:
+            return
+        self.env.target_speed[worlds] = self.target_speed[worlds]
+        self.env.heading[worlds] = self.heading
+        seeds = [int(s) for s in self.reset_seed[worlds]]
+        if self.flat:
+            self.env.reset(worlds, seeds=seeds)
+        else:
+            self.env.reset(worlds, seeds=seeds, radius=[float(r) for r in self.radius[worlds]],
+                           obstacle_count=[int(c) for c in self.obstacles[worlds]])
+        self.action.reset(worlds)
+        self.age[worlds] = 0
+        self.start_progress[worlds] = self.env.progress[worlds]
+
+    def _new_episodes(self, worlds, radius=None, obstacles=None):
+        """Draws and starts new episodes; with a wall-friction curriculum, re-draws the seeds of the
+        worlds whose drawn wall friction is outside their level's band (at most 100 draws)."""
+        self.draw_episodes(worlds, radius, obstacles)
+        self._reset_worlds(worlds)
+        curriculum = self.curriculum
+        if curriculum is None or curriculum.wall_friction is None:
+            return
+        wanted = curriculum.wall_friction[curriculum.level]
+        for _ in range(100):
+            off = worlds[np.abs(self.env.friction[worlds, 1] - wanted[worlds]) > curriculum.wall_friction_band]
+            if len(off) == 0:
+                break
+            self.reset_seed[off] = self.rng.integers(0, 2 ** 62, size=len(off), dtype=np.uint64)
+            self._reset_worlds(off)
+
+    def reset_all(self, radius=None, obstacles=None):
+        self._new_episodes(np.arange(self.num_worlds), radius, obstacles)
+        return self.build_observation()
+
+    def build_observation(self):
+        return self.observation.build(self.env, self.action.last_action, self.obs)
+
+    # --- stepping -------------------------------------------------------------------------------
+
+    def step(self, raw_action, auto_reset=True):
+        """One control step with raw policy actions [N, 12] (policy order).
+
+        Returns (obs, reward, terminal, ended, final_obs, episodes): the next observation (with
+        auto_reset, the worlds whose episode ended show their next episode's first one), the reward,
+        terminal (fell or sim failure: no future), ended (any episode end), the observation the ended
+        worlds ended in, and the statistics of the episodes that ended (a dict of arrays, or None).
+        Without auto_reset ended worlds stay as they are (done, still stepped) and episodes is None.
+        """
+        previous = self.action.last_action.copy()
+        q_des = self.action.targets(raw_action)
+        rows = np.arange(self.num_worlds)
+        self.targets[rows, np.minimum(self.age, self.max_steps - 1)] = q_des
+        self.env.step(q_des)
+        self.age += 1
+        terms = self.reward.terms(self.env, self.action.last_action, previous)
+        reward = self.reward.total(terms)
+        self.last_terms = terms
+        obs = self.build_observation()
+        done = np.flatnonzero(self.env.done)
+        reason = self.env.done_reason[done]
+        terminal = np.zeros(self.num_worlds, bool)
+        terminal[done] = (reason == DONE_FELL) | (reason == DONE_SIM_FAILURE)
+        ended = np.zeros(self.num_worlds, bool)
+        ended[done] = True
+        final_obs = obs[done].copy()
+        if len(done) == 0 or not auto_reset:
+            return obs, reward, terminal, ended, final_obs, None
+        walked = self.env.progress[done].astype(np.float64) - self.start_progress[done]
+        episodes = {"radius": self.radius[done].copy(), "obstacles": self.obstacles[done].copy(),
+                    "walked": walked, "reason": reason.copy(), "steps": self.age[done].copy(),
+                    "level": self.curriculum.level[done].copy()}
+        episodes["success"] = self.curriculum.update(done, walked, self.target_speed[done].astype(np.float64),
+                                                     self.episode_length_s, reason == DONE_PASSED_EXIT, self.rng)
+        self._new_episodes(done)
+        return self.build_observation(), reward, terminal, ended, final_obs, episodes
+
+    # --- checkpoints ----------------------------------------------------------------------------
+
+    def state_dict(self):
+        return {
+            "reset_seed": self.reset_seed.copy(), "radius": self.radius.copy(), "obstacles": self.obstacles.copy(),
+            "target_speed": self.target_speed.copy(), "age": self.age.copy(),
+            "targets": [self.targets[i, :self.age[i]].copy() for i in range(self.num_worlds)],
+            "last_action": self.action.last_action.copy(), "filtered": self.action.filtered.copy(),
+            "start_progress": self.start_progress.copy(),
+            "curriculum": self.curriculum.state_dict() if self.curriculum is not None else None,
+            "obs": self.build_observation().copy(),  # of the current state, for the replay check
+        }
+
+    def load_state_dict(self, state):
+        """Replays every world's current episode; raises if the result is not the saved state, bit for bit."""
+        self.reset_seed[:] = state["reset_seed"]
+        self.radius[:] = state["radius"]
+        self.obstacles[:] = state["obstacles"]
+        self.target_speed[:] = state["target_speed"]
+        age = np.asarray(state["age"], np.int64)
+        longest = int(age.max())
+        hold = np.tile(self.action.default_pose[np.argsort(self.action.sdk_index)].astype(np.float32),
+                       (self.num_worlds, 1))
+        # World i starts at replay step longest - age[i], so that every world ends at its age.
+        for k in range(longest + 1):
+            starting = np.flatnonzero(longest - age == k)
+            self._reset_worlds(starting)
+            if k == longest:
+                break
+            q_des = hold.copy()
+            for i in np.flatnonzero(longest - age <= k):
+                q_des[i] = state["targets"][i][k - (longest - age[i])]
+            self.env.step(q_des)
+            self.age += 1
+        self.age[:] = age
+        if not np.array_equal(self.env.episode_step, age):
+            raise RuntimeError("resume: the replayed episodes are not at the checkpoint's steps")
+        for i in range(self.num_worlds):
+            self.targets[i, :age[i]] = state["targets"][i]
+        self.action.last_action[:] = state["last_action"]
+        self.action.filtered[:] = state["filtered"]
+        self.start_progress[:] = state["start_progress"]
+        if self.curriculum is not None:
+            self.curriculum.load_state_dict(state["curriculum"])
+        obs = self.build_observation()
+        if obs.tobytes() != np.asarray(state["obs"]).tobytes():
+            raise RuntimeError("resume: the replayed worlds differ from the checkpoint (observation bits); "
+                               "the batch environment is not deterministic here")
+        return obs
