@@ -391,5 +391,10 @@ TEST(FallDetector, StandingThenLowOrTippedIsAFallACrouchIsNot) {
   EXPECT_TRUE(tipped.Fallen(0.25, kFallTilt + 0.01));
 }
 
+TEST(YawOfTest, QuaternionAboutZ) {
+  const double angle = 0.7;
+  EXPECT_NEAR(YawOf({std::cos(angle / 2), 0.0, 0.0, std::sin(angle / 2)}), angle, 1e-12);
+}
+
 }  // namespace
 }  // namespace burrow::sim

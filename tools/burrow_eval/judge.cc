@@ -18,11 +18,6 @@ const char* ToString(Outcome outcome) {
   return "error";
 }
 
-double YawOf(const double q[4]) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
-}
-
 Outcome TrialJudge::Feed(const TruthSample& sample) {
   if (!started_ || outcome_ != Outcome::kRunning) return outcome_;
   if (!have_first_) {

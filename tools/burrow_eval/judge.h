@@ -33,9 +33,6 @@ struct TruthSample {
   bool sim_failed = false;          // the simulator marked the episode failed (MuJoCo instability)
 };
 
-// Yaw (rad) of a w, x, y, z quaternion.
-double YawOf(const double quaternion[4]);
-
 struct JudgeParams {
   double goal_m = 5.0;      // progress_x that counts as success
   double timeout_s = 60.0;  // simulated walking time

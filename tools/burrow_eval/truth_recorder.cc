@@ -1,6 +1,7 @@
 #include "tools/burrow_eval/truth_recorder.h"
 
 #include "sim_bridge/sim_messages.h"
+#include "sim_bridge/sim_robot.h"
 
 namespace burrow::eval {
 
@@ -15,7 +16,8 @@ TruthSample FromMessage(const sim::GroundTruthMsg& msg) {
   s.x = msg.position[0];
   s.y = msg.position[1];
   s.z = msg.position[2];
-  s.yaw = YawOf(msg.quaternion);
+  const double* q = msg.quaternion;
+  s.yaw = sim::YawOf({q[0], q[1], q[2], q[3]});
   s.vx = msg.linear_velocity[0];
   s.vy = msg.linear_velocity[1];
   s.progress_x = msg.progress_x;

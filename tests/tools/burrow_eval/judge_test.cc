@@ -146,11 +146,5 @@ TEST(TrialJudgeTest, TrajectoryKeepsOneSamplePerPeriodAndTheLast) {
   EXPECT_NEAR(judge.trajectory()[1].time_s - judge.trajectory()[0].time_s, 0.1, 0.021);
 }
 
-TEST(YawOfTest, QuaternionAboutZ) {
-  const double angle = 0.7;
-  const double q[4] = {std::cos(angle / 2), 0.0, 0.0, std::sin(angle / 2)};
-  EXPECT_NEAR(YawOf(q), angle, 1e-12);
-}
-
 }  // namespace
 }  // namespace burrow::eval
