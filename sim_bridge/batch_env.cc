@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -265,7 +266,7 @@ BatchEnv::BatchEnv(const Scenario& scenario, const BatchOptions& options)
   // The narrowest randomised pipe must fit the robot: SimRobot's fit check, once, now.
   const DomainRandomisation& r = options.randomisation;
   if (r.radius && r.radius->lo != scenario.pipe.radius) {
-    Scenario narrowest = EpisodeScenario(options.seed, r.radius->lo, 0);
+    Scenario narrowest = EpisodeScenario(options.seed, r.radius->lo, 0, scenario.pipe.entrance_height);
     narrowest.camera.enabled = false;
     try {
       SimRobot probe(narrowest);
@@ -289,13 +290,15 @@ const ArrayView* BatchEnv::FindArray(const std::string& name) const {
   return nullptr;
 }
 
-Scenario BatchEnv::EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count) const {
+Scenario BatchEnv::EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count,
+                                   double entrance_height) const {
   Scenario episode = scenario_;
   episode.seed = seed;
   episode.camera.enabled = options_.depth;  // no ray table for a camera nobody renders
   if (episode.world == WorldType::kPipe) {
     episode.pipe.radius = radius;
     episode.pipe.obstacles.count = obstacle_count;
+    episode.pipe.entrance_height = entrance_height;
   }
   return episode;
 }
@@ -305,8 +308,7 @@ void BatchEnv::Reset(int world) {
   Reset(world, options_.seed + static_cast<std::uint64_t>(world) + options_.num_worlds * episode);
 }
 
-void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius,
-                     std::optional<int> obstacle_count) {
+void BatchEnv::Reset(int index, std::uint64_t seed, const EpisodeOverrides& overrides) {
   World& w = worlds_.at(index);
   const DomainRandomisation& r = options_.randomisation;
   const bool pipe = scenario_.world == WorldType::kPipe;
@@ -321,16 +323,25 @@ void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius
   const double drawn_radius = draw(r.radius, scenario_.pipe.radius);
   const int drawn_count = random.UniformInt(r.obstacle_count ? (*r.obstacle_count)[0] : nominal_count,
                                             r.obstacle_count ? (*r.obstacle_count)[1] : nominal_count);
-  if (radius && (!pipe || !(*radius >= 0.05 && *radius <= 5.0))) {
-    throw std::invalid_argument("BatchEnv::Reset: radius " + std::to_string(*radius) +
-                                (pipe ? " m outside [0.05, 5] m" : " needs a pipe scenario"));
-  }
-  if (obstacle_count && (!pipe || *obstacle_count < 0 || *obstacle_count > 4)) {
-    throw std::invalid_argument("BatchEnv::Reset: obstacle_count " + std::to_string(*obstacle_count) +
-                                (pipe ? " outside [0, 4]" : " needs a pipe scenario"));
-  }
-  const Scenario episode =
-      EpisodeScenario(seed, radius.value_or(drawn_radius), obstacle_count.value_or(drawn_count));
+  const auto check = [pipe](const char* name, std::optional<double> value, double lo, double hi) {
+    if (value && (!pipe || !(*value >= lo && *value <= hi))) {
+      std::ostringstream message;
+      message << "BatchEnv::Reset: " << name << " " << *value;
+      if (pipe) {
+        message << " outside [" << lo << ", " << hi << "]";
+      } else {
+        message << " needs a pipe scenario";
+      }
+      throw std::invalid_argument(message.str());
+    }
+  };
+  check("radius", overrides.radius, 0.05, 5.0);
+  check("obstacle_count", overrides.obstacle_count, 0, 4);
+  check("entrance_height", overrides.entrance_height, 0.0, 1.0);  // scenario.cc's range
+  check("wall_friction", overrides.wall_friction, 0.0, 5.0);
+  const Scenario episode = EpisodeScenario(seed, overrides.radius.value_or(drawn_radius),
+                                           overrides.obstacle_count.value_or(drawn_count),
+                                           overrides.entrance_height.value_or(scenario_.pipe.entrance_height));
   if (pipe && episode.pipe.obstacles.count > 0 &&
       episode.pipe.obstacles.height_max >= 2.0 * episode.pipe.radius) {
     throw std::invalid_argument(
@@ -338,10 +349,12 @@ void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius
         " m are taller than the pipe (radius " + std::to_string(episode.pipe.radius) + " m)");
   }
 
-  // Rebuild only for another pipe (radius, number of obstacles); SimRobot moves the obstacles of
-  // a compiled world to the episode's seed.
-  if (!w.robot || episode.pipe.radius != w.robot->scenario().pipe.radius ||
-      episode.pipe.obstacles.count != w.robot->scenario().pipe.obstacles.count) {
+  // Rebuild only for another pipe (radius, number of obstacles, entrance); SimRobot moves the
+  // obstacles of a compiled world to the episode's seed.
+  const PipeOptions& compiled = w.robot ? w.robot->scenario().pipe : episode.pipe;
+  if (!w.robot || episode.pipe.radius != compiled.radius ||
+      episode.pipe.obstacles.count != compiled.obstacles.count ||
+      episode.pipe.entrance_height != compiled.entrance_height) {
     auto rebuilt = std::make_unique<SimRobot>(episode);  // throws before anything is changed
     if (w.robot) ++rebuilds_;
     w.robot = std::move(rebuilt);
@@ -350,7 +363,8 @@ void BatchEnv::Reset(int index, std::uint64_t seed, std::optional<double> radius
   EpisodeVariation variation = w.robot->NominalVariation();
   variation.seed = seed;
   variation.ground_friction = draw(r.ground_friction, variation.ground_friction);
-  variation.wall_friction = draw(r.wall_friction, variation.wall_friction);
+  variation.wall_friction = draw(r.wall_friction, variation.wall_friction);  // drawn always: fixed order
+  if (overrides.wall_friction) variation.wall_friction = *overrides.wall_friction;
   variation.added_base_mass = draw(r.added_base_mass, 0.0);
   for (double& strength : variation.motor_strength) strength = draw(r.motor_strength, 1.0);
   variation.spawn_yaw = draw(r.spawn_yaw, 0.0);

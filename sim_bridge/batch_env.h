@@ -64,6 +64,15 @@ struct DomainRandomisation {
   std::optional<Range> camera_noise_per_m2;          // depth noise stddev = k * Z²
 };
 
+// What a caller fixes for one episode instead of drawing it (a curriculum level); unset: drawn
+// from the episode's seed (DomainRandomisation) or the scenario's value.
+struct EpisodeOverrides {
+  std::optional<double> radius;           // m, pipe inner radius (rebuilds the world)
+  std::optional<int> obstacle_count;      // pipe obstacles, 0-4 (rebuilds)
+  std::optional<double> entrance_height;  // m, pipe inner bottom above the platform (rebuilds)
+  std::optional<double> wall_friction;    // sliding coefficient of the staves, duct and obstacles
+};
+
 struct BatchOptions {
   int num_worlds = 16;
   int threads = 1;                 // 1 or 2 (the pool's size, the caller included)
@@ -138,11 +147,11 @@ class BatchEnv {
   BatchEnv(const BatchEnv&) = delete;
   BatchEnv& operator=(const BatchEnv&) = delete;
 
-  // New episode for `world` only, drawn from `seed` (DomainRandomisation); `radius` and
-  // `obstacle_count` override their draws (a curriculum level). Outputs of the world are those of
-  // the spawn state, rewards 0, a depth frame rendered if depth is on. May allocate (rebuild).
-  void Reset(int world, std::uint64_t seed, std::optional<double> radius = std::nullopt,
-             std::optional<int> obstacle_count = std::nullopt);
+  // New episode for `world` only, drawn from `seed` (DomainRandomisation) except what `overrides`
+  // fixes. Outputs of the world are those of the spawn state, rewards 0, a depth frame rendered if
+  // depth is on. May allocate (rebuild). Throws std::invalid_argument for an override out of range,
+  // common::ConfigError for a pipe the robot does not fit (the world is then kept as it was).
+  void Reset(int world, std::uint64_t seed, const EpisodeOverrides& overrides = {});
   // The same with the world's next default seed (options.seed + world + num_worlds * episode).
   void Reset(int world);
 
@@ -176,7 +185,7 @@ class BatchEnv {
   // Writes world `index`'s outputs from its current state; `stepped`: after a control step (else a reset).
   void Publish(int index, bool stepped);
   void MeasureContacts(int index, int* pressing_bodies);
-  Scenario EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count) const;
+  Scenario EpisodeScenario(std::uint64_t seed, double radius, int obstacle_count, double entrance_height) const;
 
   const Scenario scenario_;
   const BatchOptions options_;

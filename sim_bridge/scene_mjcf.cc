@@ -14,6 +14,8 @@ namespace {
 using internal::MjcfNumber;
 
 constexpr double kPi = 3.14159265358979323846;
+// m each stave reaches past its polygon corner (GeneratePipe); more than the ~3 cm a foot sinks.
+constexpr double kStaveOverlap = 0.05;
 // Contact parameters every world geom carries: the menagerie foot's soft contact (see the header).
 constexpr const char* kWorldContact = "priority=\"2\" condim=\"6\" solimp=\"0.015 1 0.031\"";
 
@@ -39,7 +41,12 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   const double x_mid = (layout.x_start + layout.x_end) / 2;
   const double half_length = pipe.length / 2;
   const int n = layout.stave_count;
-  const double half_width = pipe.radius * std::tan(kPi / n);
+  // Each stave is widened past the polygon's corner into its neighbours' wall (never into the
+  // pipe: the polygon is convex). Butted edge to edge, a foot that sinks into the soft contact at
+  // a junction is nearer a stave's side face than its top and is pushed out sideways, down
+  // between the two boxes, where it sticks and trips the robot (measured: a flat-ground walker
+  // fell within 0.5 m of every wide-pipe entrance, a foot with -120 N vertical contact force).
+  const double half_width = pipe.radius * std::tan(kPi / n) + kStaveOverlap;
   const double centre_radius = pipe.radius + pipe.wall_thickness / 2;
   const int floor_reach = n / 8;  // staves either side of the bottom one that touch the feet
   const int floor_bits = kContactFoot | (pipe.body_floor_contact ? kContactBody : 0);

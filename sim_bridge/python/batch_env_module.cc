@@ -208,7 +208,7 @@ PYBIND11_MODULE(burrow_sim_py, module) {
   env.def(
       "reset",
       [](BatchEnv& self, const py::object& indices, const py::object& seeds, const py::object& radius,
-         const py::object& obstacle_count) {
+         const py::object& obstacle_count, const py::object& entrance_height, const py::object& wall_friction) {
         std::vector<int> worlds;
         if (indices.is_none()) {
           for (int i = 0; i < self.num_worlds(); ++i) worlds.push_back(i);
@@ -226,22 +226,27 @@ PYBIND11_MODULE(burrow_sim_py, module) {
         const auto seed = burrow::sim::PerIndex<std::uint64_t>(seeds, worlds.size(), "seeds");
         const auto r = burrow::sim::PerIndex<double>(radius, worlds.size(), "radius");
         const auto count = burrow::sim::PerIndex<int>(obstacle_count, worlds.size(), "obstacle_count");
-        if (seeds.is_none() && !(radius.is_none() && obstacle_count.is_none())) {
-          throw py::value_error("reset: radius / obstacle_count need seeds");
+        const auto entrance = burrow::sim::PerIndex<double>(entrance_height, worlds.size(), "entrance_height");
+        const auto wall = burrow::sim::PerIndex<double>(wall_friction, worlds.size(), "wall_friction");
+        if (seeds.is_none() && !(radius.is_none() && obstacle_count.is_none() && entrance_height.is_none() &&
+                                 wall_friction.is_none())) {
+          throw py::value_error("reset: radius / obstacle_count / entrance_height / wall_friction need seeds");
         }
         py::gil_scoped_release release;
         for (std::size_t k = 0; k < worlds.size(); ++k) {
           if (seed[k]) {
-            self.Reset(worlds[k], *seed[k], r[k], count[k]);
+            self.Reset(worlds[k], *seed[k], {r[k], count[k], entrance[k], wall[k]});
           } else {
             self.Reset(worlds[k]);
           }
         }
       },
       py::arg("indices") = py::none(), py::arg("seeds") = py::none(), py::arg("radius") = py::none(),
-      py::arg("obstacle_count") = py::none(),
+      py::arg("obstacle_count") = py::none(), py::arg("entrance_height") = py::none(),
+      py::arg("wall_friction") = py::none(),
       "New episodes for the given worlds (all by default), drawn from their seeds (default: seed + world + "
-      "N * episode); radius and obstacle_count (scalar or per index) override the randomisation's draws.");
+      "N * episode); radius, obstacle_count, entrance_height (m) and wall_friction (scalar or per index) "
+      "override the randomisation's draws and the scenario's values.");
 
   const auto& catalogue = BatchEnv::ArrayCatalogue();
   for (std::size_t k = 0; k < catalogue.size(); ++k) {

@@ -22,6 +22,17 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// A curriculum level's episode overrides.
+EpisodeOverrides Level(double radius, int obstacles, std::optional<double> entrance_height = std::nullopt,
+                       std::optional<double> wall_friction = std::nullopt) {
+  EpisodeOverrides level;
+  level.radius = radius;
+  level.obstacle_count = obstacles;
+  level.entrance_height = entrance_height;
+  level.wall_friction = wall_friction;
+  return level;
+}
+
 const float* Floats(const BatchEnv& env, const char* name) {
   return static_cast<const float*>(env.FindArray(name)->data);
 }
@@ -565,14 +576,26 @@ TEST(BatchEnv, RandomisationDrawsWithinRangesAndRebuildsOnlyForANewPipe) {
   }
   EXPECT_NE(env.world(0).variation().added_base_mass, env.world(1).variation().added_base_mass);
   EXPECT_EQ(env.rebuilds(), 0u);
-  env.Reset(2, 1234, 0.25, 0);  // a curriculum level
+  env.Reset(2, 1234, Level(0.25, 0));  // a curriculum level
   EXPECT_EQ(env.rebuilds(), 1u);
   EXPECT_EQ(env.world(2).scene().pipe.radius, 0.25);
   EXPECT_EQ(static_cast<const std::int32_t*>(env.FindArray("obstacle_count")->data)[2], 0);
-  env.Reset(2, 4321, 0.25, 0);  // same pipe, another episode: no recompilation
+  env.Reset(2, 4321, Level(0.25, 0));  // same pipe, another episode: no recompilation
   EXPECT_EQ(env.rebuilds(), 1u);
-  EXPECT_THROW(env.Reset(2, 1, 0.1, 0), common::ConfigError);  // the robot does not fit
+  EXPECT_THROW(env.Reset(2, 1, Level(0.1, 0)), common::ConfigError);  // the robot does not fit
   EXPECT_EQ(env.world(2).scene().pipe.radius, 0.25);           // world kept
+  // A flush entrance (an easier curriculum level) is another pipe; a fixed wall friction is not.
+  env.Reset(2, 4321, Level(0.25, 0, 0.0, 0.55));
+  EXPECT_EQ(env.rebuilds(), 2u);
+  EXPECT_EQ(env.world(2).scenario().pipe.entrance_height, 0.0);
+  EXPECT_EQ(env.world(2).variation().wall_friction, 0.55);
+  const SimRobot& flush = env.world(2);
+  EXPECT_EQ(flush.model()->geom_friction[3 * mj_name2id(flush.model(), mjOBJ_GEOM, "stave0")], 0.55);
+  env.Reset(2, 99, Level(0.25, 0, 0.0, 0.3));
+  EXPECT_EQ(env.rebuilds(), 2u);
+  EXPECT_EQ(env.world(2).variation().wall_friction, 0.3);
+  EXPECT_THROW(env.Reset(2, 1, Level(0.25, 0, -0.1)), std::invalid_argument);
+  EXPECT_THROW(env.Reset(2, 1, Level(0.25, 5)), std::invalid_argument);
 }
 
 TEST(BatchEnv, BadOptionsAreRejectedNamingTheOption) {

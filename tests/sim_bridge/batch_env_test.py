@@ -160,6 +160,10 @@ class BatchEnvModule(unittest.TestCase):
         self.assertTrue(np.array_equal(env.q[[0, 2]], q_before[[0, 2]]))
         self.assertAlmostEqual(float(env.pipe_radius[1]), 0.35, places=6)
         self.assertEqual(int(env.obstacle_count[1]), 2)
+        env.reset([1], seeds=[5], radius=0.35, obstacle_count=0, entrance_height=0.0, wall_friction=0.45)
+        self.assertAlmostEqual(float(env.friction[1, 1]), 0.45, places=6)
+        with self.assertRaisesRegex(ValueError, "entrance_height -0.1 outside"):
+            env.reset([1], seeds=[5], entrance_height=-0.1)
         with self.assertRaises(IndexError):
             env.reset([3])
         with self.assertRaisesRegex(ValueError, "need seeds"):

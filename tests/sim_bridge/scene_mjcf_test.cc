@@ -122,6 +122,42 @@ TEST_F(PipeWorld, FloorStavesTouchOnlyTheFeetAndWallStavesOnlyTheBody) {
   EXPECT_EQ(floor, 9);  // +-45 deg of a 32-gon
 }
 
+// A foot sinks ~3 cm into the soft contact. Wherever it sinks at a junction of two staves, every
+// stave around it must push it back toward the axis (its inner face is the nearest), never out
+// sideways into the gap under the surface: butted staves did, and a walker's foot stuck there.
+TEST_F(PipeWorld, AFootSunkAtAStaveJunctionIsPushedBackInward) {
+  const mjModel* m = robot_.model();
+  const mjData* d = robot_.data();
+  const auto& pipe = robot_.scene().pipe;
+  const int n = pipe.stave_count;
+  for (int k = 0; k < n; ++k) {
+    const double corner_angle = 2 * kPi * (k + 0.5) / n;
+    double direction[3];
+    Radial(corner_angle, direction);
+    for (double sunk : {0.002, 0.01, 0.02, 0.03}) {
+      const double reach = pipe.radius / std::cos(kPi / n) + sunk;
+      const double p[3] = {(pipe.x_start + pipe.x_end) / 2, reach * direction[1],
+                           pipe.axis_z + reach * direction[2]};
+      int containing = 0;
+      for (int g = 0; g < m->ngeom; ++g) {
+        if (m->geom_group[g] != kGroupPipeCollision || m->geom_type[g] != mjGEOM_BOX) continue;
+        double local[3] = {0, 0, 0};
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) local[i] += d->geom_xmat[9 * g + 3 * j + i] * (p[j] - d->geom_xpos[3 * g + j]);
+        }
+        const double* size = m->geom_size + 3 * g;
+        const double margin[3] = {size[0] - std::abs(local[0]), size[1] - std::abs(local[1]),
+                                  size[2] - std::abs(local[2])};
+        if (margin[0] < 0 || margin[1] < 0 || margin[2] < 0) continue;
+        ++containing;
+        EXPECT_LT(local[2], 0.0) << "stave " << g << " junction " << k << " sunk " << sunk;  // inner half
+        EXPECT_LT(margin[2], margin[1]) << "geom " << g << " junction " << k << " sunk " << sunk;
+      }
+      EXPECT_GE(containing, 1) << "junction " << k << " sunk " << sunk;
+    }
+  }
+}
+
 TEST(PipeLayout, DuctWallsAndRoofAreAtTheRadius) {
   Scenario scenario = testing::PipeScenario();
   scenario.pipe.wall_collision = PipeOptions::WallCollision::kDuct;

@@ -33,8 +33,10 @@ DEFAULTS = {
         "initial_max_level": 2,           # worlds start uniformly in [0, initial_max_level]
         "up": 0.8,                        # level up past up * v * T walked
         "down": 0.4,                      # level down under down * v * T
-        "wall_friction": [],              # [first, last, until_level]: wall friction per level; [] off
-        "wall_friction_band": 0.05,       # accepted distance of the drawn wall friction from the level's
+        "wall_friction": [],              # [first, last, until_level]: wall friction per level; [] drawn
+        "wall_friction_band": 0.05,       # an episode's wall friction: uniform within +- this of its level's
+        "entrance_height": [],            # [first, last, until_level]: pipe entrance step per level, m;
+                                          # [] the scenario's
     },
     "rewards": {
         "weights": {},                    # term -> weight; see rewards.py TERMS

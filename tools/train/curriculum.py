@@ -6,10 +6,13 @@ episode length) or left the pipe, down if it walked less than `down` x v x T. A 
 the last level is sent to a random level, so the easy pipes are not forgotten (legged_gym's terrain
 curriculum does the same).
 
-Optionally a level also has a wall friction, from `wall_friction: [first, last, until_level]`
-(linear up to until_level, then constant). The batch environment draws wall friction per episode
-from its randomisation range and takes no per-reset value, so TeacherEnv keeps re-drawing an
-episode's seed until the drawn friction lies within `wall_friction_band` of the level's.
+Optionally a level also has a wall friction and an entrance step height, each from
+`[first, last, until_level]` (linear up to until_level, then constant): an episode's wall friction
+is drawn uniformly within `wall_friction_band` of its level's, its entrance height is the level's
+(rounded to the centimetre: another height is another compiled world). Both go to the batch
+environment's reset as overrides. The entrance step is what the warm-started flat-ground walker
+cannot climb (it trips with its hind feet and pitches forward onto the pipe floor), so the first
+levels have a flush entrance and the step grows with the level (docs/training.md).
 """
 
 import numpy as np
@@ -25,15 +28,31 @@ class Curriculum:
         o0, o1 = cfg["obstacles"]
         self.radius = np.round(r0 + (r1 - r0) * t, 2)
         self.obstacles = np.rint(o0 + (o1 - o0) * t).astype(np.int64)
-        self.wall_friction = None
-        if cfg["wall_friction"]:
-            f0, f1, until = cfg["wall_friction"]
-            self.wall_friction = f0 + (f1 - f0) * np.minimum(np.arange(self.count), until) / max(1, until)
+        self.wall_friction = self._per_level(cfg["wall_friction"], "wall_friction")
         self.wall_friction_band = float(cfg["wall_friction_band"])
+        self.entrance_height = self._per_level(cfg["entrance_height"], "entrance_height")
+        if self.entrance_height is not None:
+            self.entrance_height = np.round(self.entrance_height, 2)
         self.up = float(cfg["up"])
         self.down = float(cfg["down"])
         top = min(int(cfg["initial_max_level"]), self.count - 1)
         self.level = rng.integers(0, top + 1, size=num_worlds)
+
+    def _per_level(self, spec, name):
+        """[first, last, until_level] -> one value per level (linear, then constant); [] -> None."""
+        if not spec:
+            return None
+        if len(spec) != 3:
+            raise ValueError(f"curriculum.{name} must be [first, last, until_level] or [], not {spec}")
+        first, last, until = spec
+        return first + (last - first) * np.minimum(np.arange(self.count), until) / max(1, until)
+
+    def wall_friction_for(self, worlds, rng):
+        """Per-episode wall friction of `worlds` (their level's +- the band), or None (drawn by the env)."""
+        if self.wall_friction is None:
+            return None
+        band = self.wall_friction_band
+        return self.wall_friction[self.level[worlds]] + rng.uniform(-band, band, size=len(worlds))
 
     def update(self, worlds, walked, target_speed, episode_length_s, passed_exit, rng):
         """Moves the worlds whose episodes ended; returns the mask of those that succeeded (moved up)."""

@@ -81,6 +81,8 @@ class TeacherEnv:
         self.reset_seed = np.zeros(n, np.uint64)
         self.radius = np.zeros(n, np.float64)
         self.obstacles = np.zeros(n, np.int64)
+        self.entrance_height = np.full(n, np.nan)  # nan: the scenario's
+        self.wall_friction = np.full(n, np.nan)    # nan: drawn by the env
         self.target_speed = np.zeros(n, np.float32)
         self.age = np.zeros(n, np.int64)
         self.targets = np.zeros((n, self.max_steps, 12), np.float32)
@@ -102,6 +104,12 @@ class TeacherEnv:
             radius, obstacles = self.curriculum.radius[level], self.curriculum.obstacles[level]
         self.radius[worlds] = radius
         self.obstacles[worlds] = obstacles
+        if self.curriculum is not None and not self.flat:
+            if self.curriculum.entrance_height is not None:
+                self.entrance_height[worlds] = self.curriculum.entrance_height[self.curriculum.level[worlds]]
+            friction = self.curriculum.wall_friction_for(worlds, self.rng)
+            if friction is not None:
+                self.wall_friction[worlds] = friction
         lo, hi = self.speed_range
         self.target_speed[worlds] = self.rng.uniform(lo, hi, size=count).astype(np.float32)
 
@@ -115,27 +123,18 @@ class TeacherEnv:
         if self.flat:
             self.env.reset(worlds, seeds=seeds)
         else:
+            optional = lambda values: None if np.isnan(values).all() else [float(v) for v in values]  # noqa: E731
             self.env.reset(worlds, seeds=seeds, radius=[float(r) for r in self.radius[worlds]],
-                           obstacle_count=[int(c) for c in self.obstacles[worlds]])
+                           obstacle_count=[int(c) for c in self.obstacles[worlds]],
+                           entrance_height=optional(self.entrance_height[worlds]),
+                           wall_friction=optional(self.wall_friction[worlds]))
         self.action.reset(worlds)
         self.age[worlds] = 0
         self.start_progress[worlds] = self.env.progress[worlds]
 
     def _new_episodes(self, worlds, radius=None, obstacles=None):
-        """Draws and starts new episodes; with a wall-friction curriculum, re-draws the seeds of the
-        worlds whose drawn wall friction is outside their level's band (at most 100 draws)."""
         self.draw_episodes(worlds, radius, obstacles)
         self._reset_worlds(worlds)
-        curriculum = self.curriculum
-        if curriculum is None or curriculum.wall_friction is None:
-            return
-        wanted = curriculum.wall_friction[curriculum.level]
-        for _ in range(100):
-            off = worlds[np.abs(self.env.friction[worlds, 1] - wanted[worlds]) > curriculum.wall_friction_band]
-            if len(off) == 0:
-                break
-            self.reset_seed[off] = self.rng.integers(0, 2 ** 62, size=len(off), dtype=np.uint64)
-            self._reset_worlds(off)
 
     def reset_all(self, radius=None, obstacles=None):
         self._new_episodes(np.arange(self.num_worlds), radius, obstacles)
@@ -188,6 +187,7 @@ class TeacherEnv:
     def state_dict(self):
         return {
             "reset_seed": self.reset_seed.copy(), "radius": self.radius.copy(), "obstacles": self.obstacles.copy(),
+            "entrance_height": self.entrance_height.copy(), "wall_friction": self.wall_friction.copy(),
             "target_speed": self.target_speed.copy(), "age": self.age.copy(),
             "targets": [self.targets[i, :self.age[i]].copy() for i in range(self.num_worlds)],
             "last_action": self.action.last_action.copy(), "filtered": self.action.filtered.copy(),
@@ -201,6 +201,8 @@ class TeacherEnv:
         self.reset_seed[:] = state["reset_seed"]
         self.radius[:] = state["radius"]
         self.obstacles[:] = state["obstacles"]
+        self.entrance_height[:] = state["entrance_height"]
+        self.wall_friction[:] = state["wall_friction"]
         self.target_speed[:] = state["target_speed"]
         age = np.asarray(state["age"], np.int64)
         longest = int(age.max())

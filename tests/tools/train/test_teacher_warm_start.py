@@ -96,6 +96,32 @@ class WarmStart(unittest.TestCase):
         # docs: ~0.46 m/s for 0.5 asked; a wrong sign or joint order falls or stands still.
         self.assertTrue(((walked > 1.5) & (walked < 3.0)).all(), walked)
 
+    def test_walker_walks_into_the_first_curriculum_levels_pipe(self):
+        # Level 0: the widest pipe, a flush entrance, grippy walls. Before the staves overlapped,
+        # a foot stuck between two of them and the walker fell within 0.5 m, every time.
+        cfg = copy.deepcopy(self.cfg)
+        cfg["env"]["num_worlds"] = 3
+        cfg["env"]["target_speed"] = [0.5, 0.5]
+        cfg["env"]["randomisation"] = {"wall_friction": [0.2, 0.8]}
+        cfg["env"]["scenario_overrides"]["pushes"] = {"interval_s": 0.0}
+        cfg["curriculum"]["initial_max_level"] = 0
+        walker_bundle = bundle.load_bundle(support.WALKER)
+        env = TeacherEnv(cfg, walker_bundle, walker_bundle["observations"][0], np.random.default_rng(0),
+                         import_batch_env(support.MODULE_DIR), episode_length_s=8.0)
+        curriculum = env.curriculum
+        walker = OnnxPolicy(os.path.join(support.WALKER, "policy.onnx"))
+        obs = env.reset_all()
+        # The level's pipe, entrance and wall friction (within its band), not the scenario's draws.
+        self.assertTrue((env.env.pipe_radius == np.float32(curriculum.radius[0])).all())
+        self.assertTrue((env.entrance_height == 0.0).all())
+        np.testing.assert_allclose(env.env.friction[:, 1], curriculum.wall_friction[0],
+                                   atol=curriculum.wall_friction_band + 1e-6)
+        for _ in range(350):  # 7 s: across the platform and some 2 m into the pipe
+            with torch.no_grad():
+                obs, _, _, ended, _, _ = env.step(walker(torch.from_numpy(obs)).numpy(), auto_reset=False)
+            self.assertFalse(ended.any(), f"the walker fell at {env.env.progress[ended]} m")
+        self.assertTrue((env.env.progress > 1.0).all(), env.env.progress)
+
 
 if __name__ == "__main__":
     unittest.main()

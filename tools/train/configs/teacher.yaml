@@ -20,7 +20,8 @@ env:
     spawn_yaw: [-0.2, 0.2]
     wall_friction: [0.2, 0.8]              # per episode; the curriculum picks the level's (below)
 curriculum: {levels: 10, radius: [0.5, 0.2], obstacles: [0, 4], initial_max_level: 2, up: 0.8, down: 0.4,
-             wall_friction: [0.8, 0.2, 4]}   # the seed's 0.2 from level 4 on
+             wall_friction: [0.8, 0.2, 4],   # the seed's 0.2 from level 4 on
+             entrance_height: [0.0, 0.1, 3]}  # flush, then the seed's 0.1 m step from level 3
 rewards:
   weights: {linear_velocity: 1.5, yaw_rate: 0.5, torque: -1.0e-5, torque_change: -1.0e-7,
             joint_acceleration: -2.5e-7, collision: -10.0, centre_line: -0.3,

@@ -20,7 +20,7 @@ env:
     spawn_yaw: [-0.2, 0.2]
     wall_friction: [0.2, 0.8]              # per episode; the curriculum picks the level's (below)
 curriculum: {levels: 4, radius: [0.5, 0.2], obstacles: [0, 4], initial_max_level: 3,
-             wall_friction: [0.8, 0.2, 2]}
+             wall_friction: [0.8, 0.2, 2], entrance_height: [0.0, 0.1, 2]}
 rewards:
   weights: {linear_velocity: 1.5, yaw_rate: 0.5, torque: -1.0e-5, torque_change: -1.0e-7,
             joint_acceleration: -2.5e-7, collision: -10.0, centre_line: -0.3,
