@@ -1,13 +1,15 @@
 // Engine latency per network family, single thread, batch 1: burrow next to OpenCV dnn and
-// libtorch on the same machine in the same run, then a table with ratios and, for the depth
-// encoder, the roofline (MACs at the measured FMA peak vs weight bytes at the measured
-// single-core bandwidth). Prints numbers, asserts nothing.
+// libtorch on the same machine in the same run (interleaved rounds, per-run wall time), then a
+// table with medians, minima and ratios; for the depth encoder the roofline (MACs at the measured
+// FMA peak vs weight bytes at the measured single-core bandwidth), for the others their weights at
+// the measured cache bandwidths; then each family's time per step. Prints numbers, asserts nothing.
 //
 // The models come from the golden test generator: run `ctest -R engine_golden_generate` (or
 // tests/policy/engine/make_golden_models.py BUILD/golden/engine) first.
 // Run: build/bin/engine_bench
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -17,6 +19,9 @@
 #include <Eigen/Core>
 #include <benchmark/benchmark.h>
 
+#include "policy/engine/internal/kernels.h"
+#include "policy/engine/internal/program.h"
+#include "policy/engine/internal/vector_kernels.h"
 #include "policy/engine/model.h"
 #include "policy/engine/session.h"
 
@@ -59,6 +64,27 @@ std::vector<float> SeededData(int64_t size, uint32_t seed) {
   return data;
 }
 
+// Per-run wall times in microseconds of one runtime on one family ("burrow/a_blind_mlp"), over
+// all rounds.
+std::map<std::string, std::vector<double>>& Samples() {
+  static std::map<std::string, std::vector<double>> samples;
+  return samples;
+}
+
+// One round of one runtime on one family: a warm-up, then every iteration is one timed run.
+template <typename RunOnce>
+void TimedRuns(benchmark::State& state, const std::string& key, RunOnce run_once) {
+  for (int i = 0; i < 20; ++i) run_once();
+  std::vector<double>& samples = Samples()[key];
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    run_once();
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    state.SetIterationTime(took.count());
+    samples.push_back(took.count() * 1e6);
+  }
+}
+
 void BM_Burrow(benchmark::State& state, const Family& family) {
   const std::string path = kModelDir + family.file + ".onnx";
   if (!Exists(path)) {
@@ -76,12 +102,10 @@ void BM_Burrow(benchmark::State& state, const Family& family) {
     buffers.emplace_back(info.size);
     session.BindOutput(info.name, {buffers.back().data(), buffers.back().size()});
   }
-  for (auto _ : state) {
+  TimedRuns(state, std::string("burrow/") + family.label, [&] {
     session.Run();
     benchmark::DoNotOptimize(buffers.back().data());
-  }
-  state.counters["macs"] = static_cast<double>(model.macs());
-  state.counters["weight_bytes"] = static_cast<double>(model.parameters() * 4);
+  });
 }
 
 #ifdef BURROW_BENCH_OPENCV
@@ -115,11 +139,11 @@ void BM_OpenCv(benchmark::State& state, const Family& family) {
   }
   const std::vector<std::string> out_names = net.getUnconnectedOutLayersNames();
   std::vector<cv::Mat> outs;
-  for (auto _ : state) {
+  TimedRuns(state, std::string("opencv_dnn/") + family.label, [&] {
     for (size_t i = 0; i < blobs.size(); ++i) net.setInput(blobs[i], model.inputs()[i].name);
     net.forward(outs, out_names);
     benchmark::DoNotOptimize(outs.data());
-  }
+  });
 }
 #endif
 
@@ -140,31 +164,43 @@ void BM_Libtorch(benchmark::State& state, const Family& family) {
     inputs.emplace_back(torch::from_blob(data.data(), info.shape, torch::kFloat32).clone());
   }
   torch::InferenceMode guard;
-  for (auto _ : state) {
+  TimedRuns(state, std::string("libtorch/") + family.label, [&] {
     auto out = module.forward(inputs);
     benchmark::DoNotOptimize(out);
-  }
+  });
 }
 #endif
 
-// Single-core read bandwidth: sum a buffer far larger than the caches as four interleaved
-// sequential streams (one stream alone leaves bandwidth unused on this machine).
-void BM_MemoryBandwidth(benchmark::State& state) {
+// Single-core read bandwidth: sum a buffer of `bytes` as four interleaved sequential streams (one
+// stream alone leaves bandwidth unused on this machine). Far larger than the caches it is the
+// memory's; at 512 KiB and 4 MiB it is what a core reads from its L2 and L3 on this machine (1 MiB
+// L2 per core, 32 MiB L3), the ceilings of the batch-1 families whose weights stay cached. A
+// ceiling is what the core can do, so each iteration reports its fastest of several passes
+// (another job on the machine slows some of them).
+void BM_ReadBandwidth(benchmark::State& state, int64_t bytes) {
   using Chunk = Eigen::Array<float, 16, 1>;
   constexpr int kStreams = 4;
-  const int64_t floats = int64_t{64} << 20;  // 256 MiB
+  constexpr int kPasses = 8;
+  const int64_t floats = bytes / static_cast<int64_t>(sizeof(float));
   const int64_t per_stream = floats / kStreams;
   std::vector<float> buffer(floats, 1.0f);
   for (auto _ : state) {
-    Chunk acc0 = Chunk::Zero(), acc1 = Chunk::Zero(), acc2 = Chunk::Zero(), acc3 = Chunk::Zero();
-    const float* base = buffer.data();
-    for (int64_t i = 0; i < per_stream; i += 16) {
-      acc0 += Eigen::Map<const Chunk>(base + i);
-      acc1 += Eigen::Map<const Chunk>(base + per_stream + i);
-      acc2 += Eigen::Map<const Chunk>(base + 2 * per_stream + i);
-      acc3 += Eigen::Map<const Chunk>(base + 3 * per_stream + i);
+    double fastest = 1e30;
+    for (int pass = 0; pass < kPasses; ++pass) {
+      const auto start = std::chrono::steady_clock::now();
+      Chunk acc0 = Chunk::Zero(), acc1 = Chunk::Zero(), acc2 = Chunk::Zero(), acc3 = Chunk::Zero();
+      const float* base = buffer.data();
+      for (int64_t i = 0; i < per_stream; i += 16) {
+        acc0 += Eigen::Map<const Chunk>(base + i);
+        acc1 += Eigen::Map<const Chunk>(base + per_stream + i);
+        acc2 += Eigen::Map<const Chunk>(base + 2 * per_stream + i);
+        acc3 += Eigen::Map<const Chunk>(base + 3 * per_stream + i);
+      }
+      benchmark::DoNotOptimize((acc0 + acc1 + acc2 + acc3).sum());
+      const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+      fastest = std::min(fastest, took.count());
     }
-    benchmark::DoNotOptimize((acc0 + acc1 + acc2 + acc3).sum());
+    state.SetIterationTime(fastest);
   }
   state.SetBytesProcessed(state.iterations() * floats * static_cast<int64_t>(sizeof(float)));
 }
@@ -192,22 +228,42 @@ void BM_FmaPeak(benchmark::State& state) {
                                                benchmark::Counter::kIsRate);
 }
 
-// Keeps every run's median (CPU time) so main() can print the comparison table.
-class TableReporter : public benchmark::ConsoleReporter {
+#if defined(__x86_64__)
+// The FMA peak with AVX-512 registers, which the engine's kernels use on CPUs that have them
+// (vector_kernels.h): eight chains of 16-float multiply-adds.
+typedef float Vec16 __attribute__((vector_size(64)));
+
+__attribute__((target("avx512f"), noipa)) float FmaRoundsAvx512(int64_t rounds) {
+  Vec16 acc[8];
+  for (int i = 0; i < 8; ++i) acc[i] = Vec16{} + 0.1f * static_cast<float>(i + 1);
+  const Vec16 a = Vec16{} + 0.999f, b = Vec16{} + 0.001f;
+  for (int64_t r = 0; r < rounds; ++r) {
+#pragma GCC unroll 8
+    for (int i = 0; i < 8; ++i) acc[i] = acc[i] * a + b;
+  }
+  float sum = 0.0f;
+  for (int i = 0; i < 8; ++i) sum += acc[i][0];
+  return sum;
+}
+
+void BM_FmaPeakAvx512(benchmark::State& state) {
+  const int64_t rounds = 1 << 16;
+  for (auto _ : state) benchmark::DoNotOptimize(FmaRoundsAvx512(rounds));
+  state.counters["flops"] = benchmark::Counter(static_cast<double>(state.iterations()) * rounds * 8 * 16 * 2,
+                                               benchmark::Counter::kIsRate);
+}
+#endif
+
+// Keeps the ceilings' counters so main() can print the rooflines.
+class CeilingReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.error_occurred) continue;
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      const std::string key = run.run_name.function_name;
-      micros_[key] = run.GetAdjustedCPUTime();
-      for (const auto& [counter, value] : run.counters) counters_[key][counter] = value;
+      for (const auto& [counter, value] : run.counters)
+        counters_[run.run_name.function_name][counter] = value;
     }
     ConsoleReporter::ReportRuns(runs);
-  }
-  double Micros(const std::string& key) const {
-    auto it = micros_.find(key);
-    return it == micros_.end() ? -1.0 : it->second;
   }
   double Counter(const std::string& key, const std::string& counter) const {
     auto it = counters_.find(key);
@@ -216,9 +272,21 @@ class TableReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, double> micros_;
   std::map<std::string, std::map<std::string, double>> counters_;
 };
+
+// Median and minimum of a runtime's per-run times on a family (-1 when it did not run).
+struct Summary {
+  double median = -1.0, minimum = -1.0;
+};
+
+Summary Summarize(const std::string& key) {
+  auto it = Samples().find(key);
+  if (it == Samples().end() || it->second.empty()) return {};
+  std::vector<double> v = it->second;
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v.front()};
+}
 
 std::string Cell(double us) {
   char buffer[32];
@@ -234,58 +302,146 @@ std::string Ratio(double other, double burrow) {
   return buffer;
 }
 
+// Where a family's time goes: each step of the compiled program timed on its own (minimum over
+// many runs of the whole program, so caches hold what they hold in a real run), the way
+// Session::Run executes them. Bench-only: it lays out the value table itself.
+void PrintStepProfile(const Family& family, int runs) {
+  namespace internal = burrow::policy::engine::internal;
+  const std::string path = kModelDir + family.file + ".onnx";
+  if (!Exists(path)) return;
+  const Model model = Model::Load(path);
+  const internal::Program& program = model.program();
+  std::vector<float> arena(static_cast<size_t>(program.arena_floats) + 1);
+  std::vector<std::vector<float>> inputs;
+  std::vector<float*> values(program.values.size(), nullptr);
+  for (size_t id = 0; id < program.values.size(); ++id) {
+    const internal::ValueSlot& slot = program.values[id];
+    if (slot.storage == internal::Storage::kArena) {
+      values[id] = arena.data() + slot.index;
+    } else if (slot.storage == internal::Storage::kConstant) {
+      values[id] = const_cast<float*>(program.constants.data() + slot.index);
+    } else if (slot.storage == internal::Storage::kInput) {
+      inputs.push_back(SeededData(internal::NumElements(slot.dims), 7));
+      values[id] = inputs.back().data();
+    }
+  }
+  std::vector<double> best(program.steps.size(), 1e30);
+  for (int run = 0; run < runs; ++run) {
+    for (size_t i = 0; i < program.steps.size(); ++i) {
+      const auto start = std::chrono::steady_clock::now();
+      internal::Execute(program.steps[i], values.data());
+      const std::chrono::duration<double, std::micro> took = std::chrono::steady_clock::now() - start;
+      best[i] = std::min(best[i], took.count());
+    }
+  }
+  double total = 0.0;
+  std::printf("\n%s: minimum per step over %d runs (us)\n", family.label, runs);
+  for (size_t i = 0; i < program.steps.size(); ++i) {
+    const internal::Step& step = program.steps[i];
+    std::printf("  %-12s %-34s %9.2f\n", step.op_type.c_str(), step.node_name.c_str(), best[i]);
+    total += best[i];
+  }
+  std::printf("  %-47s %9.2f\n", "sum", total);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (const Family& f : kFamilies) {
-    benchmark::RegisterBenchmark((std::string("burrow/") + f.label).c_str(), BM_Burrow, f)
-        ->Unit(benchmark::kMicrosecond)
-        ->Repetitions(5)
-        ->ReportAggregatesOnly(true);
+  // Rounds interleave the runtimes, so that another job's load on this shared machine falls on all
+  // of them alike; each round runs about 0.2 s.
+  constexpr int kRounds = 5;
+  for (int round = 1; round <= kRounds; ++round) {
+    const std::string suffix = "/round" + std::to_string(round);
+    for (const Family& f : kFamilies) {
+      benchmark::RegisterBenchmark((std::string("burrow/") + f.label + suffix).c_str(), BM_Burrow, f)
+          ->UseManualTime()
+          ->MinTime(0.2)
+          ->Unit(benchmark::kMicrosecond);
 #ifdef BURROW_BENCH_OPENCV
-    benchmark::RegisterBenchmark((std::string("opencv_dnn/") + f.label).c_str(), BM_OpenCv, f)
-        ->Unit(benchmark::kMicrosecond)
-        ->Repetitions(5)
-        ->ReportAggregatesOnly(true);
+      benchmark::RegisterBenchmark((std::string("opencv_dnn/") + f.label + suffix).c_str(), BM_OpenCv, f)
+          ->UseManualTime()
+          ->MinTime(0.2)
+          ->Unit(benchmark::kMicrosecond);
 #endif
 #ifdef BURROW_BENCH_LIBTORCH
-    benchmark::RegisterBenchmark((std::string("libtorch/") + f.label).c_str(), BM_Libtorch, f)
-        ->Unit(benchmark::kMicrosecond)
-        ->Repetitions(5)
-        ->ReportAggregatesOnly(true);
+      benchmark::RegisterBenchmark((std::string("libtorch/") + f.label + suffix).c_str(), BM_Libtorch, f)
+          ->UseManualTime()
+          ->MinTime(0.2)
+          ->Unit(benchmark::kMicrosecond);
 #endif
+    }
   }
-  benchmark::RegisterBenchmark("ceiling/memory_bandwidth", BM_MemoryBandwidth)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ceiling/memory_bandwidth", BM_ReadBandwidth, int64_t{256} << 20)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ceiling/l2_bandwidth", BM_ReadBandwidth, int64_t{512} << 10)
+      ->UseManualTime()
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("ceiling/l3_bandwidth", BM_ReadBandwidth, int64_t{4} << 20)
+      ->UseManualTime()
+      ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("ceiling/fma_peak", BM_FmaPeak)->Unit(benchmark::kMillisecond);
+#if defined(__x86_64__)
+  if (burrow::policy::engine::internal::CpuHasAvx512()) {
+    benchmark::RegisterBenchmark("ceiling/fma_peak_avx512", BM_FmaPeakAvx512)->Unit(benchmark::kMillisecond);
+  }
+#endif
 
   benchmark::Initialize(&argc, argv);
-  TableReporter reporter;
+  CeilingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
-  // CPU time of the benchmark thread: on a shared machine wall time also counts preemption.
-  std::printf("\nmedian CPU time per run, single thread, batch 1 (us)\n");
-  std::printf("%-18s %8s %8s %8s %8s %8s\n", "family", "burrow", "opencv", "libtorch", "cv/bur", "lt/bur");
+  // Wall time of each single run: the median is what a control loop sees (a rare preemption by
+  // another job moves it little), the minimum what the code does on an undisturbed core.
+  std::printf("\nper-run wall time, single thread, batch 1, median (minimum) over all rounds (us)\n");
+  std::printf("%-18s %17s %17s %17s %8s %8s\n", "family", "burrow", "opencv", "libtorch", "cv/bur", "lt/bur");
   for (const Family& f : kFamilies) {
-    const double burrow = reporter.Micros(std::string("burrow/") + f.label);
-    const double opencv = reporter.Micros(std::string("opencv_dnn/") + f.label);
-    const double torch = reporter.Micros(std::string("libtorch/") + f.label);
-    std::printf("%-18s %s %s %s %8s %8s\n", f.label, Cell(burrow).c_str(), Cell(opencv).c_str(),
-                Cell(torch).c_str(), Ratio(opencv, burrow).c_str(), Ratio(torch, burrow).c_str());
+    const Summary burrow = Summarize(std::string("burrow/") + f.label);
+    const Summary opencv = Summarize(std::string("opencv_dnn/") + f.label);
+    const Summary torch = Summarize(std::string("libtorch/") + f.label);
+    auto cell = [](const Summary& x) { return Cell(x.median) + " (" + Cell(x.minimum) + ")"; };
+    std::printf("%-18s %s %s %s %8s %8s\n", f.label, cell(burrow).c_str(), cell(opencv).c_str(),
+                cell(torch).c_str(), Ratio(opencv.median, burrow.median).c_str(),
+                Ratio(torch.median, burrow.median).c_str());
   }
   // The depth encoder's roofline: the slower of compute at FMA peak and weights at bandwidth.
   const double bandwidth = reporter.Counter("ceiling/memory_bandwidth", "bytes_per_second");
-  const double flops = reporter.Counter("ceiling/fma_peak", "flops");
-  const std::string depth = "burrow/c_depth_encoder";
-  const double macs = reporter.Counter(depth, "macs"), bytes = reporter.Counter(depth, "weight_bytes");
-  if (bandwidth > 0 && flops > 0 && macs > 0) {
+  // The compute ceiling is that of the widest registers the kernels use on this CPU.
+  const double flops = std::max(reporter.Counter("ceiling/fma_peak", "flops"),
+                                reporter.Counter("ceiling/fma_peak_avx512", "flops"));
+  const Family& depth = kFamilies[2];
+  const std::string depth_path = kModelDir + depth.file + ".onnx";
+  if (bandwidth > 0 && flops > 0 && Exists(depth_path)) {
+    const Model model = Model::Load(depth_path);
+    const double macs = static_cast<double>(model.macs()),
+                 bytes = static_cast<double>(model.parameters()) * 4.0;
     const double compute_us = 2.0 * macs / flops * 1e6, memory_us = bytes / bandwidth * 1e6;
     const double roofline = std::max(compute_us, memory_us);
+    const Summary burrow = Summarize(std::string("burrow/") + depth.label);
     std::printf("\nceilings: %.1f GB/s single-core read, %.1f GFLOP/s single-core FMA peak\n",
                 bandwidth / 1e9, flops / 1e9);
     std::printf("depth encoder: %.0f MACs -> %.1f us at peak; %.1f MB weights -> %.1f us at bandwidth\n",
                 macs, compute_us, bytes / 1e6, memory_us);
-    std::printf("depth encoder roofline %.1f us; burrow %.1f us = %.2fx roofline\n", roofline,
-                reporter.Micros(depth), reporter.Micros(depth) / roofline);
+    std::printf("depth encoder roofline %.1f us; burrow median %.1f us = %.2fx roofline (minimum %.2fx)\n",
+                roofline, burrow.median, burrow.median / roofline, burrow.minimum / roofline);
   }
+  // The batch-1 families stream every weight once per run from cache: their floor.
+  const double l2 = reporter.Counter("ceiling/l2_bandwidth", "bytes_per_second");
+  const double l3 = reporter.Counter("ceiling/l3_bandwidth", "bytes_per_second");
+  if (l2 > 0 && l3 > 0) {
+    std::printf("\ncache ceilings: %.1f GB/s from L2 (512 KiB), %.1f GB/s from L3 (4 MiB)\n", l2 / 1e9,
+                l3 / 1e9);
+    std::printf("%-18s %10s %12s %12s %15s\n", "family", "weight MB", "at L2 (us)", "at L3 (us)",
+                "burrow median");
+    for (const Family& f : kFamilies) {
+      const std::string path = kModelDir + f.file + ".onnx";
+      if (f.file == depth.file || !Exists(path)) continue;
+      const double weight_bytes = static_cast<double>(Model::Load(path).parameters()) * 4.0;
+      std::printf("%-18s %10.2f %12.1f %12.1f %15.1f\n", f.label, weight_bytes / 1e6, weight_bytes / l2 * 1e6,
+                  weight_bytes / l3 * 1e6, Summarize(std::string("burrow/") + f.label).median);
+    }
+  }
+  for (const Family& f : kFamilies)
+    PrintStepProfile(f, f.file == std::string("family_c_depth_encoder") ? 200 : 5000);
   return 0;
 }

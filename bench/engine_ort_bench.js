@@ -1,7 +1,8 @@
 // ONNX Runtime (npm onnxruntime-node, CPU library shipped in the package) on the engine's network
 // families, for the comparison in docs/benchmarks.md: one intra-op thread, sequential execution,
-// full graph optimisation, batch 1. Times the native binding's synchronous run() and subtracts
-// the per-call overhead measured on a trivial model (x + 1 on one float).
+// full graph optimisation, batch 1. Times the native binding's synchronous run() call by call,
+// prints the median and the minimum, each less the same statistic of the per-call overhead on a
+// trivial model (x + 1 on one float).
 //
 // Setup (once, in the build tree):
 //   npm install --ignore-scripts --prefix BUILD/ort onnxruntime-node
@@ -34,8 +35,8 @@ async function open(file) {
   return session;
 }
 
-// Median microseconds of one synchronous run over `iterations` after a warm-up.
-function medianMicros(session, iterations) {
+// Median and minimum microseconds of one synchronous run over `iterations` after a warm-up.
+function runMicros(session, iterations) {
   const feeds = {};
   for (const m of session.inputMetadata) {
     const shape = m.shape.map((d) => (typeof d === 'number' && d > 0 ? d : 1));
@@ -51,19 +52,22 @@ function medianMicros(session, iterations) {
     times.push(Number(process.hrtime.bigint() - start) / 1000);
   }
   times.sort((a, b) => a - b);
-  return times[Math.floor(times.length / 2)];
+  return { median: times[Math.floor(times.length / 2)], min: times[0] };
 }
 
 async function main() {
   const dir = process.argv[2];
   if (!dir) throw new Error('usage: engine_ort_bench.js GOLDEN_DIR');
-  const overhead = medianMicros(await open(path.join(dir, 'trivial_add.onnx')), 20000);
-  console.log(`onnxruntime-node ${require('onnxruntime-node/package.json').version}, call overhead ${overhead.toFixed(1)} us (subtracted)`);
+  const overhead = runMicros(await open(path.join(dir, 'trivial_add.onnx')), 20000);
+  console.log(`onnxruntime-node ${require('onnxruntime-node/package.json').version}, call overhead ` +
+              `${overhead.median.toFixed(1)} (${overhead.min.toFixed(1)}) us (subtracted)`);
+  console.log('per-run wall time, median (minimum) in us');
   for (const family of families) {
     const session = await open(path.join(dir, `family_${family}.onnx`));
-    const iterations = family === 'c_depth_encoder' ? 300 : 5000;
-    const us = medianMicros(session, iterations) - overhead;
-    console.log(`${family.padEnd(18)} ${us.toFixed(1).padStart(8)} us`);
+    const iterations = family === 'c_depth_encoder' ? 1000 : 20000;
+    const t = runMicros(session, iterations);
+    const median = (t.median - overhead.median).toFixed(1), min = (t.min - overhead.min).toFixed(1);
+    console.log(`${family.padEnd(18)} ${median.padStart(8)} (${min.padStart(8)})`);
   }
 }
 

@@ -3,8 +3,10 @@ add_library(burrow_engine
   model.cc
   session.cc
   internal/arena_planner.cc
+  internal/constant_pool.cc
   internal/kernels.cc
   internal/onnx_import.cc
+  internal/vector_kernels.cc
 )
 burrow_target_defaults(burrow_engine)
 target_include_directories(burrow_engine PUBLIC ${PROJECT_SOURCE_DIR})
@@ -23,4 +25,16 @@ set(BURROW_ENGINE_ARCH_FLAGS "${burrow_engine_default_arch}" CACHE STRING
 # -ffp-contract=fast lets a*b+c become one FMA (ISO C++ mode turns contraction off otherwise):
 # faster and no less accurate, and still bit-identical run to run.
 set(burrow_engine_kernel_flags ${BURROW_ENGINE_ARCH_FLAGS} -ffp-contract=fast)
-set_source_files_properties(internal/kernels.cc PROPERTIES COMPILE_OPTIONS "${burrow_engine_kernel_flags}")
+set_source_files_properties(internal/kernels.cc internal/vector_kernels.cc PROPERTIES
+  COMPILE_OPTIONS "${burrow_engine_kernel_flags}")
+
+# On x86-64 the vector kernels are compiled once more for AVX-512 (namespace avx512); kernels.cc
+# calls them only on CPUs that have AVX-512F, so nothing here requires it.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_library(burrow_engine_avx512 OBJECT internal/vector_kernels.cc)
+  burrow_target_defaults(burrow_engine_avx512)
+  target_include_directories(burrow_engine_avx512 PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(burrow_engine_avx512 PRIVATE BURROW_VECTOR_AVX512)
+  target_compile_options(burrow_engine_avx512 PRIVATE -mavx512f -mfma -ffp-contract=fast)
+  target_sources(burrow_engine PRIVATE $<TARGET_OBJECTS:burrow_engine_avx512>)
+endif()

@@ -30,7 +30,7 @@ Session::Session(const Model& model) : model_(model) {
       value_ptrs_[id] = arena_.get() + slot.index;
     } else if (slot.storage == internal::Storage::kConstant) {
       // Kernels only read constants; the pointer table is non-const for outputs' sake.
-      value_ptrs_[id] = const_cast<float*>(program.constants[slot.index].data());
+      value_ptrs_[id] = const_cast<float*>(program.constants.data() + slot.index);
     }
   }
   output_ptrs_.assign(program.outputs.size(), nullptr);

@@ -6,8 +6,15 @@
 
 #include <Eigen/Core>
 
+#include "policy/engine/internal/vector_kernels.h"
+
 namespace burrow::policy::engine::internal {
 namespace {
+
+// x86-64 CPUs with AVX-512 run the AVX-512 compilation of the vector kernels (vector_kernels.h).
+#if defined(__x86_64__)
+const bool kAvx512 = kVectorKernels && CpuHasAvx512();
+#endif
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Stride = Eigen::OuterStride<>;
@@ -65,8 +72,8 @@ void PanelGroupGemv(const float* w, int64_t k, const float* x, float* y, int64_t
   }
 }
 
-// y[n] = W x for W packed by PackPanels.
-void PackedGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) {
+// y[n] = W x for W packed by PackPanels, on Eigen's fixed-size packets.
+void PanelGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) {
   constexpr int kMaxGroup = static_cast<int>(kPanelGroup);
   const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
   int64_t p = 0;
@@ -91,22 +98,19 @@ void PackedGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) 
   }
 }
 
-// Y[m,n] = A[m,k] * W^T, W packed by PackPanels; one pass over W per row of A.
-void PackedProduct(const float* a, const float* w, float* y, int64_t m, int64_t n, int64_t k) {
-  for (int64_t r = 0; r < m; ++r) PackedGemv(w, n, k, a + r * k, y + r * n);
-}
-
 void AddRowBias(const float* bias, float* y, int64_t rows, int64_t cols) {
   for (int64_t r = 0; r < rows; ++r) {
     ArrayView(y + r * cols, cols) += ConstArrayView(bias, cols);
   }
 }
 
+// Y[m,n] = act(A[m,k] * W^T + bias): one pass over the packed W per row of A.
 void GemmStep(const Step& s, float* const* v) {
+  const float* a = v[s.inputs[0]];
+  const float* bias = s.bias >= 0 ? v[s.bias] : nullptr;
   float* y = v[s.outputs[0]];
-  PackedProduct(v[s.inputs[0]], v[s.weight], y, s.m, s.n, s.k);
-  if (s.bias >= 0) AddRowBias(v[s.bias], y, s.m, s.n);
-  ApplyActivation(s.act, y, s.m * s.n);
+  for (int64_t r = 0; r < s.m; ++r)
+    Gemv(v[s.weight], s.n, s.k, a + r * s.k, bias, nullptr, s.act, y + r * s.n);
 }
 
 void MatMulStep(const Step& s, float* const* v) {
@@ -167,10 +171,73 @@ void Im2Col(const Window& w, const float* in, int64_t channels, float* col) {
   }
 }
 
-// Weights are packed [out_channels, channels/groups * kh * kw]: per group one GEMM
+// ConvMethod::kPositions: per position, gather its receptive field [C/g * kh * kw]
+// and multiply it by the group's weights, packed by PackPanels, with bias and activation fused.
+void ConvPositionsStep(const Step& s, float* const* v) {
+  const Window& w = s.window;
+  const float* in = v[s.inputs[0]];
+  float* y = v[s.outputs[0]];
+  const int64_t cg = w.channels / w.groups;
+  const int64_t mg = w.out_channels / w.groups;
+  const int64_t patch = cg * w.kernel_h * w.kernel_w;
+  const int64_t out_hw = w.out_height * w.out_width;
+  const int64_t span_h = (w.kernel_h - 1) * w.dilation_h + 1, span_w = (w.kernel_w - 1) * w.dilation_w + 1;
+  const int64_t* offsets = s.window_offsets.data();
+  float* field = v[s.scratch];
+  float* column = field + patch;  // [mg], one output position
+  for (int64_t g = 0; g < w.groups; ++g) {
+    const float* group_in = in + g * cg * w.height * w.width;
+    const float* weights = v[s.weight] + g * PackedFloats(mg, patch);
+    const float* bias = s.bias >= 0 ? v[s.bias] + g * mg : nullptr;
+    for (int64_t oy = 0; oy < w.out_height; ++oy) {
+      const int64_t y0 = oy * w.stride_h - w.pad_top;
+      for (int64_t ox = 0; ox < w.out_width; ++ox) {
+        const int64_t x0 = ox * w.stride_w - w.pad_left;
+        if (y0 >= 0 && y0 + span_h <= w.height && x0 >= 0 && x0 + span_w <= w.width) {
+          const float* corner = group_in + y0 * w.width + x0;
+          for (int64_t q = 0; q < patch; ++q) field[q] = corner[offsets[q]];
+        } else {  // the window reaches into the padding
+          float* f = field;
+          for (int64_t c = 0; c < cg; ++c) {
+            for (int64_t ki = 0; ki < w.kernel_h; ++ki) {
+              const int64_t iy = y0 + ki * w.dilation_h;
+              for (int64_t kj = 0; kj < w.kernel_w; ++kj) {
+                const int64_t ix = x0 + kj * w.dilation_w;
+                const bool inside = iy >= 0 && iy < w.height && ix >= 0 && ix < w.width;
+                *f++ = inside ? group_in[(c * w.height + iy) * w.width + ix] : 0.0f;
+              }
+            }
+          }
+        }
+        Gemv(weights, mg, patch, field, bias, nullptr, s.act, column);
+        float* out = y + g * mg * out_hw + oy * w.out_width + ox;
+        for (int64_t o = 0; o < mg; ++o) out[o * out_hw] = column[o];
+      }
+    }
+  }
+}
+
+// Weights are [out_channels, channels/groups * kh * kw] row-major: per group one GEMM
 // Y_g[M/g, out_hw] = W_g * col_g.
 void ConvStep(const Step& s, float* const* v) {
   const Window& w = s.window;
+  if (s.conv == ConvMethod::kPositions) {
+    ConvPositionsStep(s, v);
+    return;
+  }
+  if (s.conv == ConvMethod::kDirect) {
+    const float* bias = s.bias >= 0 ? v[s.bias] : nullptr;
+#if defined(__x86_64__)
+    if (kAvx512) {
+      avx512::VectorDirectConv(w, v[s.inputs[0]], v[s.weight], s.window_offsets.data(), bias, s.act,
+                               v[s.scratch], v[s.outputs[0]]);
+      return;
+    }
+#endif
+    VectorDirectConv(w, v[s.inputs[0]], v[s.weight], s.window_offsets.data(), bias, s.act, v[s.scratch],
+                     v[s.outputs[0]]);
+    return;
+  }
   const float* in = v[s.inputs[0]];
   const float* weights = v[s.weight];
   float* y = v[s.outputs[0]];
@@ -222,12 +289,22 @@ void MaxPoolInside(const Window& w, const float* in, float* y) {
 }
 
 template <bool max_pool>
-void PoolStep(const Step& s, float* const* v) {
+void PoolWindows(const Step& s, float* const* v) {
   const Window& w = s.window;
   const float* in = v[s.inputs[0]];
   float* y = v[s.outputs[0]];
   if (max_pool && PoolWindowsInside(w)) {
-    MaxPoolInside(w, in, y);
+#if defined(__x86_64__)
+    if (kAvx512) {
+      avx512::VectorMaxPool(w, in, v[s.scratch], y);
+      return;
+    }
+#endif
+    if (kVectorKernels) {
+      VectorMaxPool(w, in, v[s.scratch], y);
+    } else {
+      MaxPoolInside(w, in, y);
+    }
     return;
   }
   for (int64_t c = 0; c < w.channels; ++c) {
@@ -269,6 +346,14 @@ void PoolStep(const Step& s, float* const* v) {
       }
     }
   }
+}
+
+// Pooling, then the activation fused into it (MaxPool + ELU in the depth encoder).
+template <bool max_pool>
+void PoolStep(const Step& s, float* const* v) {
+  PoolWindows<max_pool>(s, v);
+  const Window& w = s.window;
+  ApplyActivation(s.act, v[s.outputs[0]], w.channels * w.out_height * w.out_width);
 }
 
 void GlobalAveragePoolStep(const Step& s, float* const* v) {
@@ -355,19 +440,15 @@ void SoftmaxStep(const Step& s, float* const* v) {
   }
 }
 
-void SigmoidInPlace(float* x, int64_t n) {
-  ArrayView v(x, n);
-  v = 1.0f / (1.0f + (-v).exp());
-}
+constexpr Activation kIdentity{};
+constexpr Activation kSigmoid{UnaryFn::kSigmoid, 0.0f, 0.0f};
+constexpr Activation kTanh{UnaryFn::kTanh, 0.0f, 0.0f};
 
-void TanhInPlace(float* x, int64_t n) {
-  ArrayView v(x, n);
-  v = v.tanh();
-}
-
-// ONNX GRU, gates z, r, h. W and R are packed per gate (PackGates) into blocks of
-// PackedFloats(H, I) and PackedFloats(H, H); bias is [Wb(3H), Rb(3H)].
-// Scratch: gx [3H], gh [3H], state [H], reset-scaled state [H]; batch rows run one after another.
+// ONNX GRU, gates z, r, h (PyTorch's update, reset, new). W is packed as one [3H, I] matrix. R is
+// one [3H, H] matrix with linear_before_reset (every gate multiplies h), else a [2H, H] matrix
+// (z, r) followed by an [H, H] one (the candidate multiplies r * h). bias is [Wb(3H), Rb(3H)].
+// Scratch: gx [3H] = W x + Wb, gh [3H] = z, r, candidate, h [H], rh [H] = r * h; batch rows run
+// one after another.
 void GruStep(const Step& s, float* const* v) {
   const int64_t hidden = s.hidden, gates = 3 * hidden;
   float* gx = v[s.scratch];
@@ -378,9 +459,9 @@ void GruStep(const Step& s, float* const* v) {
   const float* r = v[s.recurrence];
   const float* wb = v[s.bias];
   const float* rb = wb + gates;
-  const int64_t w_block = PackedFloats(hidden, s.input_size), r_block = PackedFloats(hidden, hidden);
   float* y = s.outputs[0] >= 0 ? v[s.outputs[0]] : nullptr;
   float* y_h = s.outputs.size() > 1 && s.outputs[1] >= 0 ? v[s.outputs[1]] : nullptr;
+  ArrayView z(gh, hidden), reset(gh + hidden, hidden), candidate(gh + 2 * hidden, hidden), state(h, hidden);
   for (int64_t b = 0; b < s.batch; ++b) {
     if (s.inputs[1] >= 0) {
       std::memcpy(h, v[s.inputs[1]] + b * hidden, sizeof(float) * hidden);
@@ -389,24 +470,21 @@ void GruStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      for (int g = 0; g < 3; ++g) PackedGemv(w + g * w_block, hidden, s.input_size, xt, gx + g * hidden);
-      ArrayView(gx, gates) += ConstArrayView(wb, gates);
-      // z and r see R h; the candidate's recurrent term depends on linear_before_reset.
-      for (int g = 0; g < (s.linear_before_reset ? 3 : 2); ++g)
-        PackedGemv(r + g * r_block, hidden, hidden, h, gh + g * hidden);
-      ArrayView(gx, 2 * hidden) += ConstArrayView(gh, 2 * hidden) + ConstArrayView(rb, 2 * hidden);
-      SigmoidInPlace(gx, 2 * hidden);
-      ArrayView z(gx, hidden), reset(gx + hidden, hidden), candidate(gx + 2 * hidden, hidden);
-      ArrayView state(h, hidden);
+      Gemv(w, gates, s.input_size, xt, wb, nullptr, kIdentity, gx);
       if (s.linear_before_reset) {
-        candidate +=
-            reset * (ConstArrayView(gh + 2 * hidden, hidden) + ConstArrayView(rb + 2 * hidden, hidden));
+        // candidate = tanh(Wn x + Wbn + r * (Rn h + Rbn))
+        Gemv(r, gates, hidden, h, rb, nullptr, kIdentity, gh);
+        ArrayView(gh, 2 * hidden) += ConstArrayView(gx, 2 * hidden);
+        ApplyActivation(kSigmoid, gh, 2 * hidden);
+        candidate = ConstArrayView(gx + 2 * hidden, hidden) + reset * candidate;
+        ApplyActivation(kTanh, gh + 2 * hidden, hidden);
       } else {
+        // candidate = tanh(Wn x + Wbn + Rn (r * h) + Rbn)
+        Gemv(r, 2 * hidden, hidden, h, rb, gx, kSigmoid, gh);
         ArrayView(rh, hidden) = reset * state;
-        PackedGemv(r + 2 * r_block, hidden, hidden, rh, gh + 2 * hidden);
-        candidate += ConstArrayView(gh + 2 * hidden, hidden) + ConstArrayView(rb + 2 * hidden, hidden);
+        Gemv(r + PackedFloats(2 * hidden, hidden), hidden, hidden, rh, rb + 2 * hidden, gx + 2 * hidden,
+             kTanh, gh + 2 * hidden);
       }
-      TanhInPlace(gx + 2 * hidden, hidden);
       state = (1.0f - z) * candidate + z * state;
       if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
     }
@@ -414,17 +492,18 @@ void GruStep(const Step& s, float* const* v) {
   }
 }
 
-// ONNX LSTM, gates i, o, f, c, packed per gate like the GRU; bias [Wb(4H), Rb(4H)].
-// Scratch: gx [4H], gh [4H], h [H], c [H].
+// ONNX LSTM, gates i, o, f, c; W packed as one [4H, I] matrix, R as one [4H, H]; bias
+// [Wb(4H), Rb(4H)]. Scratch: gx [4H] = W x + Wb, gates [4H], h [H], c [H].
 void LstmStep(const Step& s, float* const* v) {
-  const int64_t hidden = s.hidden, gates = 4 * hidden;
+  const int64_t hidden = s.hidden, gate_rows = 4 * hidden;
   float* gx = v[s.scratch];
-  float* gh = gx + gates;
-  float* h = gh + gates;
+  float* gates = gx + gate_rows;
+  float* h = gates + gate_rows;
   float* c = h + hidden;
   const float* wb = v[s.bias];
-  const int64_t w_block = PackedFloats(hidden, s.input_size), r_block = PackedFloats(hidden, hidden);
   float* y = s.outputs[0] >= 0 ? v[s.outputs[0]] : nullptr;
+  ArrayView in_gate(gates, hidden), out_gate(gates + hidden, hidden), forget_gate(gates + 2 * hidden, hidden);
+  ArrayView cell(gates + 3 * hidden, hidden), cs(c, hidden), hs(h, hidden);
   for (int64_t b = 0; b < s.batch; ++b) {
     for (int state = 0; state < 2; ++state) {
       float* dst = state == 0 ? h : c;
@@ -437,18 +516,14 @@ void LstmStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      for (int g = 0; g < 4; ++g) {
-        PackedGemv(v[s.weight] + g * w_block, hidden, s.input_size, xt, gx + g * hidden);
-        PackedGemv(v[s.recurrence] + g * r_block, hidden, hidden, h, gh + g * hidden);
-      }
-      ArrayView(gx, gates) +=
-          ConstArrayView(gh, gates) + ConstArrayView(wb, gates) + ConstArrayView(wb + gates, gates);
-      SigmoidInPlace(gx, 3 * hidden);
-      TanhInPlace(gx + 3 * hidden, hidden);
-      ArrayView in_gate(gx, hidden), out_gate(gx + hidden, hidden), forget_gate(gx + 2 * hidden, hidden);
-      ArrayView cell(gx + 3 * hidden, hidden), cs(c, hidden), hs(h, hidden);
+      Gemv(v[s.weight], gate_rows, s.input_size, xt, wb, nullptr, kIdentity, gx);
+      Gemv(v[s.recurrence], gate_rows, hidden, h, wb + gate_rows, gx, kIdentity, gates);
+      ApplyActivation(kSigmoid, gates, 3 * hidden);
+      ApplyActivation(kTanh, gates + 3 * hidden, hidden);
       cs = forget_gate * cs + in_gate * cell;
-      hs = out_gate * cs.tanh();
+      hs = cs;
+      ApplyActivation(kTanh, h, hidden);
+      hs *= out_gate;
       if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
     }
     for (int state = 0; state < 2; ++state) {
@@ -461,6 +536,56 @@ void LstmStep(const Step& s, float* const* v) {
 }
 
 }  // namespace
+
+ConvMethod ChooseConv(const Window& w) {
+  if (w.out_height * w.out_width <= kConvByPositionsMax) return ConvMethod::kPositions;
+  const bool unpadded = w.pad_top == 0 && w.pad_left == 0 && w.pad_bottom == 0 && w.pad_right == 0;
+  if (kVectorKernels && w.groups == 1 && w.stride_h == 1 && w.stride_w == 1 && unpadded &&
+      DirectConvPositions(w) >= kDirectConvMinPositions) {
+    return ConvMethod::kDirect;
+  }
+  return ConvMethod::kUnfold;
+}
+
+std::vector<float> PackConvWeights(const float* w, const Window& win, ConvMethod method) {
+  const int64_t mg = win.out_channels / win.groups;
+  const int64_t patch = win.channels / win.groups * win.kernel_h * win.kernel_w;
+  std::vector<float> packed;
+  switch (method) {
+    case ConvMethod::kPositions:
+      for (int64_t g = 0; g < win.groups; ++g) {
+        const std::vector<float> block = PackPanels(w + g * mg * patch, mg, patch);
+        packed.insert(packed.end(), block.begin(), block.end());
+      }
+      break;
+    case ConvMethod::kDirect: {
+      const int64_t quads = (win.out_channels + kDirectConvChannels - 1) / kDirectConvChannels;
+      packed.assign(quads * patch * kDirectConvChannels, 0.0f);
+      for (int64_t m = 0; m < win.out_channels; ++m) {
+        float* quad = packed.data() + m / kDirectConvChannels * patch * kDirectConvChannels;
+        for (int64_t q = 0; q < patch; ++q)
+          quad[q * kDirectConvChannels + m % kDirectConvChannels] = w[m * patch + q];
+      }
+      break;
+    }
+    default:
+      packed.assign(w, w + win.out_channels * patch);
+      break;
+  }
+  return packed;
+}
+
+std::vector<int64_t> ConvWindowOffsets(const Window& w) {
+  std::vector<int64_t> offsets;
+  for (int64_t c = 0; c < w.channels / w.groups; ++c) {
+    for (int64_t ki = 0; ki < w.kernel_h; ++ki) {
+      for (int64_t kj = 0; kj < w.kernel_w; ++kj) {
+        offsets.push_back((c * w.height + ki * w.dilation_h) * w.width + kj * w.dilation_w);
+      }
+    }
+  }
+  return offsets;
+}
 
 int64_t PackedFloats(int64_t n, int64_t k) { return (n + kPanelRows - 1) / kPanelRows * kPanelRows * k; }
 
@@ -478,16 +603,44 @@ std::vector<float> PackPanels(const float* w, int64_t n, int64_t k) {
   return packed;
 }
 
-std::vector<float> PackGates(const float* w, int gates, int64_t hidden, int64_t k) {
-  std::vector<float> packed;
-  for (int g = 0; g < gates; ++g) {
-    const std::vector<float> block = PackPanels(w + g * hidden * k, hidden, k);
-    packed.insert(packed.end(), block.begin(), block.end());
+void Gemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
+          const Activation& act, float* y) {
+#if defined(__x86_64__)
+  if (kAvx512) {
+    avx512::VectorGemv(w, n, k, x, bias, addend, act, y);
+    return;
   }
-  return packed;
+#endif
+  if constexpr (kVectorKernels) {
+    VectorGemv(w, n, k, x, bias, addend, act, y);
+  } else {
+    PortableGemv(w, n, k, x, bias, addend, act, y);
+  }
+}
+
+void PortableGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias,
+                  const float* addend, const Activation& act, float* y) {
+  PanelGemv(w, n, k, x, y);
+  if (bias != nullptr) ArrayView(y, n) += ConstArrayView(bias, n);
+  if (addend != nullptr) ArrayView(y, n) += ConstArrayView(addend, n);
+  PortableActivation(act, y, n);
 }
 
 void ApplyActivation(const Activation& act, float* data, int64_t n) {
+  if (kVectorKernels && VectorSupports(act.fn)) {
+#if defined(__x86_64__)
+    if (kAvx512) {
+      avx512::VectorActivation(act, data, n);
+      return;
+    }
+#endif
+    VectorActivation(act, data, n);
+  } else {
+    PortableActivation(act, data, n);
+  }
+}
+
+void PortableActivation(const Activation& act, float* data, int64_t n) {
   ArrayView x(data, n);
   const float alpha = act.alpha;
   switch (act.fn) {
@@ -570,9 +723,17 @@ void ApplyBinary(BinaryFn fn, const Broadcast& b, const float* x, const float* y
 int64_t ScratchFloats(const Step& s) {
   switch (s.op) {
     case Op::kConv:
+      if (s.conv == ConvMethod::kPositions) {
+        const int64_t groups = s.window.groups;
+        return s.window.channels / groups * s.window.kernel_h * s.window.kernel_w +
+               s.window.out_channels / groups;
+      }
+      if (s.conv == ConvMethod::kDirect) return s.window.out_channels * s.window.out_height * s.window.width;
       if (IsPointwiseConv(s.window)) return 0;
       return s.window.channels / s.window.groups * s.window.kernel_h * s.window.kernel_w *
              s.window.out_height * s.window.out_width;
+    case Op::kMaxPool:
+      return kVectorKernels && PoolWindowsInside(s.window) ? 2 * s.window.width : 0;
     case Op::kGru:
       return 8 * s.hidden;
     case Op::kLstm:

@@ -86,17 +86,41 @@ constexpr int64_t kPanelGroup = 4;
 int64_t PackedFloats(int64_t n, int64_t k);
 // Packs a row-major n x k matrix.
 std::vector<float> PackPanels(const float* w, int64_t n, int64_t k);
-// Packs `gates` stacked row-major [hidden, k] blocks one by one (each block PackedFloats(hidden, k)).
-std::vector<float> PackGates(const float* w, int gates, int64_t hidden, int64_t k);
 
-// Applies an activation in place over n floats.
+// y[n] = act(W x + bias + addend) for W [n, k] packed by PackPanels; bias and addend may be null.
+// Gemv runs VectorGemv (vector_kernels.h) where kVectorKernels, else PortableGemv (Eigen).
+void Gemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
+          const Activation& act, float* y);
+void PortableGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias,
+                  const float* addend, const Activation& act, float* y);
+
+// Applies an activation in place over n floats: VectorActivation where kVectorKernels supports
+// the function, else PortableActivation (Eigen, every function).
 void ApplyActivation(const Activation& act, float* data, int64_t n);
+void PortableActivation(const Activation& act, float* data, int64_t n);
 
 // Evaluates a binary op with broadcasting into a contiguous output.
 void ApplyBinary(BinaryFn fn, const Broadcast& b, const float* x, const float* y, float* out);
 
 // Runs one step; values[id] points at each value's data (constants and inputs are only read).
 void Execute(const Step& step, float* const* values);
+
+// Convolution methods (ConvMethod):
+// * kPositions: at most kConvByPositionsMax output positions (the 1-D history encoders): one packed
+//   matrix-vector product per position. Weights packed by PackPanels group by group,
+//   [groups][PackedFloats(M/g, C/g * kh * kw)].
+// * kDirect (vector kernels only): stride 1, no padding, one group, at least
+//   kDirectConvMinPositions positions at the input's row pitch: VectorDirectConv
+//   (vector_kernels.h). Weights [ceil(M/4)][C * kh * kw][4], zero-padded.
+// * kUnfold: everything else: im2col (skipped for 1x1) and Eigen's GEMM on row-major weights
+//   [M, C/g * kh * kw].
+constexpr int64_t kConvByPositionsMax = 16;
+constexpr int64_t kDirectConvChannels = 4;
+ConvMethod ChooseConv(const Window& w);
+// Packs row-major weights [M, C/g * kh * kw] for the method.
+std::vector<float> PackConvWeights(const float* w, const Window& win, ConvMethod method);
+// Step::window_offsets: [C/g * kh * kw] input offsets of the receptive field.
+std::vector<int64_t> ConvWindowOffsets(const Window& w);
 
 // Scratch floats a step needs in the arena (0 if none).
 int64_t ScratchFloats(const Step& step);

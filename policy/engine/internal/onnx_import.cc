@@ -1157,8 +1157,8 @@ void Importer::Unary() {
   const int producer = ProducerOf(x);
   if (producer >= 0 && SingleUse(x)) {
     Step& p = steps_[producer];
-    const bool has_epilogue =
-        p.op == Op::kGemm || p.op == Op::kMatMul || p.op == Op::kConv || p.op == Op::kChannelAffine;
+    const bool has_epilogue = p.op == Op::kGemm || p.op == Op::kMatMul || p.op == Op::kConv ||
+                              p.op == Op::kChannelAffine || p.op == Op::kMaxPool || p.op == Op::kAveragePool;
     if (has_epilogue && p.act.fn == UnaryFn::kIdentity) {
       p.act = act;
       fusions_.push_back(p.op_type + "+" + op + " at " + p.node_name);
@@ -1346,6 +1346,7 @@ void Importer::Conv() {
   Step step;
   step.op = Op::kConv;
   step.window = win;
+  step.conv = ChooseConv(win);
   step.batch = in[0];
   if (step.batch != 1)
     Fail("batch " + std::to_string(step.batch) + " is not supported (batch is fixed to 1)");
@@ -1494,6 +1495,8 @@ void Importer::Pool() {
   if (two_d) out.push_back(win.out_height);
   out.push_back(win.out_width);
   step.outputs = {NewRuntime(OutName(0), out)};
+  const int64_t scratch = ScratchFloats(step);
+  if (scratch > 0) step.scratch = NewRuntime(OutName(0) + ":rows", {scratch});
   Emit(step);
   Bind(0, step.outputs[0]);
 }
@@ -1628,10 +1631,21 @@ void Importer::Recurrent() {
   step.input_size = input;
   step.hidden = hidden;
   step.linear_before_reset = lbr;
-  step.weight = NewConst(V(w).name + ":packed", {gates * PackedFloats(hidden, input)},
-                         PackGates(ConstFloats(w, "W").data(), gates, hidden, input));
-  step.recurrence = NewConst(V(r).name + ":packed", {gates * PackedFloats(hidden, hidden)},
-                             PackGates(ConstFloats(r, "R").data(), gates, hidden, hidden));
+  // All gates in one matrix-vector product each for W and R (kernels.cc GruStep, LstmStep), except
+  // GRU's candidate rows of R without linear_before_reset, which multiply r * h: a block of their own.
+  step.weight = NewConst(V(w).name + ":packed", {PackedFloats(gates * hidden, input)},
+                         PackPanels(ConstFloats(w, "W").data(), gates * hidden, input));
+  const float* rd = ConstFloats(r, "R").data();
+  std::vector<float> packed_r;
+  if (lstm || lbr) {
+    packed_r = PackPanels(rd, gates * hidden, hidden);
+  } else {
+    packed_r = PackPanels(rd, 2 * hidden, hidden);
+    const std::vector<float> candidate = PackPanels(rd + 2 * hidden * hidden, hidden, hidden);
+    packed_r.insert(packed_r.end(), candidate.begin(), candidate.end());
+  }
+  const int64_t packed_r_floats = static_cast<int64_t>(packed_r.size());
+  step.recurrence = NewConst(V(r).name + ":packed", {packed_r_floats}, std::move(packed_r));
   std::vector<float> bias(2 * gates * hidden, 0.0f);
   if (b >= 0) {
     bias = ConstFloats(b, "B");
@@ -1656,6 +1670,16 @@ void Importer::Recurrent() {
 // ---------------------------------------------------------------------------------------------
 
 void Importer::Finish(Program* program) {
+  // Conv weights are final only now (BatchNormalization folds into them): pack them for the
+  // method each convolution runs with (kernels.h, ChooseConv).
+  for (Step& st : steps_) {
+    if (st.op != Op::kConv || st.conv == ConvMethod::kUnfold) continue;
+    st.window_offsets = ConvWindowOffsets(st.window);
+    Value& w = values_[st.weight];
+    w.f = PackConvWeights(w.f.data(), st.window, st.conv);
+    w.dims = {static_cast<int64_t>(w.f.size())};
+  }
+
   // Resolve every graph output.
   for (const auto& out : model_.graph().output()) {
     auto it = by_name_.find(out.name());
@@ -1706,6 +1730,8 @@ void Importer::Finish(Program* program) {
   std::vector<int64_t> root_offset(values_.size(), -1);
   for (size_t i = 0; i < buffers.size(); ++i) root_offset[buffer_root[i]] = offsets[i];
 
+  std::vector<const std::vector<float>*> constant_blocks;
+  std::vector<int> constant_ids;
   program->values.resize(values_.size());
   for (size_t id = 0; id < values_.size(); ++id) {
     const Value& v = values_[id];
@@ -1716,8 +1742,8 @@ void Importer::Finish(Program* program) {
     if (v.is_const) {
       if (v.dtype != DType::kFloat) throw LoadError("integer constant '" + v.name + "' is used at run time");
       slot.storage = Storage::kConstant;
-      slot.index = static_cast<int64_t>(program->constants.size());
-      program->constants.push_back(v.f);
+      constant_blocks.push_back(&v.f);
+      constant_ids.push_back(static_cast<int>(id));
     } else if (values_[v.root].input_index >= 0) {
       slot.storage = Storage::kInput;
       slot.index = values_[v.root].input_index;
@@ -1726,6 +1752,9 @@ void Importer::Finish(Program* program) {
       slot.index = root_offset[v.root];
     }
   }
+  const std::vector<int64_t> constant_offsets = program->constants.Fill(constant_blocks);
+  for (size_t i = 0; i < constant_ids.size(); ++i)
+    program->values[constant_ids[i]].index = constant_offsets[i];
   program->steps = std::move(steps_);
   program->macs = macs_;
   program->fusions = fusions_;

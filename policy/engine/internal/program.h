@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "policy/engine/internal/constant_pool.h"
+
 namespace burrow::policy::engine::internal {
 
 using Dims = std::vector<int64_t>;
@@ -24,9 +26,9 @@ enum class Op {
   kMatMul,       // batched runtime x runtime (or batched constant) matrix product
   kBinary,       // broadcasting elementwise a (op) b
   kUnary,        // elementwise activation or math function
-  kConv,         // 1-D / 2-D convolution via im2col + GEMM, bias and activation fused
-  kMaxPool,      // 1-D / 2-D max pooling
-  kAveragePool,  // 1-D / 2-D average pooling
+  kConv,         // 1-D / 2-D convolution (ConvMethod), bias and activation fused
+  kMaxPool,      // 1-D / 2-D max pooling, activation fused
+  kAveragePool,  // 1-D / 2-D average pooling, activation fused
   kGlobalAveragePool,
   kChannelAffine,  // y = x * scale[c] + shift[c] (BatchNormalization not folded into a Conv)
   kCopy,           // strided copies: Transpose, Slice, Concat, Split, Gather, Expand
@@ -64,6 +66,10 @@ struct Activation {
 };
 
 enum class BinaryFn { kAdd, kSub, kMul, kDiv, kPow, kCount };
+
+// How a convolution runs, chosen from its geometry by ChooseConv (kernels.h), which also says how
+// its weights are packed.
+enum class ConvMethod { kUnfold, kPositions, kDirect, kCount };
 
 enum class ReduceFn { kMean, kSum, kMax, kL2, kCount };
 
@@ -122,6 +128,10 @@ struct Step {
   Broadcast broadcast;
 
   Window window;
+  ConvMethod conv = ConvMethod::kUnfold;
+  // kConv by positions or direct: per receptive-field element, in the weights' order (channel,
+  // kernel row, kernel column), its input offset from the window's top-left corner.
+  std::vector<int64_t> window_offsets;
 
   std::vector<StridedCopy> copies;
   bool fill = false;  // kCopy: set all m output elements to act.alpha first (Pad)
@@ -144,12 +154,12 @@ struct ValueSlot {
   std::string name;
   Dims dims;
   Storage storage = Storage::kNone;
-  int64_t index = 0;  // arena offset in floats, graph input number, or constant number
+  int64_t index = 0;  // offset in floats into the arena or the constant pool, or graph input number
 };
 
 struct Program {
   std::vector<ValueSlot> values;
-  std::vector<std::vector<float>> constants;  // pre-packed weights and other float constants
+  ConstantPool constants;  // pre-packed weights and other float constants
   std::vector<Step> steps;
   std::vector<int> inputs;               // value id per graph input
   std::vector<int> outputs;              // value id per graph output

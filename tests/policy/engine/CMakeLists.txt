@@ -30,6 +30,7 @@ gtest_discover_tests(engine_golden_test
 burrow_add_test(engine_model_test SOURCES model_test.cc LIBS burrow_engine burrow_engine_test_models)
 burrow_add_test(engine_session_test SOURCES session_test.cc
   LIBS burrow_engine burrow_engine_test_models burrow_allocation_counter)
+burrow_add_test(engine_vector_kernels_test SOURCES vector_kernels_test.cc LIBS burrow_engine)
 burrow_add_test(engine_loader_fuzz_test SOURCES loader_fuzz_test.cc LIBS burrow_engine burrow_engine_test_models)
 
 # The burrow-infer executable end to end (child processes, hence `integration`).

@@ -76,6 +76,10 @@ constexpr GoldenCase kCases[] = {
     {"family_c_depth_encoder", 1e-5, 1e-5},
     {"family_d_recurrent_head", 1e-5, 1e-5},
     {"family_e_history_actor", 1e-5, 1e-5},
+    {"gemm_tail_elu", 1e-5, 1e-5},
+    {"conv2d_positions_padded_bn", 1e-5, 1e-5},
+    {"conv2d_direct_dilated_bn", 1e-5, 1e-5},
+    {"maxpool2d_inside_relu", 1e-5, 1e-5},
 };
 
 // Test names show the case name instead of the struct's bytes.

@@ -234,6 +234,22 @@ def family_cases(w):
     w.torch_case("family_e_history_actor", HistoryActor(), [r(1, 10, 45)], ["history"], ["actions"], opset=17, seed=25, torchscript=True)
 
 
+def kernel_path_cases(w):
+    """The engine's kernel variants (docs/engine.md "Kernels"): a GEMV tail group with a fused
+    activation, a convolution by positions with partly padded windows and BatchNormalization folded
+    into its packed weights, a direct convolution with dilation and a padded channel quad, and
+    max pooling with its activation fused. After the families, so that their weights stay put."""
+    w.torch_case("gemm_tail_elu", nn.Sequential(nn.Linear(20, 70), nn.ELU()), [r(1, 20)], ["x"], ["y"])
+    w.torch_case("conv2d_positions_padded_bn",
+                 nn.Sequential(nn.Conv2d(3, 8, (2, 3), padding=(0, 1), dilation=(1, 2)), nn.BatchNorm2d(8), nn.ELU()),
+                 [r(1, 3, 3, 6)], ["x"], ["y"])
+    w.torch_case("conv2d_direct_dilated_bn",
+                 nn.Sequential(nn.Conv2d(3, 5, 3, dilation=2), nn.BatchNorm2d(5), nn.Tanh()),
+                 [r(1, 3, 9, 11)], ["x"], ["y"])
+    w.torch_case("maxpool2d_inside_relu", nn.Sequential(nn.MaxPool2d(3, stride=2), nn.ReLU()),
+                 [r(1, 3, 11, 13)], ["x"], ["y"])
+
+
 def export_rl_sar(out_dir, rl_sar_dir):
     for name, rel, shape in [("robot_lab", "policy/go2/robot_lab/policy.pt", (1, 45)),
                              ("himloco", "policy/go2/himloco/himloco.pt", (1, 270))]:
@@ -260,6 +276,7 @@ def main():
     w = Writer(args.out_dir)
     op_cases(w)
     family_cases(w)
+    kernel_path_cases(w)
     w.finish()
     if os.path.isdir(args.rl_sar):
         export_rl_sar(args.out_dir, args.rl_sar)

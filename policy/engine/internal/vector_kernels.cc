@@ -1,0 +1,437 @@
+#include "policy/engine/internal/vector_kernels.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "policy/engine/internal/kernels.h"
+
+namespace burrow::policy::engine::internal {
+#if defined(BURROW_VECTOR_AVX512)
+namespace avx512 {
+#endif
+namespace {
+
+// GCC vector extensions (also understood by Clang): arithmetic is lane-wise, a comparison gives a
+// lane mask, `mask ? a : b` selects per lane. A vector is one machine register of the target this
+// file is compiled for: 16 floats for AVX-512, 8 for AVX2, 4 for NEON and for plain SSE (wider
+// vectors would be split by the compiler and passed differently from the target's ABI).
+#if defined(__aarch64__)
+constexpr int kLanes = 4;
+constexpr int kRegisters = 32;
+#elif defined(BURROW_VECTOR_AVX512)
+constexpr int kLanes = 16;
+constexpr int kRegisters = 32;
+#elif defined(__AVX2__)
+constexpr int kLanes = 8;
+constexpr int kRegisters = 16;
+#else
+constexpr int kLanes = 4;
+constexpr int kRegisters = 16;
+#endif
+typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
+typedef uint32_t Bits __attribute__((vector_size(kLanes * sizeof(float))));
+static_assert(kPanelRows % kLanes == 0, "a panel is a whole number of vectors");
+constexpr int kPanelVecs = static_cast<int>(kPanelRows / kLanes);
+
+// The lane-wise helpers below must inline into the loops that call them (a call would pass
+// vectors through memory); the compiler's size heuristics alone sometimes decline: always_inline.
+
+// Lane by lane, which compilers turn into one broadcast (`Vec{} + f` would add 0 first: the sum
+// differs from f for f = -0).
+[[gnu::always_inline]] inline Vec Splat(float f) {
+  Vec v;
+  for (int i = 0; i < kLanes; ++i) v[i] = f;
+  return v;
+}
+[[gnu::always_inline]] inline Vec Load(const float* p) {
+  Vec v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+[[gnu::always_inline]] inline void Store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof(v)); }
+
+// e^x = 2^n * (1 + m) with n integral and m = e^r - 1, r = x - n ln2 in [-ln2/2, ln2/2]. Keeping m
+// apart gives expm1 without cancellation near 0. x is clamped to [-87, 88] so 2^n stays a normal
+// float; the comparisons are written so that NaN passes through to the result.
+struct ExpParts {
+  Vec scale;  // 2^n
+  Vec m;      // e^r - 1
+};
+
+[[gnu::always_inline]] inline ExpParts SplitExp(const Vec& input) {
+  const Vec lo = Splat(-87.0f), hi = Splat(88.0f);
+  Vec x = input < lo ? lo : input;
+  x = x > hi ? hi : x;
+  // Adding 1.5 * 2^23 rounds x*log2(e) to an integer held in the low mantissa bits.
+  const Vec shift = Splat(12582912.0f);
+  const Vec shifted = x * Splat(1.44269504088896341f) + shift;
+  const Vec n = shifted - shift;
+  // ln 2 in two parts (the high part has few bits, so n * high is exact): Cody-Waite reduction.
+  Vec r = x - n * Splat(0.693145751953125f);
+  r = r - n * Splat(1.42860682030941723e-6f);
+  // Taylor series of e^r - 1 up to r^7: truncation below 1e-8 on this interval.
+  Vec p = r * Splat(1.0f / 5040.0f) + Splat(1.0f / 720.0f);
+  p = p * r + Splat(1.0f / 120.0f);
+  p = p * r + Splat(1.0f / 24.0f);
+  p = p * r + Splat(1.0f / 6.0f);
+  p = p * r + Splat(0.5f);
+  ExpParts e;
+  e.m = p * (r * r) + r;
+  // The integer n sits in the low bits of `shifted`; 2^n is (n + 127) in the exponent field.
+  // (A cast between vector types of one size reinterprets the bits.)
+  const Bits n_bits = (Bits)shifted - (Bits)shift;
+  e.scale = (Vec)((n_bits + 127u) << 23);
+  return e;
+}
+
+[[gnu::always_inline]] inline Vec Exp(const Vec& x) {
+  const ExpParts e = SplitExp(x);
+  return e.scale * e.m + e.scale;
+}
+
+[[gnu::always_inline]] inline Vec Expm1(const Vec& x) {
+  const ExpParts e = SplitExp(x);
+  return e.scale * e.m + (e.scale - Splat(1.0f));
+}
+
+// torch.nn.functional.elu: x > 0 ? x : alpha * (e^x - 1).
+[[gnu::always_inline]] inline Vec Elu(const Vec& x, const Vec& alpha) {
+  return x > Splat(0.0f) ? x : alpha * Expm1(x);
+}
+
+// tanh x = (e^2x - 1) / (e^2x + 1); |x| <= 9 already rounds to +-1 in float.
+[[gnu::always_inline]] inline Vec Tanh(const Vec& input) {
+  const Vec lo = Splat(-9.0f), hi = Splat(9.0f);
+  Vec x = input < lo ? lo : input;
+  x = x > hi ? hi : x;
+  const Vec t = Expm1(x + x);
+  return t / (t + Splat(2.0f));
+}
+
+[[gnu::always_inline]] inline Vec Sigmoid(const Vec& x) { return Splat(1.0f) / (Splat(1.0f) + Exp(-x)); }
+
+// Calls body(f) with f the activation as a lane-wise function object, so that the switch on the
+// function runs once per call and f inlines into body's loop. VectorSupports() gates the callers.
+template <typename Body>
+inline void WithActivation(const Activation& act, Body body) {
+  const Vec alpha = Splat(act.alpha), beta = Splat(act.beta), zero = Splat(0.0f);
+  switch (act.fn) {
+    case UnaryFn::kIdentity:
+      body([](const Vec& x) { return x; });
+      break;
+    case UnaryFn::kRelu:
+      body([zero](const Vec& x) { return x < zero ? zero : x; });
+      break;
+    case UnaryFn::kLeakyRelu:
+      body([zero, alpha](const Vec& x) { return x < zero ? alpha * x : x; });
+      break;
+    case UnaryFn::kElu:
+      body([alpha](const Vec& x) { return Elu(x, alpha); });
+      break;
+    case UnaryFn::kSelu:
+      body([alpha, beta](const Vec& x) { return beta * Elu(x, alpha); });
+      break;
+    case UnaryFn::kTanh:
+      body([](const Vec& x) { return Tanh(x); });
+      break;
+    case UnaryFn::kSigmoid:
+      body([](const Vec& x) { return Sigmoid(x); });
+      break;
+    case UnaryFn::kClip:
+      body([alpha, beta](const Vec& x) {
+        const Vec low = x < alpha ? alpha : x;
+        return low > beta ? beta : low;
+      });
+      break;
+    default:
+      break;
+  }
+}
+
+// VectorActivation's body under a name of this file alone: an unqualified VectorActivation would
+// also find the other compilation's (argument-dependent lookup through Activation).
+void ActivateArray(const Activation& act, float* data, int64_t n) {
+  WithActivation(act, [data, n](const auto& f) {
+    int64_t i = 0;
+    // Four vectors per iteration give the exp polynomials independent chains to overlap.
+    for (; i + 4 * kLanes <= n; i += 4 * kLanes) {
+      const Vec v0 = f(Load(data + i)), v1 = f(Load(data + i + kLanes));
+      const Vec v2 = f(Load(data + i + 2 * kLanes)), v3 = f(Load(data + i + 3 * kLanes));
+      Store(data + i, v0);
+      Store(data + i + kLanes, v1);
+      Store(data + i + 2 * kLanes, v2);
+      Store(data + i + 3 * kLanes, v3);
+    }
+    for (; i < n; i += kLanes) {
+      const size_t count = static_cast<size_t>(std::min<int64_t>(kLanes, n - i));
+      Vec v = Splat(0.0f);
+      std::memcpy(&v, data + i, sizeof(float) * count);
+      v = f(v);
+      std::memcpy(data + i, &v, sizeof(float) * count);
+    }
+  });
+}
+
+// One group of kVecs / kPanelVecs panels: per column one broadcast of x[q] and kVecs FMAs over
+// contiguous weights, the accumulators in registers, so the group is one sequential stream.
+// Narrow groups (the last layer of a policy, a tail group) would wait on the FMA latency with so
+// few accumulators, so they keep kChains partial sums over interleaved columns, added at the end.
+template <int kVecs>
+inline void GroupProduct(const float* w, int64_t k, const float* x, Vec (&acc)[kVecs]) {
+  constexpr int kChains = kVecs >= 8 ? 1 : (8 + kVecs - 1) / kVecs;
+  Vec part[kChains][kVecs];
+#pragma GCC unroll 16
+  for (int c = 0; c < kChains; ++c) {
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) part[c][i] = Splat(0.0f);
+  }
+  int64_t q = 0;
+  for (; q + kChains <= k; q += kChains) {
+#pragma GCC unroll 16
+    for (int c = 0; c < kChains; ++c) {
+      const float xq = x[q + c];
+      const float* wq = w + (q + c) * kVecs * kLanes;
+#pragma GCC unroll 16
+      for (int i = 0; i < kVecs; ++i) part[c][i] += Load(wq + i * kLanes) * xq;
+    }
+  }
+  for (; q < k; ++q) {
+    const float xq = x[q];
+    const float* wq = w + q * kVecs * kLanes;
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) part[0][i] += Load(wq + i * kLanes) * xq;
+  }
+#pragma GCC unroll 16
+  for (int i = 0; i < kVecs; ++i) {
+    acc[i] = part[0][i];
+#pragma GCC unroll 16
+    for (int c = 1; c < kChains; ++c) acc[i] += part[c][i];
+  }
+}
+
+// Adds bias and addend, applies the activation and stores the group's `rows` outputs.
+template <int kVecs>
+inline void GroupFinish(Vec (&acc)[kVecs], int64_t rows, const float* bias, const float* addend,
+                        const Activation& act, bool vector_act, float* y) {
+  constexpr int64_t kRows = kVecs * kLanes;
+  if (rows == kRows) {
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) {
+      if (bias != nullptr) acc[i] += Load(bias + i * kLanes);
+      if (addend != nullptr) acc[i] += Load(addend + i * kLanes);
+    }
+    if (!vector_act) {
+#pragma GCC unroll 16
+      for (int i = 0; i < kVecs; ++i) Store(y + i * kLanes, acc[i]);
+      return;
+    }
+    WithActivation(act, [&](const auto& f) {
+#pragma GCC unroll 16
+      for (int i = 0; i < kVecs; ++i) Store(y + i * kLanes, f(acc[i]));
+    });
+    return;
+  }
+  // The last group of a layer whose height is not a multiple of it: the padding rows are dropped.
+  float out[kRows];
+  std::memcpy(out, acc, sizeof(out));
+  for (int64_t r = 0; r < rows; ++r) {
+    if (bias != nullptr) out[r] += bias[r];
+    if (addend != nullptr) out[r] += addend[r];
+  }
+  if (vector_act) ActivateArray(act, out, rows);
+  std::memcpy(y, out, sizeof(float) * static_cast<size_t>(rows));
+}
+
+template <int kVecs>
+void GroupGemv(const float* w, int64_t k, const float* x, int64_t rows, const float* bias,
+               const float* addend, const Activation& act, bool vector_act, float* y) {
+  Vec acc[kVecs];
+  GroupProduct<kVecs>(w, k, x, acc);
+  GroupFinish<kVecs>(acc, rows, bias, addend, act, vector_act, y);
+}
+
+// kDirectConvChannels output channels by kVecs vectors of positions of a direct convolution:
+// per tap kVecs input loads and four weight broadcasts for 4 * kVecs FMAs, all in registers.
+template <int kVecs>
+inline void DirectConvBlock(const float* in, const int64_t* offsets, int64_t taps, const float* w,
+                            Vec (&acc)[kDirectConvChannels][kVecs]) {
+#pragma GCC unroll 16
+  for (int j = 0; j < kDirectConvChannels; ++j) {
+#pragma GCC unroll 16
+    for (int v = 0; v < kVecs; ++v) acc[j][v] = Splat(0.0f);
+  }
+  for (int64_t t = 0; t < taps; ++t) {
+    const float* src = in + offsets[t];
+    Vec x[kVecs];
+#pragma GCC unroll 16
+    for (int v = 0; v < kVecs; ++v) x[v] = Load(src + v * kLanes);
+    const float* wt = w + t * kDirectConvChannels;
+#pragma GCC unroll 16
+    for (int j = 0; j < kDirectConvChannels; ++j) {
+      const Vec wj = Splat(wt[j]);
+#pragma GCC unroll 16
+      for (int v = 0; v < kVecs; ++v) acc[j][v] += x[v] * wj;
+    }
+  }
+}
+
+}  // namespace
+
+#if !defined(BURROW_VECTOR_AVX512)
+int64_t DirectConvPositions(const Window& w) { return (w.out_height - 1) * w.width + w.out_width; }
+
+bool CpuHasAvx512() {
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+bool VectorSupports(UnaryFn fn) {
+  switch (fn) {
+    case UnaryFn::kIdentity:
+    case UnaryFn::kRelu:
+    case UnaryFn::kLeakyRelu:
+    case UnaryFn::kElu:
+    case UnaryFn::kSelu:
+    case UnaryFn::kTanh:
+    case UnaryFn::kSigmoid:
+    case UnaryFn::kClip:
+      return true;
+    default:
+      return false;
+  }
+}
+#endif
+
+void VectorDirectConv(const Window& w, const float* in, const float* packed, const int64_t* offsets,
+                      const float* bias, const Activation& act, float* pitched, float* y) {
+  // Four channels by three vectors: 12 accumulators, 3 inputs and a broadcast fit even the 16 AVX2
+  // registers, 12 FMAs in flight cover the FMA latency, and per tap 8 loads feed the 12 FMAs.
+  constexpr int kVecs = 3;
+  static_assert(kDirectConvChannels * kVecs + kVecs + 1 <= kRegisters, "the block fits the registers");
+  constexpr int64_t kBlock = kVecs * kLanes;
+  static_assert(kBlock <= kDirectConvMinPositions, "ChooseConv guarantees one block of positions");
+  const int64_t taps = w.channels * w.kernel_h * w.kernel_w;
+  const int64_t positions = DirectConvPositions(w);  // >= kBlock (ChooseConv)
+  const int64_t plane = w.out_height * w.width;
+  for (int64_t m0 = 0; m0 < w.out_channels; m0 += kDirectConvChannels) {
+    const float* wq = packed + m0 * taps;
+    const int64_t channels = std::min<int64_t>(kDirectConvChannels, w.out_channels - m0);
+    for (int64_t p = 0; p < positions; p += kBlock) {
+      // The last block ends at the last position, overlapping its predecessor (same values).
+      const int64_t p0 = std::min(p, positions - kBlock);
+      Vec acc[kDirectConvChannels][kVecs];
+      DirectConvBlock<kVecs>(in + p0, offsets, taps, wq, acc);
+      for (int64_t j = 0; j < channels; ++j) {
+        for (int v = 0; v < kVecs; ++v) Store(pitched + (m0 + j) * plane + p0 + v * kLanes, acc[j][v]);
+      }
+    }
+  }
+  // Compact the rows to the output's width, adding the bias and applying the activation.
+  const int64_t width = w.out_width;
+  auto compact = [&](const auto& f) {
+    for (int64_t m = 0; m < w.out_channels; ++m) {
+      const Vec b = Splat(bias != nullptr ? bias[m] : 0.0f);
+      for (int64_t r = 0; r < w.out_height; ++r) {
+        const float* src = pitched + m * plane + r * w.width;
+        float* dst = y + (m * w.out_height + r) * width;
+        int64_t x = 0;
+        for (; x + kLanes <= width; x += kLanes) Store(dst + x, f(Load(src + x) + b));
+        if (x < width) {
+          const size_t count = static_cast<size_t>(width - x);
+          Vec v = Splat(0.0f);
+          std::memcpy(&v, src + x, sizeof(float) * count);
+          v = f(v + b);
+          std::memcpy(dst + x, &v, sizeof(float) * count);
+        }
+      }
+    }
+  };
+  if (VectorSupports(act.fn)) {
+    WithActivation(act, compact);
+  } else {
+    compact([](const Vec& x) { return x; });
+    PortableActivation(act, y, w.out_channels * w.out_height * width);
+  }
+}
+
+void VectorMaxPool(const Window& w, const float* in, float* rows, float* y) {
+  // std::max's order: a NaN already in the running maximum stays.
+  auto max = [](const Vec& a, const Vec& b) -> Vec { return a < b ? b : a; };
+  const int64_t span = (w.out_width - 1) * w.stride_w + w.kernel_w;  // input columns read
+  const int64_t starts = (w.out_width - 1) * w.stride_w + 1;         // window starts needed
+  float* vertical = rows;
+  float* horizontal = rows + w.width;
+  for (int64_t c = 0; c < w.channels; ++c) {
+    for (int64_t oy = 0; oy < w.out_height; ++oy) {
+      const float* top = in + (c * w.height + oy * w.stride_h) * w.width;
+      int64_t x = 0;
+      for (; x + kLanes <= span; x += kLanes) {
+        Vec m = Load(top + x);
+        for (int64_t ky = 1; ky < w.kernel_h; ++ky) m = max(m, Load(top + ky * w.width + x));
+        Store(vertical + x, m);
+      }
+      for (; x < span; ++x) {
+        float m = top[x];
+        for (int64_t ky = 1; ky < w.kernel_h; ++ky) m = std::max(m, top[ky * w.width + x]);
+        vertical[x] = m;
+      }
+      x = 0;
+      for (; x + kLanes <= starts; x += kLanes) {
+        Vec m = Load(vertical + x);
+        for (int64_t kx = 1; kx < w.kernel_w; ++kx) m = max(m, Load(vertical + x + kx));
+        Store(horizontal + x, m);
+      }
+      for (; x < starts; ++x) {
+        float m = vertical[x];
+        for (int64_t kx = 1; kx < w.kernel_w; ++kx) m = std::max(m, vertical[x + kx]);
+        horizontal[x] = m;
+      }
+      float* out = y + (c * w.out_height + oy) * w.out_width;
+      for (int64_t ox = 0; ox < w.out_width; ++ox) out[ox] = horizontal[ox * w.stride_w];
+    }
+  }
+}
+
+void VectorActivation(const Activation& act, float* data, int64_t n) { ActivateArray(act, data, n); }
+
+void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
+                const Activation& act, float* y) {
+  const bool vector_act = VectorSupports(act.fn);
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
+  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
+  int64_t p = 0;
+  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
+    const int64_t row = p * kPanelRows;
+    GroupGemv<kGroupVecs>(w + row * k, k, x, std::min(kGroupRows, n - row), bias ? bias + row : nullptr,
+                          addend ? addend + row : nullptr, act, vector_act, y + row);
+  }
+  const int64_t row = p * kPanelRows;
+  const float* w_rest = w + row * k;
+  const float* b_rest = bias ? bias + row : nullptr;
+  const float* a_rest = addend ? addend + row : nullptr;
+  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
+  switch (panels - p) {
+    case 3:
+      GroupGemv<3 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    case 2:
+      GroupGemv<2 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    case 1:
+      GroupGemv<kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    default:
+      break;
+  }
+  if (!vector_act) PortableActivation(act, y, n);
+}
+
+#if defined(BURROW_VECTOR_AVX512)
+}  // namespace avx512
+#endif
+}  // namespace burrow::policy::engine::internal

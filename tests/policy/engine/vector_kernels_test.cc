@@ -1,0 +1,360 @@
+// The hand-vectorised kernels (vector_kernels.h), every compilation of them this build has (the
+// native one, and on x86-64 the AVX-512 one where the CPU runs it), against their portable Eigen
+// twins and a float64 reference: packed matrix-vector products with fused bias, addend and
+// activation over awkward shapes, the polynomial activations over their whole range, the direct
+// and positions convolutions against the unfolded one, and max pooling.
+
+#include "policy/engine/internal/vector_kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "policy/engine/internal/kernels.h"
+
+namespace burrow::policy::engine::internal {
+namespace {
+
+constexpr float kSeluAlpha = 1.67326319217681884765625f;
+constexpr float kSeluGamma = 1.05070102214813232421875f;
+
+const Activation kActivations[] = {
+    {UnaryFn::kIdentity, 0.0f, 0.0f},
+    {UnaryFn::kRelu, 0.0f, 0.0f},
+    {UnaryFn::kLeakyRelu, 0.1f, 0.0f},
+    {UnaryFn::kElu, 1.0f, 0.0f},
+    {UnaryFn::kElu, 0.5f, 0.0f},
+    {UnaryFn::kSelu, kSeluAlpha, kSeluGamma},
+    {UnaryFn::kTanh, 0.0f, 0.0f},
+    {UnaryFn::kSigmoid, 0.0f, 0.0f},
+    {UnaryFn::kClip, -0.5f, 0.75f},
+    {UnaryFn::kSoftplus, 0.0f, 0.0f},  // not vectorised: VectorGemv hands it to the portable kernel
+};
+
+double Reference(const Activation& act, double x) {
+  switch (act.fn) {
+    case UnaryFn::kRelu:
+      return x > 0 ? x : 0.0;
+    case UnaryFn::kLeakyRelu:
+      return x > 0 ? x : act.alpha * x;
+    case UnaryFn::kElu:
+      return x > 0 ? x : act.alpha * std::expm1(x);
+    case UnaryFn::kSelu:
+      return act.beta * (x > 0 ? x : act.alpha * std::expm1(x));
+    case UnaryFn::kTanh:
+      return std::tanh(x);
+    case UnaryFn::kSigmoid:
+      return 1.0 / (1.0 + std::exp(-x));
+    case UnaryFn::kClip:
+      return std::min<double>(std::max<double>(x, act.alpha), act.beta);
+    case UnaryFn::kSoftplus:
+      return std::log1p(std::exp(x));
+    default:
+      return x;
+  }
+}
+
+// Seeded values in [-scale, scale].
+std::vector<float> Seeded(size_t n, uint32_t seed, float scale) {
+  std::vector<float> v(n);
+  for (float& f : v) {
+    seed = seed * 1664525u + 1013904223u;
+    f = scale * (static_cast<float>(seed >> 8) / static_cast<float>(1u << 23) - 1.0f);
+  }
+  return v;
+}
+
+std::string Describe(const Activation& act, int64_t n, int64_t k) {
+  return "fn " + std::to_string(static_cast<int>(act.fn)) + " alpha " + std::to_string(act.alpha) + ", n " +
+         std::to_string(n) + ", k " + std::to_string(k);
+}
+
+// One compilation of the vector kernels.
+struct KernelSet {
+  const char* name;
+  bool (*available)();
+  decltype(&VectorGemv) gemv;
+  decltype(&VectorActivation) activation;
+  decltype(&VectorDirectConv) direct_conv;
+  decltype(&VectorMaxPool) max_pool;
+};
+
+const KernelSet kKernelSets[] = {
+    {"native", [] { return true; }, &VectorGemv, &VectorActivation, &VectorDirectConv, &VectorMaxPool},
+#if defined(__x86_64__)
+    {"avx512", &CpuHasAvx512, &avx512::VectorGemv, &avx512::VectorActivation, &avx512::VectorDirectConv,
+     &avx512::VectorMaxPool},
+#endif
+};
+
+void PrintTo(const KernelSet& set, std::ostream* os) { *os << set.name; }
+
+class VectorKernels : public ::testing::TestWithParam<KernelSet> {
+ protected:
+  void SetUp() override {
+    if (!GetParam().available())
+      GTEST_SKIP() << "this CPU does not run the " << GetParam().name << " kernels";
+  }
+};
+
+// Row counts around the packing's vectors, 16-row panels and 64-row groups; column counts from
+// one to a wide layer.
+TEST_P(VectorKernels, GemvMatchesPortableKernelAndFloat64ForEveryShapeAndActivation) {
+  for (int64_t n : {1, 7, 8, 12, 16, 17, 34, 48, 63, 64, 65, 100, 128, 200}) {
+    for (int64_t k : {1, 3, 45, 130}) {
+      const std::vector<float> w =
+          Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 131 + k), 0.5f);
+      const std::vector<float> packed = PackPanels(w.data(), n, k);
+      const std::vector<float> x = Seeded(static_cast<size_t>(k), 7, 1.0f);
+      const std::vector<float> bias = Seeded(static_cast<size_t>(n), 8, 0.3f);
+      const std::vector<float> addend = Seeded(static_cast<size_t>(n), 9, 0.3f);
+      for (const Activation& act : kActivations) {
+        for (int extras = 0; extras < 4; ++extras) {
+          const float* b = (extras & 1) ? bias.data() : nullptr;
+          const float* a = (extras & 2) ? addend.data() : nullptr;
+          // One guard float past the end: the padding rows of the packing must not be stored.
+          std::vector<float> vec(static_cast<size_t>(n) + 1, 42.0f), port(static_cast<size_t>(n) + 1, 42.0f);
+          GetParam().gemv(packed.data(), n, k, x.data(), b, a, act, vec.data());
+          PortableGemv(packed.data(), n, k, x.data(), b, a, act, port.data());
+          ASSERT_EQ(vec[n], 42.0f) << Describe(act, n, k);
+          ASSERT_EQ(port[n], 42.0f) << Describe(act, n, k);
+          for (int64_t r = 0; r < n; ++r) {
+            double pre = (b ? b[r] : 0.0) + (a ? a[r] : 0.0);
+            for (int64_t q = 0; q < k; ++q) pre += static_cast<double>(w[r * k + q]) * x[q];
+            const double want = Reference(act, pre);
+            // float32 accumulation over k terms of magnitude <= 0.5 against float64: the engine's
+            // golden tolerance (1e-5 absolute and relative) with room to spare.
+            const double tol = 1e-5 + 1e-5 * std::fabs(want);
+            ASSERT_NEAR(vec[r], want, tol) << "vector, row " << r << ", " << Describe(act, n, k);
+            ASSERT_NEAR(port[r], want, tol) << "portable, row " << r << ", " << Describe(act, n, k);
+            ASSERT_NEAR(vec[r], port[r], tol) << "row " << r << ", " << Describe(act, n, k);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_P(VectorKernels, GemvIsBitIdenticalRunToRun) {
+  const int64_t n = 100, k = 77;
+  const std::vector<float> packed = PackPanels(Seeded(n * k, 3, 0.5f).data(), n, k);
+  const std::vector<float> x = Seeded(k, 4, 1.0f);
+  const Activation elu{UnaryFn::kElu, 1.0f, 0.0f};
+  std::vector<float> first(n), again(n);
+  GetParam().gemv(packed.data(), n, k, x.data(), nullptr, nullptr, elu, first.data());
+  for (int i = 0; i < 3; ++i) {
+    GetParam().gemv(packed.data(), n, k, x.data(), nullptr, nullptr, elu, again.data());
+    EXPECT_EQ(again, first);
+  }
+}
+
+// Inputs over the range where every function's float result is a normal number, dense near 0
+// (where e^x - 1 cancels) and at every length modulo the vector width.
+std::vector<float> ActivationInputs() {
+  std::vector<float> xs;
+  for (double x = -80.0; x <= 80.0; x += 0.00731) xs.push_back(static_cast<float>(x));
+  for (double e = -30.0; e < 1.5; e += 0.01) {
+    xs.push_back(static_cast<float>(std::pow(10.0, e)));
+    xs.push_back(static_cast<float>(-std::pow(10.0, e)));
+  }
+  xs.push_back(0.0f);
+  xs.push_back(-0.0f);
+  return xs;
+}
+
+TEST_P(VectorKernels, ActivationsMatchFloat64AndPortableKernelOverTheRange) {
+  const std::vector<float> inputs = ActivationInputs();
+  for (const Activation& act : kActivations) {
+    if (!VectorSupports(act.fn)) continue;
+    for (size_t length : {inputs.size(), size_t{1}, size_t{7}, size_t{9}, size_t{33}}) {
+      std::vector<float> vec(inputs.begin(), inputs.begin() + static_cast<std::ptrdiff_t>(length));
+      std::vector<float> port = vec;
+      GetParam().activation(act, vec.data(), static_cast<int64_t>(length));
+      PortableActivation(act, port.data(), static_cast<int64_t>(length));
+      for (size_t i = 0; i < length; ++i) {
+        const double want = Reference(act, inputs[i]);
+        // A few float roundings: the polynomial exp is good to ~1.5e-7 relative.
+        ASSERT_NEAR(vec[i], want, 5e-7 * std::fabs(want) + 1e-37)
+            << "x = " << inputs[i] << ", " << Describe(act, static_cast<int64_t>(length), 0);
+        // Eigen's portable ELU computes e^x - 1 directly and loses the relative accuracy near 0,
+        // so the two kernels agree to the golden tolerance rather than bit for bit.
+        ASSERT_NEAR(vec[i], port[i], 1e-6 * std::fabs(want) + 1e-7)
+            << "x = " << inputs[i] << ", " << Describe(act, static_cast<int64_t>(length), 0);
+      }
+    }
+  }
+}
+
+TEST_P(VectorKernels, ActivationsSaturateAtInfinityAndPropagateNaN) {
+  const auto activate = GetParam().activation;
+  const float inf = std::numeric_limits<float>::infinity();
+  const Activation elu{UnaryFn::kElu, 0.5f, 0.0f}, tanh{UnaryFn::kTanh, 0.0f, 0.0f};
+  const Activation sigmoid{UnaryFn::kSigmoid, 0.0f, 0.0f}, relu{UnaryFn::kRelu, 0.0f, 0.0f};
+  float x[4] = {inf, -inf, 1e30f, -1e30f};
+  activate(elu, x, 4);
+  EXPECT_EQ(x[0], inf);
+  EXPECT_EQ(x[1], -0.5f);
+  EXPECT_EQ(x[3], -0.5f);
+  float t[4] = {inf, -inf, 50.0f, -50.0f};
+  activate(tanh, t, 4);
+  EXPECT_EQ(t[0], 1.0f);
+  EXPECT_EQ(t[1], -1.0f);
+  EXPECT_EQ(t[2], 1.0f);
+  EXPECT_EQ(t[3], -1.0f);
+  float s[2] = {inf, -inf};
+  activate(sigmoid, s, 2);
+  EXPECT_EQ(s[0], 1.0f);
+  EXPECT_GE(s[1], 0.0f);
+  EXPECT_LT(s[1], 1e-37f);
+  // A NaN must reach the policy runtime's output check, not turn into a plausible number.
+  for (const Activation& act : {elu, tanh, sigmoid, relu}) {
+    float nan[3] = {0.25f, std::numeric_limits<float>::quiet_NaN(), -0.25f};
+    activate(act, nan, 3);
+    EXPECT_TRUE(std::isnan(nan[1])) << Describe(act, 3, 0);
+    EXPECT_FALSE(std::isnan(nan[0]));
+    EXPECT_FALSE(std::isnan(nan[2]));
+  }
+}
+
+// A convolution run through Execute() with the given method, weights packed for it.
+std::vector<float> RunConv(const Window& w, ConvMethod method, const std::vector<float>& input,
+                           const std::vector<float>& weights, const std::vector<float>& bias,
+                           const Activation& act) {
+  Step step;
+  step.op = Op::kConv;
+  step.window = w;
+  step.conv = method;
+  step.act = act;
+  step.inputs = {0};
+  step.outputs = {1};
+  step.weight = 2;
+  step.bias = 3;
+  step.scratch = 4;
+  if (method != ConvMethod::kUnfold) step.window_offsets = ConvWindowOffsets(w);
+  std::vector<float> packed = PackConvWeights(weights.data(), w, method);
+  std::vector<float> output(static_cast<size_t>(w.out_channels * w.out_height * w.out_width), NAN);
+  std::vector<float> scratch(static_cast<size_t>(std::max<int64_t>(ScratchFloats(step), 1)));
+  float* values[5] = {const_cast<float*>(input.data()), output.data(), packed.data(),
+                      const_cast<float*>(bias.data()), scratch.data()};
+  Execute(step, values);
+  return output;
+}
+
+Window ConvWindow(int64_t c, int64_t m, int64_t h, int64_t wd, int64_t k, int64_t dilation, int64_t pad,
+                  int64_t stride, int64_t groups) {
+  Window w;
+  w.channels = c;
+  w.out_channels = m;
+  w.height = h;
+  w.width = wd;
+  w.kernel_h = w.kernel_w = k;
+  w.dilation_h = w.dilation_w = dilation;
+  w.pad_top = w.pad_left = w.pad_bottom = w.pad_right = pad;
+  w.stride_h = w.stride_w = stride;
+  w.groups = groups;
+  w.out_height = (h + 2 * pad - dilation * (k - 1) - 1) / stride + 1;
+  w.out_width = (wd + 2 * pad - dilation * (k - 1) - 1) / stride + 1;
+  return w;
+}
+
+struct ConvData {
+  std::vector<float> input, weights, bias;
+};
+
+ConvData SeededConv(const Window& w) {
+  const int64_t patch = w.channels / w.groups * w.kernel_h * w.kernel_w;
+  return {Seeded(static_cast<size_t>(w.channels * w.height * w.width), 11, 1.0f),
+          Seeded(static_cast<size_t>(w.out_channels * patch), 12, 0.5f),
+          Seeded(static_cast<size_t>(w.out_channels), 13, 0.3f)};
+}
+
+void ExpectNear(const std::vector<float>& got, const std::vector<float>& want, const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t i = 0; i < got.size(); ++i) {
+    ASSERT_NEAR(got[i], want[i], 1e-5 + 1e-5 * std::fabs(want[i])) << "element " << i << ", " << what;
+  }
+}
+
+// The direct convolution against the unfolded Eigen GEMM on the same weights.
+TEST_P(VectorKernels, DirectConvMatchesUnfold) {
+  const Window windows[] = {
+      ConvWindow(1, 32, 20, 29, 5, 1, 0, 1, 1),  // the depth encoder's first layer, smaller
+      ConvWindow(6, 7, 9, 11, 3, 1, 0, 1, 1),    // a channel quad half empty
+      ConvWindow(3, 5, 10, 9, 3, 2, 0, 1, 1),    // dilation
+  };
+  const Activation elu{UnaryFn::kElu, 1.0f, 0.0f};
+  for (const Window& w : windows) {
+    ASSERT_GE(DirectConvPositions(w), kDirectConvMinPositions);
+    const ConvData d = SeededConv(w);
+    const std::vector<float> packed = PackConvWeights(d.weights.data(), w, ConvMethod::kDirect);
+    const std::vector<int64_t> offsets = ConvWindowOffsets(w);
+    std::vector<float> pitched(static_cast<size_t>(w.out_channels * w.out_height * w.width));
+    std::vector<float> got(static_cast<size_t>(w.out_channels * w.out_height * w.out_width), NAN);
+    GetParam().direct_conv(w, d.input.data(), packed.data(), offsets.data(), d.bias.data(), elu,
+                           pitched.data(), got.data());
+    ExpectNear(got, RunConv(w, ConvMethod::kUnfold, d.input, d.weights, d.bias, elu),
+               std::to_string(w.channels) + "->" + std::to_string(w.out_channels) + " channels");
+  }
+}
+
+// The convolution by positions (on whichever GEMV this build runs) against the unfolded one.
+TEST(VectorConv, PositionsMatchUnfold) {
+  const Window windows[] = {
+      ConvWindow(4, 6, 5, 6, 3, 1, 1, 2, 2),  // padding, stride, groups
+      ConvWindow(5, 9, 4, 4, 2, 1, 0, 1, 1),
+  };
+  const Activation elu{UnaryFn::kElu, 1.0f, 0.0f};
+  for (const Window& w : windows) {
+    ASSERT_LE(w.out_height * w.out_width, kConvByPositionsMax);
+    const ConvData d = SeededConv(w);
+    ExpectNear(RunConv(w, ConvMethod::kPositions, d.input, d.weights, d.bias, elu),
+               RunConv(w, ConvMethod::kUnfold, d.input, d.weights, d.bias, elu),
+               std::to_string(w.channels) + "->" + std::to_string(w.out_channels) + " channels");
+  }
+}
+
+TEST_P(VectorKernels, MaxPoolMatchesScalarMaxima) {
+  for (int64_t k : {2, 3}) {
+    for (int64_t stride : {1, 2, 3}) {
+      Window w;
+      w.channels = w.out_channels = 3;
+      w.height = 11;
+      w.width = 29;
+      w.kernel_h = w.kernel_w = k;
+      w.stride_h = w.stride_w = stride;
+      w.out_height = (w.height - k) / stride + 1;
+      w.out_width = (w.width - k) / stride + 1;
+      const std::vector<float> in = Seeded(static_cast<size_t>(w.channels * w.height * w.width), 21, 1.0f);
+      std::vector<float> rows(static_cast<size_t>(2 * w.width)),
+          y(static_cast<size_t>(w.channels * w.out_height * w.out_width));
+      GetParam().max_pool(w, in.data(), rows.data(), y.data());
+      for (int64_t c = 0; c < w.channels; ++c) {
+        for (int64_t oy = 0; oy < w.out_height; ++oy) {
+          for (int64_t ox = 0; ox < w.out_width; ++ox) {
+            float want = -INFINITY;
+            for (int64_t ky = 0; ky < k; ++ky) {
+              for (int64_t kx = 0; kx < k; ++kx) {
+                want = std::max(want, in[(c * w.height + oy * stride + ky) * w.width + ox * stride + kx]);
+              }
+            }
+            ASSERT_EQ(y[(c * w.out_height + oy) * w.out_width + ox], want)
+                << "k " << k << " stride " << stride << " at " << c << "," << oy << "," << ox;
+          }
+        }
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Compilations, VectorKernels, ::testing::ValuesIn(kKernelSets),
+                         [](const ::testing::TestParamInfo<KernelSet>& info) {
+                           return std::string(info.param.name);
+                         });
+
+}  // namespace
+}  // namespace burrow::policy::engine::internal
