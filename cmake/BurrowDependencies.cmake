@@ -80,6 +80,12 @@ if(BURROW_BUILD_SIM)
       "    sudo apt-get install libmujoco-dev\n"
       "or configure without the simulator: -DBURROW_BUILD_SIM=OFF (the robot does not need it).")
   endif()
+  # burrow-sim's chase-camera video renders offscreen through EGL (sim_bridge/chase_camera.h):
+  # libEGL and its headers to build; Mesa's EGL and llvmpipe (libegl-mesa0, libgl1-mesa-dri) to run.
+  find_package(OpenGL QUIET COMPONENTS EGL)
+  if(NOT TARGET OpenGL::EGL)
+    burrow_missing("EGL (offscreen rendering of the simulator's chase camera)" "libegl-dev libegl-mesa0 libgl1-mesa-dri")
+  endif()
 endif()
 
 if(BURROW_BUILD_TESTS OR BURROW_BUILD_SIM)

@@ -26,9 +26,12 @@ burrow_idl_c_sources(BURROW_SIM_GENERATED_SOURCES ${BURROW_SIM_GENERATED_DIR}/si
 add_library(burrow_sim
   ${BURROW_SIM_GENERATED_SOURCES}
   batch_env.cc
+  chase_camera.cc
+  chase_recorder.cc
   dds_bridge.cc
   depth_camera.cc
   depth_recorder.cc
+  internal/egl_context.cc
   internal/mujoco_model.cc
   internal/worker_pool.cc
   privileged_observation.cc
@@ -44,6 +47,8 @@ target_include_directories(burrow_sim PUBLIC ${PROJECT_SOURCE_DIR} ${BURROW_SIM_
 target_link_libraries(burrow_sim PUBLIC burrow_common burrow_drivers_dds burrow_drivers_camera burrow_drivers_input mujoco::mujoco
   PRIVATE PkgConfig::URDFDOM ${OpenCV_LIBS})
 target_include_directories(burrow_sim SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The chase camera's offscreen OpenGL context (internal/egl_context.h).
+target_link_libraries(burrow_sim PRIVATE OpenGL::EGL)
 # The batch environment's worker pool (batch_env.h).
 target_link_libraries(burrow_sim PUBLIC Threads::Threads)
 

@@ -53,13 +53,14 @@ std::string FormatSummaryJson(const RunSummary& s) {
   out << "{\"sim_time_s\":" << s.sim_time_s << ",\"wall_time_s\":" << s.wall_time_s
       << ",\"startup_wait_s\":" << s.startup_wait_s << ",\"realtime_factor\":" << s.realtime_factor
       << ",\"lowstate_published\":" << s.lowstate_published << ",\"depth_frames\":" << s.depth_frames
-      << ",\"recorded_frames\":" << s.recorded_frames << ",\"lowcmd_received\":" << s.lowcmd_received
-      << ",\"lowcmd_rejected\":" << s.lowcmd_rejected << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures
-      << ",\"lowcmd_invalid\":" << s.lowcmd_invalid << ",\"lowcmd_out_of_bounds\":" << s.lowcmd_out_of_bounds
-      << ",\"lowcmd_applied\":" << s.lowcmd_applied << ",\"lowcmd_unmatched\":" << s.lowcmd_unmatched
-      << ",\"realtime_overruns\":" << s.realtime_overruns << ",\"collision_periods\":" << s.collision_periods
-      << ",\"fell\":" << (s.fell ? "true" : "false") << ",\"base_height_m\":" << s.base_height_m
-      << ",\"tilt_rad\":" << s.tilt_rad << ",\"progress_x_m\":" << s.progress_x_m
+      << ",\"recorded_frames\":" << s.recorded_frames << ",\"chase_frames\":" << s.chase_frames
+      << ",\"lowcmd_received\":" << s.lowcmd_received << ",\"lowcmd_rejected\":" << s.lowcmd_rejected
+      << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures << ",\"lowcmd_invalid\":" << s.lowcmd_invalid
+      << ",\"lowcmd_out_of_bounds\":" << s.lowcmd_out_of_bounds << ",\"lowcmd_applied\":" << s.lowcmd_applied
+      << ",\"lowcmd_unmatched\":" << s.lowcmd_unmatched << ",\"realtime_overruns\":" << s.realtime_overruns
+      << ",\"collision_periods\":" << s.collision_periods << ",\"fell\":" << (s.fell ? "true" : "false")
+      << ",\"base_height_m\":" << s.base_height_m << ",\"tilt_rad\":" << s.tilt_rad
+      << ",\"progress_x_m\":" << s.progress_x_m
       << ",\"failure\":" << (s.failure.empty() ? "null" : JsonString(s.failure)) << "}";
   return out.str();
 }
@@ -93,6 +94,10 @@ DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, 
     if (!robot->camera())
       throw std::invalid_argument("--record needs the camera (the scenario has camera.enabled: false)");
     recorder_ = std::make_unique<DepthRecorder>(options.record_path, *robot->camera());
+  }
+  if (!options.chase_record_path.empty()) {
+    chase_recorder_ = std::make_unique<ChaseRecorder>(options.chase_record_path, *robot, options.chase_view,
+                                                      options.chase_rate_hz);
   }
 }
 
@@ -214,6 +219,10 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
   }
 }
 
+void DdsBridge::RecordChaseIfDue(RunSummary* summary) {
+  if (chase_recorder_) summary->chase_frames += static_cast<std::uint64_t>(chase_recorder_->WriteDue());
+}
+
 DdsBridge::Wait DdsBridge::AwaitAnswer(std::uint32_t tick, const std::atomic<bool>& stop, bool first,
                                        RunSummary* summary) {
   const std::int64_t start = common::MonotonicNs();
@@ -245,6 +254,8 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
     PublishPeriodic();
     PublishDepthIfDue(&summary);
     PublishState(&summary);
+    // After the LowState: the controller computes its answer while the frame renders.
+    RecordChaseIfDue(&summary);
     const double time = robot_->data()->time;
     if (robot_->failed() || (options_.duration_s > 0.0 && time >= options_.duration_s - 1e-9)) break;
     const Wait wait = AwaitAnswer(state_.tick, stop, first_answer == 0, &summary);
@@ -285,6 +296,7 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
   PublishPeriodic();
   PublishDepthIfDue(&summary);
   PublishState(&summary);
+  RecordChaseIfDue(&summary);
   for (std::int64_t step = 1; !stop.load(std::memory_order_relaxed); ++step) {
     if (options_.duration_s > 0.0 && robot_->data()->time >= options_.duration_s - 1e-9) break;
     TakeCommand(nullptr, &summary);
@@ -292,6 +304,7 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
     if (step % steps_per_period_ == 0) PublishPeriodic();
     PublishDepthIfDue(&summary);
     if (step % steps_per_state_ == 0) PublishState(&summary);
+    RecordChaseIfDue(&summary);
     const std::int64_t deadline = origin + step * step_ns;
     const std::int64_t now = common::MonotonicNs();
     if (now > deadline + kMaxLagNs) {

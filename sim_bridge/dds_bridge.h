@@ -30,6 +30,7 @@
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
+#include "sim_bridge/chase_recorder.h"
 #include "sim_bridge/depth_recorder.h"
 #include "sim_bridge/privileged_observation.h"
 #include "sim_bridge/remote.h"
@@ -48,6 +49,9 @@ struct BridgeOptions {
   double lockstep_timeout_s = 10.0;  // wall s without the awaited LowCmd (after the first) -> failure
   double republish_period_s = 0.05;  // lockstep: wall s between repeats of an unanswered LowState
   std::string record_path;           // non-empty: MP4 of the colourised depth view (DepthRecorder)
+  std::string chase_record_path;     // non-empty: MP4 of the chase camera (ChaseRecorder)
+  double chase_rate_hz = 25.0;       // its frames per simulated second
+  ChaseView chase_view;              // its size, framing and antialiasing
   ScanGrid scan;                     // height scans of burrow/sim/privileged
 };
 
@@ -60,6 +64,7 @@ struct RunSummary {
   std::uint64_t lowstate_published = 0;  // including lockstep repeats
   std::uint64_t depth_frames = 0;
   std::uint64_t recorded_frames = 0;       // written to --record's MP4
+  std::uint64_t chase_frames = 0;          // written to --record-chase's MP4
   std::uint64_t lowcmd_received = 0;       // samples taken from rt/lowcmd
   std::uint64_t lowcmd_rejected = 0;       // crc + invalid + out of bounds
   std::uint64_t lowcmd_crc_failures = 0;   // bad CRC: ignored
@@ -81,9 +86,10 @@ std::string FormatSummaryJson(const RunSummary& summary);
 
 class DdsBridge {
  public:
-  // Joins the domain and creates the endpoints (and the recording). Throws DdsError (interface,
+  // Joins the domain and creates the endpoints (and the recordings). Throws DdsError (interface,
   // Cyclone), std::invalid_argument (a control or state rate that is not a whole number of physics
-  // steps; --record without a camera) or std::runtime_error (the MP4 cannot be written).
+  // steps; --record without a camera; a bad chase view or rate) or std::runtime_error (an MP4
+  // cannot be written; no offscreen OpenGL for the chase camera).
   DdsBridge(SimRobot* robot, const drivers::dds::ParticipantConfig& dds, const BridgeOptions& options);
   DdsBridge(const DdsBridge&) = delete;
   DdsBridge& operator=(const DdsBridge&) = delete;
@@ -113,6 +119,8 @@ class DdsBridge {
   // ReadTruth(), or null to read it.
   void PublishPrivileged(const GroundTruth* truth);
   void PublishDepthIfDue(RunSummary* summary);
+  // The chase video's frames due by now (rendering takes ms: only when one is due).
+  void RecordChaseIfDue(RunSummary* summary);
   void Finish(RunSummary* summary) const;
 
   SimRobot* robot_;
@@ -129,6 +137,7 @@ class DdsBridge {
   std::unique_ptr<drivers::dds::Writer<drivers::dds::WirelessController>> remote_writer_;  // with a script
   std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                      // with a camera
   std::unique_ptr<DepthRecorder> recorder_;                                                // with --record
+  std::unique_ptr<ChaseRecorder> chase_recorder_;                                          // with --record-chase
 
   // The last message of each topic (a depth frame points into the camera's buffer).
   drivers::dds::LowState low_state_{};

@@ -19,6 +19,12 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop.store(true); }
 
+// "640x360" -> 640, 360.
+bool ParseSize(const std::string& text, int* width, int* height) {
+  char tail = 0;
+  return std::sscanf(text.c_str(), "%dx%d%c", width, height, &tail) == 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -39,6 +45,7 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   std::int64_t seed = -1;
   sim::BridgeOptions options;
+  std::string chase_size = "640x360";
   app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/flat.yaml, pipe.yaml)")
       ->required();
   app.add_option("--mode", mode,
@@ -63,7 +70,24 @@ int main(int argc, char** argv) {
       "--record", options.record_path,
       "write the robot's depth view, colourised (near warm, far cold, no depth black), to this MP4 "
       "at the camera rate");
+  app.add_option("--record-chase", options.chase_record_path,
+                 "write a chase-camera view (behind and above the robot, following its heading; the pipe's "
+                 "upper half cut away) to this MP4, rendered offscreen with OpenGL through EGL (Mesa; "
+                 "llvmpipe on a machine without a GPU). A start-up error if no OpenGL context can be made");
+  app.add_option("--chase-rate", options.chase_rate_hz,
+                 "chase video frames per simulated second (default 25)")
+      ->check(CLI::Range(1.0, 240.0));
+  app.add_option("--chase-size", chase_size, "chase video WIDTHxHEIGHT in pixels (default 640x360)");
+  app.add_option("--chase-antialias", options.chase_view.multisamples,
+                 "chase video antialiasing samples per pixel (default 0: none; 4 costs ~2.5x the render "
+                 "time on llvmpipe)")
+      ->check(CLI::Range(0, 16));
   CLI11_PARSE(app, argc, argv);
+  if (!ParseSize(chase_size, &options.chase_view.width, &options.chase_view.height)) {
+    std::fprintf(stderr, "burrow-sim: --chase-size '%s' is not WIDTHxHEIGHT (e.g. 640x360)\n",
+                 chase_size.c_str());
+    return 1;
+  }
   options.mode = mode == "realtime" ? sim::SimMode::kRealtime : sim::SimMode::kLockstep;
   options.duration_s = duration_s;
 

@@ -38,6 +38,15 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
       << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
       << "\" " << kWorldContact << " " << Friction(pipe.platform_friction) << "/>\n";
 
+  // Beyond the exit the robot walks onto level ground, not over an edge: a trial succeeds when the
+  // base passes the exit, and a robot whose front feet step off a drop falls just before that.
+  out << "<geom name=\"" << kExitPlatformGeom << "\" type=\"box\" pos=\""
+      << MjcfNumber(layout.x_end + pipe.platform_length / 2) << " 0 "
+      << MjcfNumber(layout.axis_z - pipe.radius - 0.05) << "\" size=\"" << MjcfNumber(pipe.platform_length / 2)
+      << " " << MjcfNumber(pipe.platform_width / 2) << " 0.05\" group=\"" << kGroupWorldVisible
+      << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact << " "
+      << Friction(pipe.platform_friction) << "/>\n";
+
   const double x_mid = (layout.x_start + layout.x_end) / 2;
   const double half_length = pipe.length / 2;
   const int n = layout.stave_count;

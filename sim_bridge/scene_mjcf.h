@@ -8,7 +8,8 @@
 //   flat: an infinite plane.
 //   pipe: a box platform (top at z = 0) centred on the spawn point, then a pipe along +x built from
 //         box staves whose inner faces are tangent to radius r, inner bottom raised by
-//         entrance_height; no plane anywhere under the pipe. Collision is split by bitmask
+//         entrance_height, then an exit platform level with the inner bottom; no plane anywhere
+//         under the pipe. Collision is split by bitmask
 //         (measured in the project's pipe representation notes: 2.5x faster walking, identical
 //         foot contacts): floor staves (within 45 deg of the bottom) touch only the feet
 //         (kContactFoot), the other staves only trunk/head/hips/thighs (kContactBody); obstacles
@@ -31,6 +32,8 @@ namespace burrow::sim {
 // The ground the robot spawns on: the flat world's plane, the pipe world's entry platform.
 inline constexpr const char* kFloorGeom = "floor";
 inline constexpr const char* kPlatformGeom = "platform";
+// The pipe world's exit platform: level with the pipe's inner bottom, as long and wide as the entry one.
+inline constexpr const char* kExitPlatformGeom = "exit_platform";
 // Obstacle i's box geom is named kObstacleGeomPrefix + i.
 inline constexpr const char* kObstacleGeomPrefix = "obstacle";
 // Names of the depth-only pipe cylinders.

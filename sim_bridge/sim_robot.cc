@@ -82,7 +82,8 @@ SimRobot::SimRobot(const Scenario& scenario)
   for (int g = 0; g < m->ngeom; ++g) {
     if (m->geom_bodyid[g] != 0 || m->geom_conaffinity[g] == 0) continue;  // robot, or depth-only
     const char* name = mj_id2name(m, mjOBJ_GEOM, g);
-    const bool ground = name && (std::strcmp(name, kFloorGeom) == 0 || std::strcmp(name, kPlatformGeom) == 0);
+    const bool ground = name && (std::strcmp(name, kFloorGeom) == 0 || std::strcmp(name, kPlatformGeom) == 0 ||
+                                 std::strcmp(name, kExitPlatformGeom) == 0);
     (ground ? ground_geoms_ : wall_geoms_).push_back(g);
   }
 
@@ -402,8 +403,9 @@ GroundTruth SimRobot::ReadTruth() const {
   const auto& p = truth.base_position;
   const auto& q = truth.base_quaternion;
   const PipeLayout& pipe = scene_.pipe;
-  const bool over_pipe = scene_.has_pipe && p[0] >= pipe.x_start && p[0] <= pipe.x_end;
-  truth.height_above_ground = p[2] - (over_pipe ? pipe.axis_z - pipe.radius : 0.0);
+  // Past the entrance the ground is the pipe's inner bottom, and the exit platform level with it.
+  const bool past_entrance = scene_.has_pipe && p[0] >= pipe.x_start;
+  truth.height_above_ground = p[2] - (past_entrance ? pipe.axis_z - pipe.radius : 0.0);
   // The world z component of the base's z axis is 1 - 2 (x² + y²).
   truth.tilt = std::acos(std::clamp(1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]), -1.0, 1.0));
   truth.progress_x = p[0] - (scene_.has_pipe ? pipe.x_start : scenario_.robot.spawn_x);

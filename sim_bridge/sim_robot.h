@@ -65,7 +65,7 @@ struct GroundTruth {
   std::array<double, 3> base_linear_velocity{};   // m/s, world
   std::array<double, 3> base_angular_velocity{};  // rad/s, base frame
   int body_contacts = 0;             // contacts between the world and robot geoms other than the feet
-  double height_above_ground = 0.0;  // m, base above the ground below it (over the pipe: its inner bottom)
+  double height_above_ground = 0.0;  // m, base above the ground below it (past the pipe entrance: its inner bottom)
   double tilt = 0.0;                 // rad between the base's z axis and world up
   double progress_x = 0.0;           // m along +x from the pipe entrance (flat: from the spawn)
 };
@@ -100,7 +100,7 @@ struct EpisodeVariation {
   // Obstacle layout (stream 1: the obstacles are moved, their number stays), pushes (stream 3)
   // and camera noise (stream 2).
   std::uint64_t seed = 0;
-  double ground_friction = 0.8;  // sliding coefficient of the flat floor or the pipe's entry platform
+  double ground_friction = 0.8;  // sliding coefficient of the flat floor or the pipe's platforms
   double wall_friction = 0.2;    // of the pipe's staves, duct boxes and obstacles
   double added_base_mass = 0.0;  // kg added to the base body at its centre of mass, inertia unchanged
   // Factor on each motor's PD + feedforward torque before the clamp, SDK order.
@@ -201,7 +201,7 @@ class SimRobot {
   internal::ModelPtr model_;
   internal::ModelPtr compiled_model_;  // as compiled; each Reset starts model_ from a copy of it
   internal::DataPtr data_;
-  std::vector<int> ground_geoms_;    // the floor or platform
+  std::vector<int> ground_geoms_;    // the floor, or the entry and exit platforms
   std::vector<int> wall_geoms_;      // every other world geom that collides
   std::vector<int> obstacle_geoms_;  // obstacle i's box
 

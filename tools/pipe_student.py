@@ -121,8 +121,9 @@ def _export(module, args, path, input_names, output_names):
     torch.onnx.export(module, args, path, opset_version=14, input_names=input_names, output_names=output_names)
 
 
-def write_bundle(student, out_dir, name, description):
-    """Writes OUT_DIR/{encoder,head,actor}.onnx and policy.yaml for `student` (a Student)."""
+def write_bundle(student, out_dir, name, description, depth_spec=DEPTH_SPEC):
+    """Writes OUT_DIR/{encoder,head,actor}.onnx and policy.yaml for `student` (a Student). `depth_spec`
+    (the `depth:` block) is DEPTH_SPEC but for tools/train's lower-resolution training camera."""
     os.makedirs(out_dir, exist_ok=True)
     student = student.eval()
     with torch.no_grad():
@@ -155,7 +156,7 @@ action:
   scale: {{hip: 0.125, thigh: 0.25, calf: 0.25}}
   clip: 100.0
 
-{DEPTH_SPEC}
+{depth_spec}
 
 observations:
   - name: proprio               # {PROPRIO} values

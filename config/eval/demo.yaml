@@ -4,8 +4,9 @@
 name: demo
 description: >-
   Demo: a flat walk to a finish line 5 m ahead (which the bundled blind walker
-  handles with heading hold) and one short wide pipe with a flush entrance (which it rarely
-  crosses: it is not a pipe policy).
+  handles with heading hold) and one short wide pipe with a flush entrance and grippy walls (which
+  it crosses with the ground-truth centring law; it is not a pipe policy and fails in narrower,
+  slippery pipes).
 deploy: ../deploy/sim.yaml
 mode: lockstep
 defaults:

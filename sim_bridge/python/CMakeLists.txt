@@ -4,5 +4,6 @@
 # works from the build tree. Not installed: training runs from a build tree (tools/train).
 pybind11_add_module(burrow_sim_py batch_env_module.cc)
 burrow_target_defaults(burrow_sim_py)
-target_link_libraries(burrow_sim_py PRIVATE burrow_sim)
+# burrow_policy: the bundle loader and DepthPreprocessor the controller runs (DepthPreprocessor class).
+target_link_libraries(burrow_sim_py PRIVATE burrow_sim burrow_policy)
 set_target_properties(burrow_sim_py PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)

@@ -4,6 +4,8 @@
 // array is converted once) and releases the GIL while the worlds step. Bad input raises: a wrong
 // shape, a NaN target or an out-of-bounds gain is a ValueError naming world and joint, an unknown
 // randomisation key a KeyError, a scenario error a RuntimeError with the file and key.
+// DepthPreprocessor is policy/'s own, built from a bundle's depth spec as the controller builds it,
+// so training images come from the code path the robot runs (tools/train/student.py).
 // Reference: docs/sim.md, "Batch environment".
 
 #include <memory>
@@ -15,6 +17,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "common/robot_model.h"
+#include "policy/bundle.h"
+#include "policy/depth_preprocessor.h"
 #include "sim_bridge/batch_env.h"
 
 namespace py = pybind11;
@@ -164,6 +169,59 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
   return std::make_unique<BatchEnv>(scenario, options);
 }
 
+// policy::DepthPreprocessor of a bundle's `depth:` spec, loaded through LoadPolicyBundle.
+class BundleDepthPreprocessor {
+ public:
+  BundleDepthPreprocessor(const std::string& bundle_dir, const std::string& robot_description)
+      : bundle_(policy::LoadPolicyBundle(bundle_dir, common::RobotModel::FromConfig(robot_description))),
+        preprocessor_(SpecOf(bundle_)) {}
+
+  py::array_t<float> Process(
+      const py::array_t<std::uint16_t, py::array::c_style | py::array::forcecast>& counts,
+      double depth_unit_m) {
+    const policy::DepthSpec& spec = preprocessor_.spec();
+    if (counts.ndim() != 2) {
+      throw py::value_error("DepthPreprocessor.process: " + bundle_.file +
+                            ": depth must be a 2-D [height, width] "
+                            "uint16 array, got " +
+                            std::to_string(counts.ndim()) + " dimensions");
+    }
+    const int height = static_cast<int>(counts.shape(0));
+    const int width = static_cast<int>(counts.shape(1));
+    py::array_t<float> out({spec.output_height, spec.output_width});
+    const std::uint16_t* frame = counts.data();
+    float* image = out.mutable_data();
+    policy::DepthFrameStats stats;
+    {
+      py::gil_scoped_release release;
+      stats = preprocessor_.Process(frame, width, height, depth_unit_m, image);
+    }
+    if (stats.status == policy::DepthFrameStatus::kWrongSize) {
+      throw py::value_error("DepthPreprocessor.process: " + bundle_.file + ": depth.camera is " +
+                            std::to_string(spec.camera_width) + " x " + std::to_string(spec.camera_height) +
+                            ", the frame is " + std::to_string(width) + " x " + std::to_string(height));
+    }
+    if (stats.status != policy::DepthFrameStatus::kOk) {
+      throw py::value_error("DepthPreprocessor.process: depth_unit_m " + std::to_string(depth_unit_m) + ": " +
+                            policy::ToString(stats.status));
+    }
+    return out;
+  }
+
+  void Reset() { preprocessor_.Reset(); }
+  const policy::DepthSpec& spec() const { return preprocessor_.spec(); }
+  const std::string& file() const { return bundle_.file; }
+
+ private:
+  static const policy::DepthSpec& SpecOf(const policy::PolicyBundle& bundle) {
+    if (!bundle.has_depth) throw py::value_error(bundle.file + ": no `depth:` block (not a depth policy)");
+    return bundle.depth;
+  }
+
+  const policy::PolicyBundle bundle_;
+  policy::DepthPreprocessor preprocessor_;
+};
+
 }  // namespace
 }  // namespace burrow::sim
 
@@ -298,4 +356,34 @@ PYBIND11_MODULE(burrow_sim_py, module) {
         return std::move(out);
       },
       "the depth camera's pinhole intrinsics (px) and range (m), or None without depth");
+
+  using burrow::sim::BundleDepthPreprocessor;
+  py::class_<BundleDepthPreprocessor> depth(module, "DepthPreprocessor");
+  depth.def(
+      py::init<const std::string&, const std::string&>(), py::arg("bundle_dir"), py::arg("robot_description"),
+      "policy::DepthPreprocessor of the bundle's `depth:` spec; the bundle is loaded (and validated) by "
+      "burrow's bundle loader against the robot description YAML. ConfigError names the file and key.");
+  depth.def(
+      "process", &BundleDepthPreprocessor::Process, py::arg("depth"), py::arg("depth_unit_m"),
+      "One frame: depth [camera height, camera width] uint16 counts (0 = no depth), metres per count -> "
+      "float32 [output height, output width], the image the policy's encoder gets (smoothing and delay "
+      "carry over between calls). ValueError for another frame size or a bad unit.");
+  depth.def("reset", &BundleDepthPreprocessor::Reset, "forget smoothing and delayed frames (a new episode)");
+  depth.def_property_readonly("file", &BundleDepthPreprocessor::file, "the bundle's policy.yaml");
+  depth.def_property_readonly(
+      "camera_size",
+      [](const BundleDepthPreprocessor& self) {
+        return std::make_pair(self.spec().camera_width, self.spec().camera_height);
+      },
+      "(width, height) px the spec expects");
+  depth.def_property_readonly(
+      "output_size",
+      [](const BundleDepthPreprocessor& self) {
+        return std::make_pair(self.spec().output_height, self.spec().output_width);
+      },
+      "(height, width) of process()'s image");
+  depth.def_property_readonly("delay_frames",
+                              [](const BundleDepthPreprocessor& self) { return self.spec().delay_frames; });
+  depth.def_property_readonly("temporal_alpha",
+                              [](const BundleDepthPreprocessor& self) { return self.spec().temporal_alpha; });
 }

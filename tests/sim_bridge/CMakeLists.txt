@@ -6,6 +6,10 @@ burrow_add_test(sim_robot_mjcf_test SOURCES robot_mjcf_test.cc LIBS burrow_sim)
 burrow_add_test(sim_scene_mjcf_test SOURCES scene_mjcf_test.cc LIBS burrow_sim)
 burrow_add_test(sim_depth_camera_test SOURCES depth_camera_test.cc LIBS burrow_sim)
 burrow_add_test(sim_robot_test SOURCES sim_robot_test.cc LIBS burrow_sim LABELS integration)
+# The chase camera renders through EGL (llvmpipe here: CPU-heavy and noisy under ASan), and writes MP4s.
+burrow_add_test(sim_chase_camera_test SOURCES chase_camera_test.cc LIBS burrow_sim ${OpenCV_LIBS}
+  LABELS integration TIMEOUT 300)
+target_include_directories(sim_chase_camera_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 burrow_add_test(sim_remote_test SOURCES remote_test.cc LIBS burrow_sim burrow_drivers_input)
 # The batch environment (short episodes of a few worlds, so `unit`), and its Python module
 # through Debian's python3 (not under the sanitizers: an ASan module cannot load into python3).

@@ -554,5 +554,49 @@ TEST(BurrowSim, RecordWritesAnMp4OfTheColourisedDepthViewAtTheCameraRate) {
   std::remove(path.c_str());
 }
 
+TEST(BurrowSim, RecordChaseWritesAnMp4OfTheChaseViewInSimulatedTime) {
+  const std::string path =
+      std::string(BURROW_BINARY_DIR) + "/tests/record_chase_" + std::to_string(getpid()) + ".mp4";
+  common::JointCommand limp;  // the robot collapses: the frames change
+  const LockstepRun run =
+      RunLockstep(testing::ShippedScenarioPath("flat.yaml"), UniqueDomain(15), 1.0,
+                  {"--record-chase", path, "--chase-rate", "25", "--chase-size", "320x180"},
+                  [&](std::uint32_t) { return limp; });
+  ASSERT_EQ(run.exit_code, 0) << run.json;
+  // Lockstep, however fast the wall clock ran: one frame per 40 ms of simulated time, t = 0..1 s.
+  EXPECT_EQ(JsonNumber(run.json, "chase_frames"), 26.0);
+  cv::VideoCapture video(path);
+  ASSERT_TRUE(video.isOpened()) << path;
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_COUNT), 26.0);
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_WIDTH), 320.0);
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_HEIGHT), 180.0);
+  EXPECT_NEAR(video.get(cv::CAP_PROP_FPS), 25.0, 1e-6);
+  cv::Mat first, frame, last;
+  ASSERT_TRUE(video.read(first));
+  int frames = 1;
+  for (; video.read(frame); ++frames) frame.copyTo(last);
+  EXPECT_EQ(frames, 26);
+  ASSERT_FALSE(last.empty());
+  EXPECT_GT(cv::norm(first, last, cv::NORM_L1) / first.total(), 1.0);  // standing vs collapsed
+  std::remove(path.c_str());
+}
+
+TEST(BurrowSim, RecordChaseToAnUnwritablePathOrABadSizeExitsOneNamingTheOption) {
+  const struct {
+    std::vector<std::string> options;
+    std::string named;
+  } cases[] = {{{"--record-chase", "/nonexistent-dir/chase.mp4"}, "--record-chase"},
+               {{"--record-chase", "/tmp/unused.mp4", "--chase-size", "640by360"}, "--chase-size"}};
+  for (const auto& c : cases) {
+    std::vector<std::string> args{"--scenario", testing::ShippedScenarioPath("flat.yaml"), "--domain",
+                                  std::to_string(UniqueDomain(16))};
+    args.insert(args.end(), c.options.begin(), c.options.end());
+    PeerProcess sim(kSimPath, args, {}, /*with_stderr=*/true);
+    std::string output;
+    EXPECT_EQ(sim.Wait(&output), 1) << output;
+    EXPECT_NE(output.find(c.named), std::string::npos) << output;
+  }
+}
+
 }  // namespace
 }  // namespace burrow::sim

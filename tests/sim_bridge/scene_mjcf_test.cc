@@ -85,6 +85,17 @@ TEST_F(PipeWorld, InnerBottomIsRaisedByTheEntranceHeight) {
   EXPECT_DOUBLE_EQ(pipe.x_end - pipe.x_start, 16.0);
 }
 
+TEST_F(PipeWorld, BeyondTheExitLiesAPlatformLevelWithTheInnerBottom) {
+  const auto& pipe = robot_.scene().pipe;
+  const double down[3] = {0.0, 0.0, -1.0};
+  for (double x : {pipe.x_end + 0.05, pipe.x_end + 1.0, pipe.x_end + 1.95}) {
+    const double from[3] = {x, 0.3, 1.0};
+    EXPECT_NEAR(1.0 - RayInGroup(robot_, from, down, kGroupWorldVisible), pipe.axis_z - pipe.radius, 1e-9) << x;
+  }
+  const double beyond[3] = {pipe.x_end + 2.05, 0.0, 1.0};
+  EXPECT_LT(RayInGroup(robot_, beyond, down, kGroupWorldVisible), 0.0);  // 2 m long, like the entry one
+}
+
 TEST_F(PipeWorld, ObstaclesStandWhereTheLayoutPutsThem) {
   const auto& pipe = robot_.scene().pipe;
   ASSERT_EQ(pipe.obstacles.size(), 4u);

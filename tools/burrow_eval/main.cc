@@ -165,6 +165,8 @@ int Run(const Options& options) {
         results[k].trajectory_file = fs::relative(fs::path(specs[k].directory) / "trajectory.jsonl", out).string();
         const fs::path video = fs::path(specs[k].directory) / "depth.mp4";
         if (specs[k].record_video && fs::exists(video)) results[k].video_file = fs::relative(video, out).string();
+        const fs::path chase = fs::path(specs[k].directory) / "chase.mp4";
+        if (specs[k].record_video && fs::exists(chase)) results[k].chase_video_file = fs::relative(chase, out).string();
         finished[k] = !g_stop.load();
         if (finished[k]) progress.Done(results[k]);
       }

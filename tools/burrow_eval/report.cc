@@ -180,7 +180,9 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                              {"realtime_factor", t.realtime_factor},
                              {"depth_frames", t.depth_frames},
                              {"trajectory", t.trajectory_file},
-                             {"video", t.video_file.empty() ? nlohmann::json() : nlohmann::json(t.video_file)}});
+                             {"video", t.video_file.empty() ? nlohmann::json() : nlohmann::json(t.video_file)},
+                             {"chase_video", t.chase_video_file.empty() ? nlohmann::json()
+                                                                        : nlohmann::json(t.chase_video_file)}});
   }
   return out;
 }
@@ -234,10 +236,16 @@ std::string ReportMarkdown(const Suite& suite, const RunInfo& info, const std::v
   }
   bool any_video = false;
   for (const TrialResult& t : trials) {
-    if (t.video_file.empty()) continue;
-    if (!any_video) md << "\n## Videos\n\nThe robot's depth view (near warm, far cold, no depth black), simulated time:\n\n";
+    if (t.video_file.empty() && t.chase_video_file.empty()) continue;
+    if (!any_video) {
+      md << "\n## Videos\n\nIn simulated time. Chase view: from behind and above the robot, the pipe's upper "
+            "half cut away. Depth view: what the robot's camera sees (near warm, far cold, no depth black).\n\n";
+    }
     any_video = true;
-    md << "- [" << t.row << " seed " << t.seed << " (" << ToString(t.outcome) << ")](" << t.video_file << ")\n";
+    md << "- " << t.row << " seed " << t.seed << " (" << ToString(t.outcome) << "):";
+    if (!t.chase_video_file.empty()) md << " [chase view](" << t.chase_video_file << ")";
+    if (!t.video_file.empty()) md << " [depth view](" << t.video_file << ")";
+    md << "\n";
   }
   return md.str();
 }

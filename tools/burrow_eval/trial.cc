@@ -172,6 +172,8 @@ std::vector<std::string> Trial::SimArgs(const std::string& scenario_path, std::u
   if (spec_.record_video) {
     args.push_back("--record");
     args.push_back(spec_.directory + "/depth.mp4");
+    args.push_back("--record-chase");
+    args.push_back(spec_.directory + "/chase.mp4");
   }
   return args;
 }

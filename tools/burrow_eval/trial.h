@@ -10,7 +10,7 @@
 //
 // Files of a trial, in its folder: scenario.yaml, sim.stdout (burrow-sim's JSON summary),
 // sim.stderr, controller.stderr, logs/ (the controller's binary log), trajectory.jsonl, and
-// depth.mp4 when asked for.
+// depth.mp4 (the robot's depth view) and chase.mp4 (the chase camera) when asked for.
 
 #include <atomic>
 #include <cstdint>
@@ -34,7 +34,7 @@ struct TrialSpec {
   std::string policy;       // policy bundle directory; empty: the deploy config's
   SimPace pace = SimPace::kLockstep;
   std::string directory;    // created; the trial's files go here
-  bool record_video = false;  // burrow-sim writes the depth view to directory/depth.mp4
+  bool record_video = false;  // burrow-sim writes directory/depth.mp4 and directory/chase.mp4
   Programs programs;
 };
 
@@ -66,7 +66,8 @@ struct TrialResult {
   std::uint64_t depth_frames = 0;
   std::string directory;
   std::string trajectory_file;     // relative to the output folder
-  std::string video_file;          // relative to the output folder; empty: none recorded
+  std::string video_file;          // depth view, relative to the output folder; empty: none recorded
+  std::string chase_video_file;    // chase view, likewise
 };
 
 // Runs one trial; never throws (harness failures become outcome `error` with the reason).

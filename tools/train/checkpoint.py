@@ -9,6 +9,9 @@ import os
 
 import torch
 
+from . import config as config_module
+from . import training_log
+
 NAME = "iter_{:06d}.pt"
 
 
@@ -36,3 +39,28 @@ def latest(run_dir):
 
 def load(path):
     return torch.load(path, map_location="cpu")
+
+
+def open_run(run_dir, cfg, resume, tool):
+    """Prepares run_dir for `tool` ("teacher", "student"): a new run refuses a directory that holds
+    one; a resumed run loads its newest checkpoint and refuses a config that differs from the saved
+    one in anything but `train:`. Writes run_dir/config.yaml. Returns (config, the checkpoint loaded
+    or None, its path or None)."""
+    os.makedirs(run_dir, exist_ok=True)
+    config_file = os.path.join(run_dir, "config.yaml")
+    last = latest(run_dir)
+    saved = None
+    if resume:
+        if last is None:
+            raise SystemExit(f"{tool}: nothing to resume in {run_dir} (no checkpoints/)")
+        saved = load(last)
+        stored = saved["config"]
+        if cfg is not None and {k: v for k, v in cfg.items() if k != "train"} != \
+                {k: v for k, v in stored.items() if k != "train"}:
+            raise SystemExit(f"{tool}: the config differs from the run's {config_file} (only train: may change)")
+        cfg = cfg or stored
+    elif last is not None or os.path.exists(training_log.log_path(run_dir)):
+        raise SystemExit(f"{tool}: {run_dir} already holds a run; pass --resume to continue it")
+    with open(config_file, "w") as f:
+        f.write(config_module.dump(cfg))
+    return cfg, saved, last

@@ -133,14 +133,15 @@ def _merge(defaults, values, path, where):
     return out
 
 
-def load(path):
+def load(path, defaults=None):
+    """The config at `path` over `defaults` (the teacher's DEFAULTS unless given, e.g. dagger.DEFAULTS)."""
     with open(path) as f:
         values = yaml.safe_load(f) or {}
-    return _merge(DEFAULTS, values, (), path)
+    return _merge(defaults or DEFAULTS, values, (), path)
 
 
-def from_text(text, where):
-    return _merge(DEFAULTS, yaml.safe_load(text) or {}, (), where)
+def from_text(text, where, defaults=None):
+    return _merge(defaults or DEFAULTS, yaml.safe_load(text) or {}, (), where)
 
 
 def repo_path(path):

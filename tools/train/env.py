@@ -52,13 +52,13 @@ def scenario_text(env_cfg):
 
 
 class TeacherEnv:
-    def __init__(self, cfg, bundle, observation_spec, rng, sim, episode_length_s=None, curriculum=True):
+    def __init__(self, cfg, bundle, observation_spec, rng, sim, episode_length_s=None, curriculum=True, depth=False):
         env_cfg = cfg["env"]
         text, path = scenario_text(env_cfg)
         self.episode_length_s = float(episode_length_s or env_cfg["episode_length_s"])
         self.env = sim.BatchEnv(scenario_yaml=text, scenario_name=path, num_worlds=env_cfg["num_worlds"],
                                 threads=env_cfg["threads"], control_hz=float(bundle["control_hz"]),
-                                episode_length_s=self.episode_length_s, privileged=True, depth=False,
+                                episode_length_s=self.episode_length_s, privileged=True, depth=depth,
                                 seed=cfg["seed"], randomisation=env_cfg["randomisation"],
                                 scan_x=env_cfg["scan_x"], scan_y=env_cfg["scan_y"],
                                 scan_range=env_cfg["scan_range"])

@@ -60,19 +60,29 @@ def eval_config(cfg, rows, trials):
 
 
 def evaluate(source, cfg, sim_module=None, trials=None, quiet=False):
-    """Runs the rows of cfg['eval'] for the policy at `source`; returns the result rows."""
+    """Runs the rows of cfg['eval'] for the teacher at `source`; returns the result rows."""
     policy, bundle, spec, run_cfg = load_policy(source)
     cfg = cfg or run_cfg
     if cfg is None:
         raise SystemExit("teacher eval: a bundle needs --config (its physics and evaluation rows)")
     configure_torch(cfg)
+
+    def act(obs, env):
+        with torch.no_grad():
+            return policy(torch.from_numpy(obs)).numpy()
+    return run_rows(act, cfg, bundle, spec, sim_module, trials, quiet)
+
+
+def run_rows(act, cfg, bundle, spec, sim_module=None, trials=None, quiet=False, depth=False, label="teacher eval"):
+    """The rows of cfg['eval'] for a policy `act(obs, env) -> raw actions [N, 12]` (obs: the observation
+    `spec` of every world, env: the TeacherEnv, fresh from its reset at the first call); result rows."""
     ev = cfg["eval"]
     trials = trials or ev["trials"]
     rows = [(float(r), int(o)) for r in ev["radii"] for o in ev["obstacles"]]
     ecfg = eval_config(cfg, rows, trials)
     rng = np.random.default_rng(cfg["seed"] + 1_000_003)
     env = TeacherEnv(ecfg, bundle, spec, rng, import_batch_env(sim_module), episode_length_s=ev["episode_length_s"],
-                     curriculum=False)
+                     curriculum=False, depth=depth)
     radius = np.repeat([r for r, _ in rows], trials)
     obstacles = np.repeat([o for _, o in rows], trials)
     obs = env.reset_all(radius=radius, obstacles=obstacles)
@@ -81,9 +91,7 @@ def evaluate(source, cfg, sim_module=None, trials=None, quiet=False):
     steps = np.zeros(n, np.int64)
     walked = np.zeros(n)
     for step in range(env.max_steps):
-        with torch.no_grad():
-            action = policy(torch.from_numpy(obs)).numpy()
-        obs, _, _, ended, _, _ = env.step(action, auto_reset=False)
+        obs, _, _, ended, _, _ = env.step(act(obs, env), auto_reset=False)
         first = ended & (reason == 0)
         reason[first] = env.env.done_reason[first]
         steps[first] = step + 1
@@ -91,7 +99,7 @@ def evaluate(source, cfg, sim_module=None, trials=None, quiet=False):
         if (reason != 0).all():
             break
         if not quiet and step % 500 == 0:
-            print(f"teacher eval: {step * env.env.control_period:.0f} s, {int((reason != 0).sum())}/{n} done",
+            print(f"{label}: {step * env.env.control_period:.0f} s, {int((reason != 0).sum())}/{n} done",
                   flush=True)
     period = env.env.control_period
     results = []

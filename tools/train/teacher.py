@@ -11,7 +11,6 @@ environment's module (build target burrow_sim_py; found in --sim-module, $BURROW
 build/python). Export also needs burrow-infer (--infer, default build/bin/burrow-infer).
 """
 
-import argparse
 import os
 import sys
 import warnings
@@ -22,7 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 TOOLS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, TOOLS)
 
-from train import config as config_module  # noqa: E402
+from train import cli, config as config_module  # noqa: E402
 
 
 def _load_config(path):
@@ -57,42 +56,18 @@ def cmd_eval(args):
     out = args.out or (os.path.join(args.source, "eval.json") if not os.path.exists(
         os.path.join(args.source, "policy.yaml")) else None)
     if out:
-        evaluate.write(results, out)
-        with open(os.path.splitext(out)[0] + ".md", "w") as f:
-            f.write(text + "\n")
-        print(f"teacher: wrote {out}", file=sys.stderr)
+        cli.write_eval("teacher", results, text, out)
 
 
 def main():
     warnings.filterwarnings("ignore")  # torch.onnx's export chatter
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--sim-module", help="directory of burrow_sim_py (default $BURROW_SIM_PY or build/python)")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser, sub = cli.parser(__doc__)
+    cli.add_train(sub, "train a teacher", "training config YAML (tools/train/configs/)", cmd_train)
+    cli.add_export(sub, "teacher", "go2_pipe_teacher", cmd_export)
 
-    train = sub.add_parser("train", help="train (or resume) a teacher into RUN_DIR")
-    train.add_argument("--config", help="training config YAML (tools/train/configs/)")
-    train.add_argument("--out", required=True, metavar="RUN_DIR", help="run directory: log, checkpoints, plots")
-    train.add_argument("--resume", action="store_true", help="continue from RUN_DIR's last checkpoint")
-    train.add_argument("--stop-at", type=int, metavar="ITERATION",
-                       help="checkpoint and stop after this iteration (an interruption on purpose)")
-    train.add_argument("--quiet", action="store_true", help="no progress bar")
-    train.set_defaults(func=cmd_train)
-
-    export = sub.add_parser("export", help="write RUN_DIR's teacher as a policy bundle")
-    export.add_argument("run_dir", metavar="RUN_DIR")
-    export.add_argument("--out", required=True, metavar="BUNDLE_DIR")
-    export.add_argument("--name", default="go2_pipe_teacher")
-    export.add_argument("--infer", default=os.path.join(config_module.REPO, "build", "bin", "burrow-infer"),
-                        help="burrow-infer, which verifies the ONNX (default build/bin/burrow-infer)")
-    export.set_defaults(func=cmd_export)
-
-    ev = sub.add_parser("eval", help="success and crossing time per pipe radius in the batch environment")
-    ev.add_argument("source", metavar="RUN_DIR|BUNDLE_DIR")
+    ev = cli.add_eval(sub, "RUN_DIR|BUNDLE_DIR", "results JSON (default RUN_DIR/eval.json for a run); a .md table "
+                      "beside it", cmd_eval)
     ev.add_argument("--config", help="config whose physics and eval rows to use (default: the run's)")
-    ev.add_argument("--trials", type=int, help="episodes per row (default eval.trials)")
-    ev.add_argument("--out", help="results JSON (default RUN_DIR/eval.json for a run); a .md table beside it")
-    ev.add_argument("--quiet", action="store_true")
-    ev.set_defaults(func=cmd_eval)
 
     args = parser.parse_args()
     args.func(args)

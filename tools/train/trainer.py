@@ -11,7 +11,6 @@ import torch
 
 from . import bundle as bundle_module
 from . import checkpoint
-from . import config as config_module
 from . import training_log
 from .env import TeacherEnv, import_batch_env
 from .model import Teacher, warm_start
@@ -85,22 +84,7 @@ def _state(iteration, env_steps, wall_s, model, ppo, rng, generator, env, cfg):
 
 def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False):
     """Trains into run_dir; returns the path of the last checkpoint written."""
-    os.makedirs(run_dir, exist_ok=True)
-    config_file = os.path.join(run_dir, "config.yaml")
-    last = checkpoint.latest(run_dir)
-    if resume:
-        if last is None:
-            raise SystemExit(f"teacher: nothing to resume in {run_dir} (no checkpoints/)")
-        saved = checkpoint.load(last)
-        stored = saved["config"]
-        if cfg is not None and {k: v for k, v in cfg.items() if k != "train"} != \
-                {k: v for k, v in stored.items() if k != "train"}:
-            raise SystemExit(f"teacher: --config differs from the run's {config_file} (only train: may change)")
-        cfg = cfg or stored
-    elif last is not None or os.path.exists(training_log.log_path(run_dir)):
-        raise SystemExit(f"teacher: {run_dir} already holds a run; pass --resume to continue it")
-    with open(config_file, "w") as f:
-        f.write(config_module.dump(cfg))
+    cfg, saved, path = checkpoint.open_run(run_dir, cfg, resume, "teacher")
 
     base, spec, env, model, rng, generator = build(cfg, sim_module)
     ppo_cfg = cfg["ppo"]
@@ -127,7 +111,6 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
     started = time.monotonic()
     last_checkpoint = started
     checkpoint_s = 60.0 * cfg["train"]["checkpoint_minutes"]
-    path = last
     weights = env.reward.weights * env.reward.factor
     try:
         while iteration < total:

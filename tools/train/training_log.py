@@ -45,7 +45,8 @@ def append(run_dir, record):
 class ProgressBar:
     """One line on stderr, rewritten in place on a terminal, else printed every `every_s` seconds."""
 
-    def __init__(self, total, start, every_s=30.0):
+    def __init__(self, total, start, every_s=30.0, label="teacher"):
+        self.label = label
         self.total = total
         self.start_iteration = start
         self.started = time.monotonic()
@@ -59,7 +60,7 @@ class ProgressBar:
         eta = elapsed / done * (self.total - iteration) if done else 0.0
         width = 24
         filled = int(width * iteration / max(1, self.total))
-        line = (f"teacher [{'#' * filled}{'.' * (width - filled)}] {iteration}/{self.total} "
+        line = (f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {iteration}/{self.total} "
                 f"{text} eta {int(eta) // 3600}:{int(eta) % 3600 // 60:02d}:{int(eta) % 60:02d}")
         if self.tty:
             sys.stderr.write("\r" + line + "\033[K")

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "tools/burrow_eval/suite.h"
 #include "tools/burrow_eval/trial.h"
@@ -214,6 +216,14 @@ TEST_F(EvalSilTest, SmokeSuiteRunsAndWritesItsReport) {
   // smoke.yaml records its pipe row's first trial.
   EXPECT_EQ(results["trials"][1]["video"], "trials/pipe_r0.5_3m-0/depth.mp4");
   EXPECT_GT(fs::file_size(out_ / "trials" / "pipe_r0.5_3m-0" / "depth.mp4"), 1000u);
+  // And its chase view, one frame per 40 ms of the trial's simulated time (burrow-sim's default).
+  EXPECT_EQ(results["trials"][1]["chase_video"], "trials/pipe_r0.5_3m-0/chase.mp4");
+  cv::VideoCapture chase((out_ / "trials" / "pipe_r0.5_3m-0" / "chase.mp4").string());
+  ASSERT_TRUE(chase.isOpened());
+  EXPECT_EQ(chase.get(cv::CAP_PROP_FRAME_WIDTH), 640.0);
+  EXPECT_EQ(chase.get(cv::CAP_PROP_FRAME_HEIGHT), 360.0);
+  const double sim_time_s = results["trials"][1]["sim_time_s"];
+  EXPECT_NEAR(chase.get(cv::CAP_PROP_FRAME_COUNT), std::floor(sim_time_s * 25.0) + 1, 1.0);
   fs::remove(out_.string() + ".log");
 }
 

@@ -122,8 +122,10 @@ TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
 
   std::vector<TrialResult> with_video = trials;
   with_video[0].video_file = "trials/r0.2_obstacles-0/depth.mp4";
+  with_video[0].chase_video_file = "trials/r0.2_obstacles-0/chase.mp4";
   const std::string md_video = ReportMarkdown(suite, info, Summarize(suite, with_video), with_video);
-  EXPECT_NE(md_video.find("(trials/r0.2_obstacles-0/depth.mp4)"), std::string::npos);
+  EXPECT_NE(md_video.find("[depth view](trials/r0.2_obstacles-0/depth.mp4)"), std::string::npos) << md_video;
+  EXPECT_NE(md_video.find("[chase view](trials/r0.2_obstacles-0/chase.mp4)"), std::string::npos) << md_video;
 }
 
 }  // namespace

@@ -41,3 +41,25 @@ def teacher(*args):
     if result.returncode != 0:
         raise AssertionError(f"teacher.py {' '.join(args)} failed ({result.returncode}):\n{result.stderr}")
     return result.stdout
+
+
+STUDENT = os.path.join(REPO, "tools", "train", "student.py")
+STUDENT_TINY = os.path.join(REPO, "tools", "train", "configs", "student_tiny.yaml")
+
+
+def student(*args):
+    """Runs tools/train/student.py with `args`; returns its stdout, raises with stderr on failure."""
+    result = subprocess.run([sys.executable, STUDENT, "--sim-module", MODULE_DIR, *args], capture_output=True,
+                            text=True)
+    if result.returncode != 0:
+        raise AssertionError(f"student.py {' '.join(args)} failed ({result.returncode}):\n{result.stderr}")
+    return result.stdout
+
+
+def tiny_teacher():
+    """A tiny teacher run (teacher_tiny.yaml) in WORK/teacher, trained once per test process."""
+    path = os.path.join(WORK, "teacher")
+    if not os.path.exists(os.path.join(path, "checkpoints")):
+        shutil.rmtree(path, ignore_errors=True)
+        teacher("train", "--config", TINY, "--out", path, "--quiet")
+    return path
