@@ -6,6 +6,8 @@ interruption while writing leaves the previous checkpoint intact; the newest few
 
 import glob
 import os
+import signal
+import time
 
 import torch
 
@@ -64,3 +66,33 @@ def open_run(run_dir, cfg, resume, tool):
     with open(config_file, "w") as f:
         f.write(config_module.dump(cfg))
     return cfg, saved, last
+
+
+class Schedule:
+    """When a training loop writes a checkpoint and stops: every `checkpoint_minutes` of wall time, at
+    the last iteration, at `stop_at`, and after SIGINT / SIGTERM (which finish the iteration, write a
+    checkpoint and stop). restore() puts the previous signal handlers back."""
+
+    def __init__(self, checkpoint_minutes, total, stop_at=None):
+        self.interval_s = 60.0 * checkpoint_minutes
+        self.total = total
+        self.stop_at = stop_at
+        self.requested = False
+        self.last = time.monotonic()
+        self.previous = {s: signal.signal(s, self._handle) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def _handle(self, signum, frame):
+        self.requested = True
+
+    def stopping(self, iteration):
+        return self.requested or iteration == self.stop_at
+
+    def due(self, iteration):
+        return time.monotonic() - self.last >= self.interval_s or iteration == self.total or self.stopping(iteration)
+
+    def saved(self):
+        self.last = time.monotonic()
+
+    def restore(self):
+        for s, handler in self.previous.items():
+            signal.signal(s, handler)

@@ -37,7 +37,7 @@ from . import evaluate
 from . import training_log
 from .env import TeacherEnv, _deep_merge, import_batch_env
 from .student_agent import StudentAgent
-from .trainer import Stop, _episode_stats, configure_torch
+from .trainer import _episode_stats, configure_torch
 
 ROBOT = "config/robots/go2/robot.yaml"
 # Frames per encoder call in training: the activations of larger batches (~0.6 MB a frame) come from
@@ -378,10 +378,8 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
 
     total = cfg["train"]["iterations"]
     progress = None if quiet else training_log.ProgressBar(total, iteration, label="student")
-    stop = Stop()
+    schedule = checkpoint.Schedule(cfg["train"]["checkpoint_minutes"], total, stop_at)
     started = time.monotonic()
-    last_checkpoint = started
-    checkpoint_s = 60.0 * cfg["train"]["checkpoint_minutes"]
     try:
         while iteration < total:
             t0 = time.monotonic()
@@ -406,16 +404,15 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
                 rate = record["success"] / record["episodes"] if record["episodes"] else float("nan")
                 progress.update(iteration, f"loss {record['loss']:.4f} beta {mix:.2f} lvl {record['mean_level']:.2f} "
                                            f"succ {rate:.2f} {record['env_steps_per_s']:.0f} st/s")
-            due = time.monotonic() - last_checkpoint >= checkpoint_s
-            if due or iteration == total or stop.requested or iteration == stop_at:
+            if schedule.due(iteration):
                 state = {"iteration": iteration, "env_steps": env_steps, "wall_s": record["wall_s"], "config": cfg,
                          "state": run.state_dict(), "pending": run.pending}
                 path = checkpoint.save(run_dir, state, cfg["train"]["keep_checkpoints"])
-                last_checkpoint = time.monotonic()
-            if stop.requested or iteration == stop_at:
+                schedule.saved()
+            if schedule.stopping(iteration):
                 break
     finally:
-        stop.restore()
+        schedule.restore()
     if iteration == total:
         plot(run_dir)
     return path

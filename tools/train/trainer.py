@@ -3,7 +3,6 @@ resume that continues a run bit for bit (the same N iterations straight or N/2, 
 """
 
 import os
-import signal
 import time
 
 import numpy as np
@@ -41,21 +40,6 @@ def build(cfg, sim_module=None):
         bundle_module.check_warm_start_prefix(base, spec)
         warm_start(model, os.path.join(base["dir"], base["stages"][0]["model"]))
     return base, spec, env, model, rng, generator
-
-
-class Stop:
-    """SIGINT / SIGTERM: finish the iteration, write a checkpoint, exit."""
-
-    def __init__(self):
-        self.requested = False
-        self.previous = {s: signal.signal(s, self._handle) for s in (signal.SIGINT, signal.SIGTERM)}
-
-    def _handle(self, signum, frame):
-        self.requested = True
-
-    def restore(self):
-        for s, handler in self.previous.items():
-            signal.signal(s, handler)
 
 
 def _episode_stats(episodes_list):
@@ -107,10 +91,8 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
     n = env.num_worlds
     rollout = Rollout(steps, n, env.observation.size)
     progress = None if quiet else training_log.ProgressBar(total, iteration)
-    stop = Stop()
+    schedule = checkpoint.Schedule(cfg["train"]["checkpoint_minutes"], total, stop_at)
     started = time.monotonic()
-    last_checkpoint = started
-    checkpoint_s = 60.0 * cfg["train"]["checkpoint_minutes"]
     weights = env.reward.weights * env.reward.factor
     try:
         while iteration < total:
@@ -168,15 +150,14 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
                 rate = record["success"] / record["episodes"] if record["episodes"] else float("nan")
                 progress.update(iteration, f"r {record['reward']:+.4f} lvl {record['mean_level']:.2f} "
                                            f"succ {rate:.2f} {record['env_steps_per_s']:.0f} st/s")
-            due = time.monotonic() - last_checkpoint >= checkpoint_s
-            if due or iteration == total or stop.requested or iteration == stop_at:
+            if schedule.due(iteration):
                 path = checkpoint.save(run_dir, _state(iteration, env_steps, record["wall_s"], model, ppo, rng,
                                                        generator, env, cfg), cfg["train"]["keep_checkpoints"])
-                last_checkpoint = time.monotonic()
-            if stop.requested or iteration == stop_at:
+                schedule.saved()
+            if schedule.stopping(iteration):
                 break
     finally:
-        stop.restore()
+        schedule.restore()
     if iteration == total:
         training_log.plot(run_dir)
     return path

@@ -34,13 +34,19 @@ def tiny_config():
     return config.load(TINY)
 
 
-def teacher(*args):
-    """Runs tools/train/teacher.py with `args`; returns its stdout, raises with stderr on failure."""
-    result = subprocess.run([sys.executable, TEACHER, "--sim-module", MODULE_DIR, *args], capture_output=True,
+def _run(script, args):
+    """Runs a tools/train script with `args`; returns its stdout, raises with stderr on failure."""
+    result = subprocess.run([sys.executable, script, "--sim-module", MODULE_DIR, *args], capture_output=True,
                             text=True)
     if result.returncode != 0:
-        raise AssertionError(f"teacher.py {' '.join(args)} failed ({result.returncode}):\n{result.stderr}")
+        raise AssertionError(f"{os.path.basename(script)} {' '.join(args)} failed ({result.returncode}):\n"
+                             f"{result.stderr}")
     return result.stdout
+
+
+def teacher(*args):
+    """Runs tools/train/teacher.py with `args`; returns its stdout, raises with stderr on failure."""
+    return _run(TEACHER, args)
 
 
 STUDENT = os.path.join(REPO, "tools", "train", "student.py")
@@ -49,11 +55,7 @@ STUDENT_TINY = os.path.join(REPO, "tools", "train", "configs", "student_tiny.yam
 
 def student(*args):
     """Runs tools/train/student.py with `args`; returns its stdout, raises with stderr on failure."""
-    result = subprocess.run([sys.executable, STUDENT, "--sim-module", MODULE_DIR, *args], capture_output=True,
-                            text=True)
-    if result.returncode != 0:
-        raise AssertionError(f"student.py {' '.join(args)} failed ({result.returncode}):\n{result.stderr}")
-    return result.stdout
+    return _run(STUDENT, args)
 
 
 def tiny_teacher():
