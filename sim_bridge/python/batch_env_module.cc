@@ -322,6 +322,19 @@ PYBIND11_MODULE(burrow_sim_py, module) {
   env.def_property_readonly(
       "timestep", [](const BatchEnv& self) { return self.scenario().timestep; }, "s");
   env.def_property_readonly("rebuilds", &BatchEnv::rebuilds, "worlds recompiled by reset() so far");
+  env.def_property_readonly(
+      "joint_position_limits",
+      [](const BatchEnv& self) {
+        py::array_t<double> limits({burrow::common::kNumJoints, 2});
+        auto out = limits.mutable_unchecked<2>();
+        const auto& joints = self.world(0).robot().limits();
+        for (int j = 0; j < burrow::common::kNumJoints; ++j) {
+          out(j, 0) = joints[j].position_min;
+          out(j, 1) = joints[j].position_max;
+        }
+        return limits;
+      },
+      "[12, 2] the robot description's joint position limits (min, max), rad, SDK order");
   env.def_property_readonly("scan_x", [](const BatchEnv& self) { return self.options().scan.x; });
   env.def_property_readonly("scan_y", [](const BatchEnv& self) { return self.options().scan.y; });
   env.def_property_readonly("reward_names", [](const BatchEnv&) {

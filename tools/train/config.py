@@ -25,6 +25,8 @@ DEFAULTS = {
         "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],
         "scan_y": [-0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5],
         "scan_range": 1.0,
+        "joint_limit_margin_rad": 0.05,   # targets clamped this far inside the joint limits, as
+                                          # burrow-controller does (safety.joint_limit_margin_rad)
     },
     "curriculum": {
         "levels": 10,
@@ -142,6 +144,12 @@ def load(path, defaults=None):
 
 def from_text(text, where, defaults=None):
     return _merge(defaults or DEFAULTS, yaml.safe_load(text) or {}, (), where)
+
+
+def complete(stored, where):
+    """A config saved by an older tools/train (a checkpoint's) with the keys added since at their
+    defaults, for reading a run; resuming it still needs the config it was trained with."""
+    return _merge(DEFAULTS, stored, (), where)
 
 
 def repo_path(path):

@@ -51,6 +51,7 @@ DEFAULTS = {
         "num_worlds": 32,
         "threads": 2,
         "episode_length_s": 20.0,
+        "joint_limit_margin_rad": 0.05,   # as the teacher's: targets clamped as burrow-controller does
         "camera": {"width": 212, "height": 120},  # training resolution: the robot's 424 x 240 scaled
         "frame_drop": 0.05,               # probability that a fresh frame never reaches the student
         "scenario_overrides": {},         # merged over the teacher's
@@ -129,7 +130,7 @@ def env_config(teacher_cfg, cfg):
     out = copy.deepcopy(teacher_cfg)
     out["seed"] = cfg["seed"]
     env, s = out["env"], cfg["env"]
-    for key in ("num_worlds", "threads", "episode_length_s"):
+    for key in ("num_worlds", "threads", "episode_length_s", "joint_limit_margin_rad"):
         env[key] = s[key]
     camera = {"enabled": True, "width": s["camera"]["width"], "height": s["camera"]["height"]}
     env["scenario_overrides"] = _deep_merge(_deep_merge(env["scenario_overrides"], {"camera": camera}),

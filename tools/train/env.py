@@ -69,7 +69,7 @@ class TeacherEnv:
         self.rng = rng
         self.speed_range = env_cfg["target_speed"]
         self.heading = float(env_cfg["heading"])
-        self.action = ActionMapping(bundle, n)
+        self.action = ActionMapping(bundle, n, self.env.joint_position_limits, env_cfg["joint_limit_margin_rad"])
         self.env.kp[:] = self.action.kp
         self.env.kd[:] = self.action.kd
         self.observation = Observation(observation_spec, bundle, len(env_cfg["scan_x"]) * len(env_cfg["scan_y"]))

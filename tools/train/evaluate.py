@@ -15,6 +15,7 @@ import torch
 
 from . import bundle as bundle_module
 from . import checkpoint
+from . import config as config_module
 from .env import DONE_FELL, DONE_PASSED_EXIT, TeacherEnv, import_batch_env
 from .model import ActorGraph, OnnxPolicy, Teacher
 from .trainer import configure_torch
@@ -35,7 +36,7 @@ def load_policy(source):
     if path is None:
         raise SystemExit(f"teacher eval: {source} is neither a bundle (policy.yaml) nor a run (checkpoints/)")
     state = checkpoint.load(path)
-    cfg = state["config"]
+    cfg = config_module.complete(state["config"], path)
     model = Teacher(bundle_module.PROPRIO, bundle_module.privileged_size(cfg), cfg["model"])
     model.load_state_dict(state["model"])
     return ActorGraph(model).eval(), bundle_module.load_bundle(cfg["warm_start"]), \

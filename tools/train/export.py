@@ -64,8 +64,13 @@ def _readme(cfg, state, records, name, worst, cases, eval_table):
     episode_rows = "\n".join(f"| {k} | {v[0]} | {v[1] / max(1, v[0]):.2f} | {v[2] / max(1, v[0]):.2f} |"
                              for k, v in sorted(by_radius.items()))
     scans = f"2 x {len(env['scan_x'])} x {len(env['scan_y'])}"
-    warm = (f"actor from `{cfg['warm_start']}` (first layer widened with zero columns)" if model["warm_start"]
-            else "none (actor from scratch)")
+    base = bundle_module.load_bundle(cfg["warm_start"])
+    if not model["warm_start"]:
+        warm = "none (actor from scratch)"
+    elif any(t["type"] == "privileged" for t in base["observations"][0]["terms"]):
+        warm = f"encoder and actor from the teacher `{cfg['warm_start']}` ({base.get('description', '').strip()})"
+    else:
+        warm = f"actor from `{cfg['warm_start']}` (first layer widened with zero columns)"
     facts = [
         ("what", f"the seed paper's stage-one teacher: proprioception ({bundle_module.PROPRIO}) + privileged vector "
                  f"({bundle_module.privileged_size(cfg)}: bidirectional height scans {scans}, base velocity, friction, "

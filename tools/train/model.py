@@ -7,6 +7,8 @@ Warm start: the blind walker's actor reads the first `inputs` proprioception val
 go2_robot_lab, the first six terms of PROPRIO_TERMS). Its weights are copied; the first layer is
 widened to the teacher's input with zero columns for everything the walker did not see (the foot
 contacts and the latent), so before any update the teacher's mean action is the walker's.
+A teacher exported by tools/train can be the warm start too (encoder and actor copied whole), so a
+new run, e.g. in a changed environment, goes on from an old one's policy.
 """
 
 import math
@@ -76,11 +78,29 @@ def _mlp_from(layers):
     return module
 
 
+def _copy_mlp(layers, module, onnx_path, what):
+    linears = [m for m in module if isinstance(m, nn.Linear)]
+    if [tuple(w.shape) for w, _ in layers] != [tuple(m.weight.shape) for m in linears]:
+        raise ValueError(f"{onnx_path}: its {what} is {[tuple(w.shape) for w, _ in layers]}, the teacher's "
+                         f"{[tuple(m.weight.shape) for m in linears]}")
+    with torch.no_grad():
+        for (w, b), linear in zip(layers, linears):
+            linear.weight.copy_(torch.from_numpy(np.array(w)))
+            linear.bias.copy_(torch.from_numpy(np.array(b)))
+
+
 def warm_start(teacher, onnx_path):
-    """Copies the blind walker's actor into teacher.actor; returns the walker's input size."""
-    layers = read_mlp(onnx_weights(onnx_path), "actor")
+    """Copies a policy into the teacher: a teacher exported by tools/train (encoder and actor, same
+    shapes: training goes on from it), or the blind walker's actor into teacher.actor, its first layer
+    widened with zero columns. Returns the number of proprioception inputs the source actor read."""
+    weights = onnx_weights(onnx_path)
+    if read_mlp(weights, "teacher.actor"):
+        _copy_mlp(read_mlp(weights, "teacher.encoder.0"), teacher.encoder[0], onnx_path, "encoder")
+        _copy_mlp(read_mlp(weights, "teacher.actor"), teacher.actor, onnx_path, "actor")
+        return teacher.proprio
+    layers = read_mlp(weights, "actor")
     if not layers:
-        raise ValueError(f"{onnx_path}: no 'actor.N.weight' initializers (not an MLP exported from torch)")
+        raise ValueError(f"{onnx_path}: neither a tools/train teacher nor an MLP exported from torch ('actor.N.weight')")
     linears = [m for m in teacher.actor if isinstance(m, nn.Linear)]
     if len(layers) != len(linears):
         raise ValueError(f"{onnx_path}: {len(layers)} layers, the teacher's actor has {len(linears)}")

@@ -49,9 +49,13 @@ def per_joint(value, joints, what):
 
 
 class ActionMapping:
-    """Raw policy action -> PD targets in SDK order, PolicyRuntime's arithmetic (one per world)."""
+    """Raw policy action -> PD targets in SDK order, PolicyRuntime's arithmetic (one per world), then
+    burrow-controller's safety clamp when `joint_limits` ([12, 2] min/max, rad, SDK order) is given:
+    every target inside the limits by `limit_margin` rad (the deploy config's
+    safety.joint_limit_margin_rad, controller/control_cycle.cc), so a policy trains on the targets
+    the robot will get."""
 
-    def __init__(self, bundle, num_worlds):
+    def __init__(self, bundle, num_worlds, joint_limits=None, limit_margin=0.0):
         joints = bundle["joints"]
         action = bundle["action"]
         self.sdk_index = np.array([SDK_JOINTS.index(j) for j in joints])  # policy joint k -> SDK slot
@@ -62,6 +66,11 @@ class ActionMapping:
         self.alpha = float(action.get("low_pass_alpha", 1.0))
         kp = per_joint(bundle["kp"], joints, "kp")
         kd = per_joint(bundle["kd"], joints, "kd")
+        if joint_limits is None:
+            self.target_min, self.target_max = np.full(12, -np.inf), np.full(12, np.inf)
+        else:
+            limits = np.asarray(joint_limits, np.float64)
+            self.target_min, self.target_max = limits[:, 0] + limit_margin, limits[:, 1] - limit_margin
         self.kp = np.zeros(12, F32)
         self.kd = np.zeros(12, F32)
         self.kp[self.sdk_index] = kp
@@ -78,9 +87,9 @@ class ActionMapping:
         a = np.clip(np.asarray(raw, np.float64), self.clip_min, self.clip_max).astype(F32)
         self.last_action[:] = a
         self.filtered[:] = (self.alpha * a + (1.0 - self.alpha) * self.filtered.astype(np.float64)).astype(F32)
-        q_des = np.empty_like(a)
-        q_des[:, self.sdk_index] = (self.default_pose + self.scale * self.filtered.astype(np.float64)).astype(F32)
-        return q_des
+        q = np.empty(a.shape)
+        q[:, self.sdk_index] = self.default_pose + self.scale * self.filtered.astype(np.float64)
+        return np.clip(q, self.target_min, self.target_max).astype(F32)
 
 
 def _term_size(term, scan_points):

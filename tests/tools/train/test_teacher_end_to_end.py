@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """tools/train/teacher.py end to end on the tiny configuration: train (every logged term finite,
 curriculum and episodes accounted for, plots written), evaluate a run and its bundle alike, export
-a bundle whose ONNX burrow's engine (burrow-infer) runs like torch within 1e-5 and whose policy.yaml
-declares what the graph reads.
+a bundle whose ONNX burrow's engine (burrow-infer) runs like torch within 1e-5, whose policy.yaml
+declares what the graph reads, and from which a new run starts where the old one ended.
 
 Usage: test_teacher_end_to_end.py MODULE_DIR BURROW_INFER WORK_DIR
 """
@@ -18,7 +18,7 @@ import torch
 import yaml
 
 import support
-from train import bundle, checkpoint, training_log
+from train import bundle, checkpoint, trainer, training_log
 from train.model import ActorGraph, Teacher
 
 ITERATIONS = 6
@@ -133,6 +133,13 @@ class TeacherEndToEnd(unittest.TestCase):
         self.assertEqual(from_run, from_bundle)
         self.assertEqual(len(from_run), len(self.cfg["eval"]["radii"]) * len(self.cfg["eval"]["obstacles"]))
         self.assertEqual(from_run[0]["trials"], self.cfg["eval"]["trials"])
+
+        # A new run can go on from the bundle: its iteration-0 teacher acts as the exported one.
+        cfg = support.tiny_config()
+        cfg["warm_start"] = out
+        _, _, _, restarted, _, _ = trainer.build(cfg, support.MODULE_DIR)
+        with torch.no_grad():
+            np.testing.assert_array_equal(restarted.action_mean(torch.from_numpy(observations)).numpy(), expected)
 
 
 if __name__ == "__main__":
