@@ -33,6 +33,12 @@ RobotOptions ReadRobot(const YamlReader& yaml) {
   robot.spawn_pose = yaml.Get<std::string>("spawn_pose", robot.spawn_pose);
   robot.spawn_x = yaml.GetInRange("spawn_x", -100.0, 100.0, robot.spawn_x);
   robot.spawn_clearance = yaml.GetInRange("spawn_clearance", 0.0, 1.0, robot.spawn_clearance);
+  if (yaml.Has("spawn_jitter")) {
+    const auto jitter = yaml.Child("spawn_jitter");
+    robot.spawn_jitter_x = jitter.GetInRange("x", 0.0, 1.0, robot.spawn_jitter_x);
+    robot.spawn_jitter_y = jitter.GetInRange("y", 0.0, 0.2, robot.spawn_jitter_y);
+    jitter.RejectUnknownKeys();
+  }
   if (yaml.Has("joints")) {
     const auto joints = yaml.Child("joints");
     robot.joints.armature = joints.GetInRange("armature", 0.0, 1.0, robot.joints.armature);

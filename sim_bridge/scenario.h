@@ -39,6 +39,10 @@ struct RobotOptions {
   std::string spawn_pose = "stand";  // a RobotModel pose name
   double spawn_x = 0.0;              // m along +x from the platform centre (0: the paper's spawn)
   double spawn_clearance = 0.0;      // m between the lowest robot point and the ground at spawn
+  // Spawn position drawn per episode seed within +-x, +-y of (spawn_x, 0), m: trials of one row
+  // that differ only in their seed then walk differently even without obstacles or noise.
+  double spawn_jitter_x = 0.0;
+  double spawn_jitter_y = 0.0;
   JointDynamics joints;
   MotorOptions motors;
 };

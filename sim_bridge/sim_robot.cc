@@ -185,8 +185,11 @@ void SimRobot::SpawnAtRest() {
   mjData* d = data_.get();
   mj_resetData(m, d);
   const int free_qpos = m->jnt_qposadr[m->body_jntadr[base_body_]];
-  d->qpos[free_qpos + 0] = scenario_.robot.spawn_x;
-  d->qpos[free_qpos + 1] = 0.0;
+  internal::SeededRandom jitter(variation_.seed, internal::RandomStream::kSpawn);
+  const double spawn_x = scenario_.robot.spawn_x + jitter.Uniform(-scenario_.robot.spawn_jitter_x,
+                                                                  scenario_.robot.spawn_jitter_x);
+  d->qpos[free_qpos + 0] = spawn_x;
+  d->qpos[free_qpos + 1] = jitter.Uniform(-scenario_.robot.spawn_jitter_y, scenario_.robot.spawn_jitter_y);
   d->qpos[free_qpos + 2] = 0.0;
   // Yaw about world z; the identity quaternion (facing +x) when spawn_yaw is 0.
   d->qpos[free_qpos + 3] = std::cos(variation_.spawn_yaw / 2);
@@ -201,7 +204,7 @@ void SimRobot::SpawnAtRest() {
   // The floor plane and the platform top are at z = 0, the pipe's inner bottom above that.
   const auto& pipe = scene_.pipe;
   const bool in_pipe =
-      scene_.has_pipe && scenario_.robot.spawn_x >= pipe.x_start && scenario_.robot.spawn_x <= pipe.x_end;
+      scene_.has_pipe && spawn_x >= pipe.x_start && spawn_x <= pipe.x_end;
   const double ground = in_pipe ? pipe.axis_z - pipe.radius : 0.0;
   d->qpos[free_qpos + 2] = ground + scenario_.robot.spawn_clearance - z_min;
   mj_forward(m, d);

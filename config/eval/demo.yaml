@@ -10,6 +10,7 @@ description: >-
 deploy: ../deploy/sim.yaml
 mode: lockstep
 defaults:
+  spawn_jitter: {x: 0.1, y: 0.02}  # m: trials differ (otherwise bit-identical without obstacles)
   trials: 3
   seed: 1
   timeout_s: 30

@@ -9,6 +9,7 @@ description: >-
 deploy: ../deploy/sim.yaml
 mode: lockstep
 defaults:
+  spawn_jitter: {x: 0.1, y: 0.02}  # m: trials differ (otherwise bit-identical without obstacles)
   world: pipe
   scenario: ../scenarios/pipe.yaml
   length: 10.0

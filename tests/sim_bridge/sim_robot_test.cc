@@ -335,6 +335,40 @@ TEST(SimRobot, EpisodeVariationChangesTheEpisodeAndLeavesNothingBehind) {
   }
 }
 
+// The spawn jitter draws the spawn point from the episode's seed: inside the bounds, the same for
+// the same seed, another for another seed; with no jitter the spawn is the nominal point.
+TEST(SimRobot, SpawnJitterDrawsTheSpawnPointFromTheSeed) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.camera.enabled = false;
+  SimRobot nominal(scenario);
+  EXPECT_EQ(nominal.ReadTruth().base_position[0], scenario.robot.spawn_x);
+  EXPECT_EQ(nominal.ReadTruth().base_position[1], 0.0);
+  scenario.robot.spawn_jitter_x = 0.1;
+  scenario.robot.spawn_jitter_y = 0.03;
+  SimRobot robot(scenario);
+  EpisodeVariation variation = robot.NominalVariation();
+  double first_x = 0.0, first_y = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    variation.seed = scenario.seed + k;
+    robot.Reset(variation);
+    const GroundTruth truth = robot.ReadTruth();
+    const double x = truth.base_position[0] - scenario.robot.spawn_x, y = truth.base_position[1];
+    EXPECT_LE(std::fabs(x), 0.1) << k;
+    EXPECT_LE(std::fabs(y), 0.03) << k;
+    if (k == 0) {
+      first_x = x;
+      first_y = y;
+      EXPECT_GT(std::fabs(x) + std::fabs(y), 0.0);
+    } else {
+      EXPECT_TRUE(x != first_x && y != first_y) << k;
+    }
+  }
+  variation.seed = scenario.seed;
+  robot.Reset(variation);
+  EXPECT_EQ(robot.ReadTruth().base_position[0] - scenario.robot.spawn_x, first_x);
+  EXPECT_EQ(robot.ReadTruth().base_position[1], first_y);
+}
+
 TEST(SimRobot, MotorStrengthScalesTheTorqueBeforeTheClamp) {
   SimRobot robot(testing::FlatScenario());
   MotorCommand command = StandCommand(robot);

@@ -122,6 +122,12 @@ Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
     row.push_max_velocity = pushes.GetInRange("max_velocity", 0.0, 10.0, row.push_max_velocity);
     pushes.RejectUnknownKeys();
   }
+  if (const YamlReader* source = fields.Source("spawn_jitter")) {
+    const YamlReader jitter = source->Child("spawn_jitter");
+    row.spawn_jitter_x_m = jitter.GetInRange("x", 0.0, 1.0, 0.0);
+    row.spawn_jitter_y_m = jitter.GetInRange("y", 0.0, 0.2, 0.0);
+    jitter.RejectUnknownKeys();
+  }
   row.trials = fields.InRange("trials", 1, 10000, row.trials);
   row.seed = static_cast<std::uint64_t>(
       fields.InRange<std::int64_t>("seed", 0, std::numeric_limits<std::int32_t>::max(), 1));
@@ -227,6 +233,10 @@ std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const Operator
     if (row.entrance_height_m >= 0.0) world["entrance_height"] = row.entrance_height_m;
   }
   scenario["world"] = world;
+  if (row.spawn_jitter_x_m >= 0.0) {
+    scenario["robot"]["spawn_jitter"]["x"] = row.spawn_jitter_x_m;
+    scenario["robot"]["spawn_jitter"]["y"] = row.spawn_jitter_y_m;
+  }
   if (row.push_interval_s > 0.0) {
     scenario["pushes"]["interval_s"] = row.push_interval_s;
     scenario["pushes"]["max_velocity"] = row.push_max_velocity;

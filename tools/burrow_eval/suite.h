@@ -54,6 +54,10 @@ struct Row {
   double finish_x_m = 5.0;  // flat: finish line, m along +x from the spawn
   double push_interval_s = 0.0;  // random pushes (0: none)
   double push_max_velocity = 1.0;
+  // Spawn drawn per trial seed within +-x along the platform, +-y across it (robot.spawn_jitter),
+  // so that a row's trials differ even without obstacles, noise or pushes. Negative: the base's.
+  double spawn_jitter_x_m = -1.0;
+  double spawn_jitter_y_m = -1.0;
   int trials = 1;
   std::uint64_t seed = 1;       // trial i runs seed + i
   double timeout_s = 60.0;      // simulated s of walking before `timeout`

@@ -26,7 +26,8 @@ defaults:
   wall_friction: 0.2
   command: {vx: 0.4, heading_hold: true}
 rows:
-  - {name: narrow, radius: 0.2, obstacles: 4, seed: 10, entrance_height: 0.0, fall_height: 0.05}
+  - {name: narrow, radius: 0.2, obstacles: 4, seed: 10, entrance_height: 0.0, fall_height: 0.05,
+     spawn_jitter: {x: 0.1, y: 0.02}}
   - name: flat
     world: flat
     scenario: ../scenarios/flat.yaml
@@ -148,6 +149,8 @@ TEST(SuiteTest, TrialScenarioCarriesTheRowIntoTheBaseScenario) {
   EXPECT_DOUBLE_EQ(pipe.pipe.friction_dynamic, 0.1);
   EXPECT_EQ(pipe.pipe.obstacles.count, 4);
   EXPECT_DOUBLE_EQ(pipe.pipe.entrance_height, 0.0);
+  EXPECT_DOUBLE_EQ(pipe.robot.spawn_jitter_x, 0.1);
+  EXPECT_DOUBLE_EQ(pipe.robot.spawn_jitter_y, 0.02);
   // Stand up at 0.5 s, Start at walk_at_s, and the operator with the row's command from then on.
   ASSERT_EQ(pipe.remote.size(), 4u);
   EXPECT_EQ(pipe.remote[0].buttons, drivers::input::kButtonL2 | drivers::input::kButtonA);
@@ -164,6 +167,7 @@ TEST(SuiteTest, TrialScenarioCarriesTheRowIntoTheBaseScenario) {
   const sim::Scenario flat =
       sim::Scenario::FromString(TrialScenarioYaml(suite.rows[1], 7, plan), "/elsewhere/trial.yaml");
   EXPECT_EQ(flat.world, sim::WorldType::kFlat);
+  EXPECT_EQ(flat.robot.spawn_jitter_x, 0.0);  // the base scenario's: none
   EXPECT_DOUBLE_EQ(flat.flat.friction, 0.8);
 }
 
