@@ -1,8 +1,9 @@
-// Engine latency per network family, single thread, batch 1: burrow next to OpenCV dnn and
-// libtorch on the same machine in the same run (interleaved rounds, per-run wall time), then a
-// table with medians, minima and ratios; for the depth encoder the roofline (MACs at the measured
-// FMA peak vs weight bytes at the measured single-core bandwidth), for the others their weights at
-// the measured cache bandwidths; then each family's time per step. Prints numbers, asserts nothing.
+// Engine latency per network family, single thread, batch 1: burrow (float32 weights, and the
+// opt-in bf16 weights) next to OpenCV dnn and libtorch on the same machine in the same run
+// (interleaved rounds, per-run wall time), then a table with medians, minima and ratios; for the
+// depth encoder the roofline (MACs at the measured FMA peak vs weight bytes as stored at the
+// measured single-core bandwidth) per weight precision, for the others their weights at the
+// measured cache bandwidths; then each family's time per step. Prints numbers, asserts nothing.
 //
 // The models come from the golden test generator: run `ctest -R engine_golden_generate` (or
 // tests/policy/engine/make_golden_models.py BUILD/golden/engine) first.
@@ -36,9 +37,11 @@
 
 namespace {
 
+using burrow::policy::engine::LoadOptions;
 using burrow::policy::engine::Model;
 using burrow::policy::engine::Session;
 using burrow::policy::engine::TensorInfo;
+using burrow::policy::engine::WeightPrecision;
 
 const std::string kModelDir = BURROW_BINARY_DIR "/golden/engine/";
 
@@ -52,6 +55,19 @@ const Family kFamilies[] = {
     {"c_depth_encoder", "family_c_depth_encoder"}, {"d_recurrent_head", "family_d_recurrent_head"},
     {"e_history_actor", "family_e_history_actor"},
 };
+
+// burrow's two weight storages, each a runtime of its own in the tables ("burrow", "burrow_bf16").
+struct Precision {
+  const char* runtime;
+  WeightPrecision weights;
+};
+const Precision kPrecisions[] = {{"burrow", WeightPrecision::kFloat32}, {"burrow_bf16", WeightPrecision::kBfloat16}};
+
+LoadOptions OptionsFor(const Precision& precision) {
+  LoadOptions options;
+  options.weights = precision.weights;
+  return options;
+}
 
 bool Exists(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
 
@@ -85,13 +101,13 @@ void TimedRuns(benchmark::State& state, const std::string& key, RunOnce run_once
   }
 }
 
-void BM_Burrow(benchmark::State& state, const Family& family) {
+void BM_Burrow(benchmark::State& state, const Family& family, const Precision& precision) {
   const std::string path = kModelDir + family.file + ".onnx";
   if (!Exists(path)) {
     state.SkipWithError(("missing " + path + "; run ctest -R engine_golden_generate").c_str());
     return;
   }
-  const Model model = Model::Load(path);
+  const Model model = Model::Load(path, OptionsFor(precision));
   Session session(model);
   std::vector<std::vector<float>> buffers;
   for (const TensorInfo& info : model.inputs()) {
@@ -102,7 +118,7 @@ void BM_Burrow(benchmark::State& state, const Family& family) {
     buffers.emplace_back(info.size);
     session.BindOutput(info.name, {buffers.back().data(), buffers.back().size()});
   }
-  TimedRuns(state, std::string("burrow/") + family.label, [&] {
+  TimedRuns(state, std::string(precision.runtime) + "/" + family.label, [&] {
     session.Run();
     benchmark::DoNotOptimize(buffers.back().data());
   });
@@ -305,11 +321,11 @@ std::string Ratio(double other, double burrow) {
 // Where a family's time goes: each step of the compiled program timed on its own (minimum over
 // many runs of the whole program, so caches hold what they hold in a real run), the way
 // Session::Run executes them. Bench-only: it lays out the value table itself.
-void PrintStepProfile(const Family& family, int runs) {
+void PrintStepProfile(const Family& family, const Precision& precision, int runs) {
   namespace internal = burrow::policy::engine::internal;
   const std::string path = kModelDir + family.file + ".onnx";
   if (!Exists(path)) return;
-  const Model model = Model::Load(path);
+  const Model model = Model::Load(path, OptionsFor(precision));
   const internal::Program& program = model.program();
   std::vector<float> arena(static_cast<size_t>(program.arena_floats) + 1);
   std::vector<std::vector<float>> inputs;
@@ -335,7 +351,7 @@ void PrintStepProfile(const Family& family, int runs) {
     }
   }
   double total = 0.0;
-  std::printf("\n%s: minimum per step over %d runs (us)\n", family.label, runs);
+  std::printf("\n%s, %s: minimum per step over %d runs (us)\n", family.label, precision.runtime, runs);
   for (size_t i = 0; i < program.steps.size(); ++i) {
     const internal::Step& step = program.steps[i];
     std::printf("  %-12s %-34s %9.2f\n", step.op_type.c_str(), step.node_name.c_str(), best[i]);
@@ -353,10 +369,12 @@ int main(int argc, char** argv) {
   for (int round = 1; round <= kRounds; ++round) {
     const std::string suffix = "/round" + std::to_string(round);
     for (const Family& f : kFamilies) {
-      benchmark::RegisterBenchmark((std::string("burrow/") + f.label + suffix).c_str(), BM_Burrow, f)
-          ->UseManualTime()
-          ->MinTime(0.2)
-          ->Unit(benchmark::kMicrosecond);
+      for (const Precision& p : kPrecisions) {
+        benchmark::RegisterBenchmark((std::string(p.runtime) + "/" + f.label + suffix).c_str(), BM_Burrow, f, p)
+            ->UseManualTime()
+            ->MinTime(0.2)
+            ->Unit(benchmark::kMicrosecond);
+      }
 #ifdef BURROW_BENCH_OPENCV
       benchmark::RegisterBenchmark((std::string("opencv_dnn/") + f.label + suffix).c_str(), BM_OpenCv, f)
           ->UseManualTime()
@@ -394,15 +412,17 @@ int main(int argc, char** argv) {
   // Wall time of each single run: the median is what a control loop sees (a rare preemption by
   // another job moves it little), the minimum what the code does on an undisturbed core.
   std::printf("\nper-run wall time, single thread, batch 1, median (minimum) over all rounds (us)\n");
-  std::printf("%-18s %17s %17s %17s %8s %8s\n", "family", "burrow", "opencv", "libtorch", "cv/bur", "lt/bur");
+  std::printf("%-18s %17s %17s %17s %17s %8s %8s %8s\n", "family", "burrow", "burrow bf16", "opencv", "libtorch",
+              "fp32/bf16", "cv/bur", "lt/bur");
   for (const Family& f : kFamilies) {
     const Summary burrow = Summarize(std::string("burrow/") + f.label);
+    const Summary bf16 = Summarize(std::string("burrow_bf16/") + f.label);
     const Summary opencv = Summarize(std::string("opencv_dnn/") + f.label);
     const Summary torch = Summarize(std::string("libtorch/") + f.label);
     auto cell = [](const Summary& x) { return Cell(x.median) + " (" + Cell(x.minimum) + ")"; };
-    std::printf("%-18s %s %s %s %8s %8s\n", f.label, cell(burrow).c_str(), cell(opencv).c_str(),
-                cell(torch).c_str(), Ratio(opencv.median, burrow.median).c_str(),
-                Ratio(torch.median, burrow.median).c_str());
+    std::printf("%-18s %s %s %s %s %8s %8s %8s\n", f.label, cell(burrow).c_str(), cell(bf16).c_str(),
+                cell(opencv).c_str(), cell(torch).c_str(), Ratio(burrow.median, bf16.median).c_str(),
+                Ratio(opencv.median, burrow.median).c_str(), Ratio(torch.median, burrow.median).c_str());
   }
   // The depth encoder's roofline: the slower of compute at FMA peak and weights at bandwidth.
   const double bandwidth = reporter.Counter("ceiling/memory_bandwidth", "bytes_per_second");
@@ -412,18 +432,19 @@ int main(int argc, char** argv) {
   const Family& depth = kFamilies[2];
   const std::string depth_path = kModelDir + depth.file + ".onnx";
   if (bandwidth > 0 && flops > 0 && Exists(depth_path)) {
-    const Model model = Model::Load(depth_path);
-    const double macs = static_cast<double>(model.macs()),
-                 bytes = static_cast<double>(model.parameters()) * 4.0;
-    const double compute_us = 2.0 * macs / flops * 1e6, memory_us = bytes / bandwidth * 1e6;
-    const double roofline = std::max(compute_us, memory_us);
-    const Summary burrow = Summarize(std::string("burrow/") + depth.label);
     std::printf("\nceilings: %.1f GB/s single-core read, %.1f GFLOP/s single-core FMA peak\n",
                 bandwidth / 1e9, flops / 1e9);
-    std::printf("depth encoder: %.0f MACs -> %.1f us at peak; %.1f MB weights -> %.1f us at bandwidth\n",
-                macs, compute_us, bytes / 1e6, memory_us);
-    std::printf("depth encoder roofline %.1f us; burrow median %.1f us = %.2fx roofline (minimum %.2fx)\n",
-                roofline, burrow.median, burrow.median / roofline, burrow.minimum / roofline);
+    for (const Precision& p : kPrecisions) {
+      const Model model = Model::Load(depth_path, OptionsFor(p));
+      const double macs = static_cast<double>(model.macs()), bytes = static_cast<double>(model.weight_bytes());
+      const double compute_us = 2.0 * macs / flops * 1e6, memory_us = bytes / bandwidth * 1e6;
+      const double roofline = std::max(compute_us, memory_us);
+      const Summary burrow = Summarize(std::string(p.runtime) + "/" + depth.label);
+      std::printf("depth encoder, %s: %.0f MACs -> %.1f us at peak; %.1f MB weights -> %.1f us at bandwidth\n",
+                  p.runtime, macs, compute_us, bytes / 1e6, memory_us);
+      std::printf("  roofline %.1f us; median %.1f us = %.2fx roofline (minimum %.2fx)\n", roofline,
+                  burrow.median, burrow.median / roofline, burrow.minimum / roofline);
+    }
   }
   // The batch-1 families stream every weight once per run from cache: their floor.
   const double l2 = reporter.Counter("ceiling/l2_bandwidth", "bytes_per_second");
@@ -431,17 +452,22 @@ int main(int argc, char** argv) {
   if (l2 > 0 && l3 > 0) {
     std::printf("\ncache ceilings: %.1f GB/s from L2 (512 KiB), %.1f GB/s from L3 (4 MiB)\n", l2 / 1e9,
                 l3 / 1e9);
-    std::printf("%-18s %10s %12s %12s %15s\n", "family", "weight MB", "at L2 (us)", "at L3 (us)",
-                "burrow median");
+    std::printf("%-18s %-12s %10s %12s %12s %8s\n", "family", "runtime", "weight MB", "at L2 (us)", "at L3 (us)",
+                "median");
     for (const Family& f : kFamilies) {
       const std::string path = kModelDir + f.file + ".onnx";
       if (f.file == depth.file || !Exists(path)) continue;
-      const double weight_bytes = static_cast<double>(Model::Load(path).parameters()) * 4.0;
-      std::printf("%-18s %10.2f %12.1f %12.1f %15.1f\n", f.label, weight_bytes / 1e6, weight_bytes / l2 * 1e6,
-                  weight_bytes / l3 * 1e6, Summarize(std::string("burrow/") + f.label).median);
+      for (const Precision& p : kPrecisions) {
+        const double weight_bytes = static_cast<double>(Model::Load(path, OptionsFor(p)).weight_bytes());
+        std::printf("%-18s %-12s %10.2f %12.1f %12.1f %8.1f\n", f.label, p.runtime, weight_bytes / 1e6,
+                    weight_bytes / l2 * 1e6, weight_bytes / l3 * 1e6,
+                    Summarize(std::string(p.runtime) + "/" + f.label).median);
+      }
     }
   }
-  for (const Family& f : kFamilies)
-    PrintStepProfile(f, f.file == std::string("family_c_depth_encoder") ? 200 : 5000);
+  for (const Family& f : kFamilies) {
+    for (const Precision& p : kPrecisions)
+      PrintStepProfile(f, p, f.file == std::string("family_c_depth_encoder") ? 200 : 5000);
+  }
   return 0;
 }

@@ -27,6 +27,20 @@ class LoadError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// How the weight matrices of the matrix-vector products (Gemm, MatMul with a constant B, GRU and
+// LSTM W and R) are stored. Everything else (biases, normalisation, convolution weights, other
+// constants) is float32 either way, and so is all arithmetic.
+enum class WeightPrecision {
+  kFloat32,  // exact: the default
+  // Opt-in: rounded to bfloat16 at load (8 significant bits: relative error <= 2^-8 per weight),
+  // half the bytes to stream per run; accuracy in docs/engine.md, "Reduced-precision weights".
+  kBfloat16,
+};
+
+struct LoadOptions {
+  WeightPrecision weights = WeightPrecision::kFloat32;
+};
+
 struct TensorInfo {
   std::string name;
   std::vector<int64_t> shape;  // static, batch fixed to 1
@@ -36,9 +50,9 @@ struct TensorInfo {
 class Model {
  public:
   // Loads and compiles an ONNX file; throws LoadError. Not real-time.
-  static Model Load(const std::string& path);
+  static Model Load(const std::string& path, const LoadOptions& options = {});
   // Same, from the serialized bytes of an ONNX ModelProto; throws LoadError. Not real-time.
-  static Model FromBytes(const std::string& bytes);
+  static Model FromBytes(const std::string& bytes, const LoadOptions& options = {});
 
   Model(Model&&) noexcept;
   Model& operator=(Model&&) noexcept;
@@ -54,6 +68,10 @@ class Model {
   int64_t opset() const;
   int64_t macs() const;        // multiply-accumulates per run
   int64_t parameters() const;  // float parameters after folding (before packing copies)
+  WeightPrecision weight_precision() const;
+  // Bytes of all constants as stored (packed weights with their padding rows, biases): what a run
+  // streams through the caches.
+  int64_t weight_bytes() const;
   const std::map<std::string, int>& op_histogram() const;  // ONNX op type -> node count
   const std::vector<std::string>& fusions() const;         // e.g. "Gemm+Elu at /actor/Gemm"
   int step_count() const;                                  // kernels executed per run

@@ -1,8 +1,8 @@
 // burrow-infer: inspect, run and time ONNX models on burrow's built-in engine.
 //
-//   burrow-infer inspect MODEL.onnx [--json]
-//   burrow-infer run --model MODEL.onnx --inputs IN.json --outputs OUT.json
-//   burrow-infer bench --model MODEL.onnx [--iterations N] [--json]
+//   burrow-infer inspect MODEL.onnx [--weights fp32|bf16] [--json]
+//   burrow-infer run --model MODEL.onnx [--weights fp32|bf16] --inputs IN.json --outputs OUT.json
+//   burrow-infer bench --model MODEL.onnx [--weights fp32|bf16] [--iterations N] [--json]
 //
 // IN.json is {"inputs": {"<name>": {"shape": [..], "data": [row-major floats]}}} or
 // {"cases": [{"inputs": {...}}, ...]}; OUT.json mirrors it with "outputs".
@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,8 +41,18 @@ Json TensorsJson(const std::vector<TensorInfo>& tensors) {
   return list;
 }
 
-int Inspect(const std::string& path, bool as_json) {
-  const Model model = Model::Load(path);
+const std::map<std::string, WeightPrecision> kWeightPrecisions = {{"fp32", WeightPrecision::kFloat32},
+                                                                 {"bf16", WeightPrecision::kBfloat16}};
+
+std::string PrecisionName(WeightPrecision precision) {
+  for (const auto& [name, value] : kWeightPrecisions) {
+    if (value == precision) return name;
+  }
+  return "?";
+}
+
+int Inspect(const std::string& path, const LoadOptions& options, bool as_json) {
+  const Model model = Model::Load(path, options);
   if (as_json) {
     Json j = {{"model", path},
               {"opset", model.opset()},
@@ -50,6 +61,8 @@ int Inspect(const std::string& path, bool as_json) {
               {"op_histogram", model.op_histogram()},
               {"macs", model.macs()},
               {"parameters", model.parameters()},
+              {"weights", PrecisionName(model.weight_precision())},
+              {"weight_bytes", model.weight_bytes()},
               {"arena_bytes", model.arena_bytes()},
               {"kernels_per_run", model.step_count()},
               {"fusions", model.fusions()}};
@@ -63,6 +76,8 @@ int Inspect(const std::string& path, bool as_json) {
     std::cout << "output:     " << t.name << " " << ShapeString(t.shape) << "\n";
   std::cout << "macs:       " << model.macs() << "\n"
             << "parameters: " << model.parameters() << "\n"
+            << "weights:    " << PrecisionName(model.weight_precision()) << ", " << model.weight_bytes()
+            << " bytes stored\n"
             << "arena:      " << model.arena_bytes() << " bytes\n"
             << "kernels:    " << model.step_count() << " per run\n"
             << "ops:\n";
@@ -134,8 +149,9 @@ Json RunCase(const Model& model, Session& session, const Json& inputs, const std
   return out;
 }
 
-int Run(const std::string& model_path, const std::string& in_path, const std::string& out_path) {
-  const Model model = Model::Load(model_path);
+int Run(const std::string& model_path, const LoadOptions& options, const std::string& in_path,
+        const std::string& out_path) {
+  const Model model = Model::Load(model_path, options);
   Session session(model);
   const Json in = ReadJson(in_path);
   Json out;
@@ -159,9 +175,9 @@ int Run(const std::string& model_path, const std::string& in_path, const std::st
   return 0;
 }
 
-int Bench(const std::string& model_path, int iterations, bool as_json) {
+int Bench(const std::string& model_path, const LoadOptions& options, int iterations, bool as_json) {
   if (iterations < 1) throw std::runtime_error("--iterations must be at least 1");
-  const Model model = Model::Load(model_path);
+  const Model model = Model::Load(model_path, options);
   Session session(model);
   std::vector<std::vector<float>> buffers;
   uint32_t state = 1;
@@ -194,13 +210,20 @@ int Bench(const std::string& model_path, int iterations, bool as_json) {
   auto percentile = [&](double p) { return micros[static_cast<size_t>(p * (iterations - 1) + 0.5)]; };
   const double per_run = static_cast<double>(allocations) / iterations;
   if (as_json) {
-    Json j = {{"model", model_path},          {"iterations", iterations},      {"warmup", warmup},
-              {"median_us", percentile(0.5)}, {"p90_us", percentile(0.9)},     {"p99_us", percentile(0.99)},
-              {"max_us", micros.back()},      {"allocations_per_run", per_run}};
+    Json j = {{"model", model_path},
+              {"weights", PrecisionName(model.weight_precision())},
+              {"iterations", iterations},
+              {"warmup", warmup},
+              {"median_us", percentile(0.5)},
+              {"p90_us", percentile(0.9)},
+              {"p99_us", percentile(0.99)},
+              {"max_us", micros.back()},
+              {"allocations_per_run", per_run}};
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("%s: %d runs after %d warm-up, single thread\n", model_path.c_str(), iterations, warmup);
+  std::printf("%s (%s weights): %d runs after %d warm-up, single thread\n", model_path.c_str(),
+              PrecisionName(model.weight_precision()).c_str(), iterations, warmup);
   std::printf("  median %.2f us  p90 %.2f us  p99 %.2f us  max %.2f us\n", percentile(0.5), percentile(0.9),
               percentile(0.99), micros.back());
   std::printf("  heap allocations per run: %g\n", per_run);
@@ -218,28 +241,44 @@ int main(int argc, char** argv) {
   std::string model_path, in_path, out_path;
   bool as_json = false;
   int iterations = 1000;
+  std::string weights = "fp32";
+  // Every subcommand loads the model, so each takes the load options.
+  auto add_load_options = [&](CLI::App* command) {
+    command
+        ->add_option("--weights", weights,
+                     "Storage of the Gemm/MatMul/GRU/LSTM weight matrices: fp32 (exact) or bf16 (rounded "
+                     "to bfloat16 at load: half the bytes, float32 arithmetic, relative error <= 2^-8 per "
+                     "weight; docs/engine.md)")
+        ->check(CLI::IsMember({"fp32", "bf16"}))
+        ->capture_default_str();
+  };
 
   CLI::App* inspect =
       app.add_subcommand("inspect", "Inputs, outputs, op histogram, MACs, parameters, arena, fusions");
   inspect->add_option("model", model_path, "ONNX model")->required();
   inspect->add_flag("--json", as_json, "Print JSON instead of text");
+  add_load_options(inspect);
 
   CLI::App* run = app.add_subcommand("run", "Run the model on tensors from a JSON file");
   run->add_option("--model", model_path, "ONNX model")->required();
   run->add_option("--inputs", in_path, "IN.json: {\"inputs\": {...}} or {\"cases\": [...]}")->required();
   run->add_option("--outputs", out_path, "OUT.json to write (mirrors IN.json)")->required();
+  add_load_options(run);
 
   CLI::App* bench =
       app.add_subcommand("bench", "Latency (median, p90, p99, max) and heap allocations per run");
   bench->add_option("--model", model_path, "ONNX model")->required();
   bench->add_option("--iterations", iterations, "Timed runs after warm-up")->capture_default_str();
   bench->add_flag("--json", as_json, "Print JSON instead of text");
+  add_load_options(bench);
 
   CLI11_PARSE(app, argc, argv);
+  LoadOptions options;
+  options.weights = kWeightPrecisions.at(weights);
   try {
-    if (inspect->parsed()) return Inspect(model_path, as_json);
-    if (run->parsed()) return Run(model_path, in_path, out_path);
-    return Bench(model_path, iterations, as_json);
+    if (inspect->parsed()) return Inspect(model_path, options, as_json);
+    if (run->parsed()) return Run(model_path, options, in_path, out_path);
+    return Bench(model_path, options, iterations, as_json);
   } catch (const std::exception& e) {
     std::cerr << "burrow-infer: " << e.what() << "\n";
     return 1;

@@ -1,6 +1,7 @@
 #include "policy/engine/internal/constant_pool.h"
 
 #include <algorithm>
+#include <cstring>
 #include <new>
 
 #if defined(__linux__)
@@ -9,21 +10,21 @@
 
 namespace burrow::policy::engine::internal {
 namespace {
-constexpr int64_t kBlockAlignFloats = 16;  // 64 bytes, one cache line
+constexpr int64_t kBlockAlignUnits = 16;  // 64 bytes, one cache line
 constexpr size_t kHugePageBytes = size_t{2} << 20;
 // Below this a model's constants fit the caches comfortably; they get no 2 MiB page of their own.
 constexpr size_t kHugePageMinBytes = size_t{64} << 10;
 }  // namespace
 
-std::vector<int64_t> ConstantPool::Fill(const std::vector<const std::vector<float>*>& blocks) {
+std::vector<int64_t> ConstantPool::Fill(const std::vector<ConstantBlock>& blocks) {
+  static_assert(sizeof(float) == 4 && sizeof(uint32_t) == 4, "a pool unit is four bytes");
   std::vector<int64_t> offsets;
   int64_t total = 0;
-  for (const std::vector<float>* block : blocks) {
+  for (const ConstantBlock& block : blocks) {
     offsets.push_back(total);
-    total +=
-        (static_cast<int64_t>(block->size()) + kBlockAlignFloats - 1) / kBlockAlignFloats * kBlockAlignFloats;
+    total += (block.units + kBlockAlignUnits - 1) / kBlockAlignUnits * kBlockAlignUnits;
   }
-  const size_t bytes = std::max<size_t>(static_cast<size_t>(total) * sizeof(float), 64);
+  const size_t bytes = std::max<size_t>(static_cast<size_t>(total) * 4, 64);
   const bool huge = bytes >= kHugePageMinBytes;
   const size_t align = huge ? kHugePageBytes : 64;
   const size_t rounded = (bytes + align - 1) / align * align;  // aligned_alloc wants a multiple
@@ -33,10 +34,13 @@ std::vector<int64_t> ConstantPool::Fill(const std::vector<const std::vector<floa
   // Only advice: without transparent huge pages the pool is ordinary memory.
   if (huge) madvise(data_.get(), rounded, MADV_HUGEPAGE);
 #endif
-  std::fill(data_.get(), data_.get() + rounded / sizeof(float), 0.0f);
-  for (size_t i = 0; i < blocks.size(); ++i)
-    std::copy(blocks[i]->begin(), blocks[i]->end(), data_.get() + offsets[i]);
-  floats_ = total;
+  // Bytes, not floats: a block keeps its exact bit patterns whatever its element type.
+  std::memset(data_.get(), 0, rounded);
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    if (blocks[i].units > 0)
+      std::memcpy(data_.get() + offsets[i], blocks[i].data, static_cast<size_t>(blocks[i].units) * 4);
+  }
+  units_ = total;
   return offsets;
 }
 

@@ -11,21 +11,29 @@
 
 namespace burrow::policy::engine::internal {
 
+// A constant's bytes as 4-byte units: floats, or bf16 weight pairs (kernels.h, PackPanelsBf16).
+struct ConstantBlock {
+  const void* data = nullptr;
+  int64_t units = 0;
+};
+
 class ConstantPool {
  public:
   // Copies the blocks one after another, each starting on a 64-byte boundary, and returns each
-  // one's offset in floats. Replaces any previous content. Throws std::bad_alloc. Not real-time.
-  std::vector<int64_t> Fill(const std::vector<const std::vector<float>*>& blocks);
+  // one's offset in 4-byte units. Replaces any previous content. Throws std::bad_alloc. Not
+  // real-time.
+  std::vector<int64_t> Fill(const std::vector<ConstantBlock>& blocks);
 
+  // The pool as floats; a bf16 block's words are read through memcpy-based loads.
   const float* data() const { return data_.get(); }
-  int64_t floats() const { return floats_; }
+  int64_t units() const { return units_; }
 
  private:
   struct Free {
     void operator()(float* p) const { std::free(p); }
   };
   std::unique_ptr<float, Free> data_;
-  int64_t floats_ = 0;
+  int64_t units_ = 0;
 };
 
 }  // namespace burrow::policy::engine::internal

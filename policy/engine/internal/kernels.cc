@@ -48,39 +48,73 @@ void TiledProduct(const float* a, int64_t lda, const ConstRowView& b, float* c, 
 using Panel = Eigen::Matrix<float, kPanelRows, 1>;
 using ConstPanelView = Eigen::Map<const Panel>;
 
-// One group of kGroup panels (kGroup*kPanelRows outputs) of y = W x: per column one broadcast of
-// x[q] and kGroup independent FMAs over contiguous weights, so the whole group is one sequential
-// stream. A wide layer (62400 x 128 in the depth encoder, 32 MB read once per run) then runs at
-// memory bandwidth, and each x load is shared by the group.
+// The accumulators of one group of kGroup panels (kGroup*kPanelRows outputs) of y = W x, named
+// (not an array) so that they stay in registers.
+template <int kGroup>
+struct PanelAccumulators {
+  static_assert(kGroup >= 1 && kGroup <= 4, "one to four panels");
+  Panel acc0 = Panel::Zero(), acc1 = Panel::Zero(), acc2 = Panel::Zero(), acc3 = Panel::Zero();
+
+  // Adds one column of the group's weights times x[q].
+  void Add(const float* column, float xq) {
+    acc0.noalias() += ConstPanelView(column) * xq;
+    if (kGroup > 1) acc1.noalias() += ConstPanelView(column + kPanelRows) * xq;
+    if (kGroup > 2) acc2.noalias() += ConstPanelView(column + 2 * kPanelRows) * xq;
+    if (kGroup > 3) acc3.noalias() += ConstPanelView(column + 3 * kPanelRows) * xq;
+  }
+  void Store(float* y, int64_t rows) const {
+    const Panel* acc[4] = {&acc0, &acc1, &acc2, &acc3};
+    for (int g = 0; g < kGroup; ++g) {
+      const int64_t n = std::min<int64_t>(kPanelRows, rows - g * kPanelRows);
+      if (n > 0) std::copy(acc[g]->data(), acc[g]->data() + n, y + g * kPanelRows);
+    }
+  }
+};
+
+// One group of y = W x: per column one broadcast of x[q] and kGroup independent FMAs over
+// contiguous weights, so the whole group is one sequential stream. A wide layer (62400 x 128 in
+// the depth encoder, 32 MB read once per run) then runs at memory bandwidth, and each x load is
+// shared by the group.
 template <int kGroup>
 void PanelGroupGemv(const float* w, int64_t k, const float* x, float* y, int64_t rows) {
-  static_assert(kGroup >= 1 && kGroup <= 4, "one to four panels");
-  // Named accumulators (not an array) so that they stay in registers.
-  Panel acc0 = Panel::Zero(), acc1 = Panel::Zero(), acc2 = Panel::Zero(), acc3 = Panel::Zero();
-  for (int64_t q = 0; q < k; ++q) {
-    const float xq = x[q];
-    const float* wq = w + q * kGroup * kPanelRows;
-    acc0.noalias() += ConstPanelView(wq) * xq;
-    if (kGroup > 1) acc1.noalias() += ConstPanelView(wq + kPanelRows) * xq;
-    if (kGroup > 2) acc2.noalias() += ConstPanelView(wq + 2 * kPanelRows) * xq;
-    if (kGroup > 3) acc3.noalias() += ConstPanelView(wq + 3 * kPanelRows) * xq;
-  }
-  const Panel* acc[4] = {&acc0, &acc1, &acc2, &acc3};
-  for (int g = 0; g < kGroup; ++g) {
-    const int64_t n = std::min<int64_t>(kPanelRows, rows - g * kPanelRows);
-    if (n > 0) std::copy(acc[g]->data(), acc[g]->data() + n, y + g * kPanelRows);
-  }
+  PanelAccumulators<kGroup> acc;
+  for (int64_t q = 0; q < k; ++q) acc.Add(w + q * kGroup * kPanelRows, x[q]);
+  acc.Store(y, rows);
 }
 
-// y[n] = W x for W packed by PackPanels, on Eigen's fixed-size packets.
-void PanelGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) {
+// The same for bf16 pairs: each word column decoded into its two float columns first.
+template <int kGroup>
+void PanelGroupGemv(const uint32_t* w, int64_t k, const float* x, float* y, int64_t rows) {
+  constexpr int64_t kRows = kGroup * kPanelRows;
+  PanelAccumulators<kGroup> acc;
+  float upper[kRows], lower[kRows];
+  for (int64_t q = 0; q < k; q += 2) {
+    const uint32_t* words = w + q / 2 * kRows;
+    for (int64_t r = 0; r < kRows; ++r) {
+      upper[r] = Bf16ToFloat(static_cast<uint16_t>(words[r] >> 16));
+      lower[r] = Bf16ToFloat(static_cast<uint16_t>(words[r] & 0xFFFFu));
+    }
+    acc.Add(upper, x[q]);
+    if (q + 1 < k) acc.Add(lower, x[q + 1]);
+  }
+  acc.Store(y, rows);
+}
+
+// Weight elements per packed row: a float per column, or a bf16 pair per two columns.
+int64_t PackedColumns(const float*, int64_t k) { return k; }
+int64_t PackedColumns(const uint32_t*, int64_t k) { return (k + 1) / 2; }
+
+// y[n] = W x for W packed by PackPanels or PackPanelsBf16, on Eigen's fixed-size packets.
+template <typename Weight>
+void PanelGemv(const Weight* w, int64_t n, int64_t k, const float* x, float* y) {
   constexpr int kMaxGroup = static_cast<int>(kPanelGroup);
+  const int64_t columns = PackedColumns(w, k);
   const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
   int64_t p = 0;
   for (; p + kMaxGroup <= panels; p += kMaxGroup) {
-    PanelGroupGemv<kMaxGroup>(w + p * kPanelRows * k, k, x, y + p * kPanelRows, n - p * kPanelRows);
+    PanelGroupGemv<kMaxGroup>(w + p * kPanelRows * columns, k, x, y + p * kPanelRows, n - p * kPanelRows);
   }
-  const float* wp = w + p * kPanelRows * k;
+  const Weight* wp = w + p * kPanelRows * columns;
   float* yp = y + p * kPanelRows;
   const int64_t rest = n - p * kPanelRows;
   switch (panels - p) {
@@ -98,6 +132,71 @@ void PanelGemv(const float* w, int64_t n, int64_t k, const float* x, float* y) {
   }
 }
 
+template <typename Weight>
+void PortablePanelGemv(const Weight* w, int64_t n, int64_t k, const float* x, const float* bias,
+                       const float* addend, const Activation& act, float* y) {
+  PanelGemv(w, n, k, x, y);
+  if (bias != nullptr) ArrayView(y, n) += ConstArrayView(bias, n);
+  if (addend != nullptr) ArrayView(y, n) += ConstArrayView(addend, n);
+  PortableActivation(act, y, n);
+}
+
+// Packs a row-major n x k matrix of any element type into panel groups (kernels.h).
+template <typename T>
+std::vector<T> PackPanelGroups(const T* w, int64_t n, int64_t k) {
+  std::vector<T> packed(static_cast<size_t>(PackedFloats(n, k)), T{0});
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  for (int64_t r = 0; r < n; ++r) {
+    const int64_t panel = r / kPanelRows;
+    const int64_t group_start = panel / kPanelGroup * kPanelGroup;
+    const int64_t group_size = std::min(kPanelGroup, panels - group_start);
+    T* group = packed.data() + group_start * kPanelRows * k;
+    const int64_t lane = (panel - group_start) * kPanelRows + r % kPanelRows;
+    for (int64_t q = 0; q < k; ++q) group[q * group_size * kPanelRows + lane] = w[r * k + q];
+  }
+  return packed;
+}
+
+template <typename Weight>
+using GemvKernel = void (*)(const Weight*, int64_t, int64_t, const float*, const float*, const float*,
+                            const Activation&, float*);
+
+// The GEMV of the widest vector compilation this CPU runs, else the portable one (chosen once).
+template <typename Weight>
+GemvKernel<Weight> PickGemv(GemvKernel<Weight> avx512_kernel, GemvKernel<Weight> vector_kernel,
+                            GemvKernel<Weight> portable_kernel) {
+#if defined(__x86_64__)
+  if (kAvx512) return avx512_kernel;
+#else
+  (void)avx512_kernel;
+#endif
+  return kVectorKernels ? vector_kernel : portable_kernel;
+}
+
+#if defined(__x86_64__)
+const GemvKernel<float> kGemv = PickGemv<float>(&avx512::VectorGemv, &VectorGemv, &PortableGemv);
+const GemvKernel<uint32_t> kGemvBf16 =
+    PickGemv<uint32_t>(&avx512::VectorGemvBf16, &VectorGemvBf16, &PortableGemvBf16);
+#else
+const GemvKernel<float> kGemv = PickGemv<float>(nullptr, &VectorGemv, &PortableGemv);
+const GemvKernel<uint32_t> kGemvBf16 = PickGemv<uint32_t>(nullptr, &VectorGemvBf16, &PortableGemvBf16);
+#endif
+
+// A step's packed matrix (Step::weight, Step::recurrence) in the storage the step says.
+void StepGemv(const Step& s, const float* w, int64_t n, int64_t k, const float* x, const float* bias,
+              const float* addend, const Activation& act, float* y) {
+  if (s.bf16_weights) {
+    GemvBf16(reinterpret_cast<const uint32_t*>(w), n, k, x, bias, addend, act, y);
+  } else {
+    Gemv(w, n, k, x, bias, addend, act, y);
+  }
+}
+
+// Where the matrix after a packed n x k one starts, in 4-byte units (a float or a bf16 pair).
+int64_t StepPackedUnits(const Step& s, int64_t n, int64_t k) {
+  return s.bf16_weights ? PackedPairs(n, k) : PackedFloats(n, k);
+}
+
 void AddRowBias(const float* bias, float* y, int64_t rows, int64_t cols) {
   for (int64_t r = 0; r < rows; ++r) {
     ArrayView(y + r * cols, cols) += ConstArrayView(bias, cols);
@@ -110,7 +209,7 @@ void GemmStep(const Step& s, float* const* v) {
   const float* bias = s.bias >= 0 ? v[s.bias] : nullptr;
   float* y = v[s.outputs[0]];
   for (int64_t r = 0; r < s.m; ++r)
-    Gemv(v[s.weight], s.n, s.k, a + r * s.k, bias, nullptr, s.act, y + r * s.n);
+    StepGemv(s, v[s.weight], s.n, s.k, a + r * s.k, bias, nullptr, s.act, y + r * s.n);
 }
 
 void MatMulStep(const Step& s, float* const* v) {
@@ -470,20 +569,20 @@ void GruStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      Gemv(w, gates, s.input_size, xt, wb, nullptr, kIdentity, gx);
+      StepGemv(s, w, gates, s.input_size, xt, wb, nullptr, kIdentity, gx);
       if (s.linear_before_reset) {
         // candidate = tanh(Wn x + Wbn + r * (Rn h + Rbn))
-        Gemv(r, gates, hidden, h, rb, nullptr, kIdentity, gh);
+        StepGemv(s, r, gates, hidden, h, rb, nullptr, kIdentity, gh);
         ArrayView(gh, 2 * hidden) += ConstArrayView(gx, 2 * hidden);
         ApplyActivation(kSigmoid, gh, 2 * hidden);
         candidate = ConstArrayView(gx + 2 * hidden, hidden) + reset * candidate;
         ApplyActivation(kTanh, gh + 2 * hidden, hidden);
       } else {
         // candidate = tanh(Wn x + Wbn + Rn (r * h) + Rbn)
-        Gemv(r, 2 * hidden, hidden, h, rb, gx, kSigmoid, gh);
+        StepGemv(s, r, 2 * hidden, hidden, h, rb, gx, kSigmoid, gh);
         ArrayView(rh, hidden) = reset * state;
-        Gemv(r + PackedFloats(2 * hidden, hidden), hidden, hidden, rh, rb + 2 * hidden, gx + 2 * hidden,
-             kTanh, gh + 2 * hidden);
+        StepGemv(s, r + StepPackedUnits(s, 2 * hidden, hidden), hidden, hidden, rh, rb + 2 * hidden,
+                 gx + 2 * hidden, kTanh, gh + 2 * hidden);
       }
       state = (1.0f - z) * candidate + z * state;
       if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
@@ -516,8 +615,8 @@ void LstmStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      Gemv(v[s.weight], gate_rows, s.input_size, xt, wb, nullptr, kIdentity, gx);
-      Gemv(v[s.recurrence], gate_rows, hidden, h, wb + gate_rows, gx, kIdentity, gates);
+      StepGemv(s, v[s.weight], gate_rows, s.input_size, xt, wb, nullptr, kIdentity, gx);
+      StepGemv(s, v[s.recurrence], gate_rows, hidden, h, wb + gate_rows, gx, kIdentity, gates);
       ApplyActivation(kSigmoid, gates, 3 * hidden);
       ApplyActivation(kTanh, gates + 3 * hidden, hidden);
       cs = forget_gate * cs + in_gate * cell;
@@ -589,41 +688,58 @@ std::vector<int64_t> ConvWindowOffsets(const Window& w) {
 
 int64_t PackedFloats(int64_t n, int64_t k) { return (n + kPanelRows - 1) / kPanelRows * kPanelRows * k; }
 
-std::vector<float> PackPanels(const float* w, int64_t n, int64_t k) {
-  std::vector<float> packed(PackedFloats(n, k), 0.0f);
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
-  for (int64_t r = 0; r < n; ++r) {
-    const int64_t panel = r / kPanelRows;
-    const int64_t group_start = panel / kPanelGroup * kPanelGroup;
-    const int64_t group_size = std::min(kPanelGroup, panels - group_start);
-    float* group = packed.data() + group_start * kPanelRows * k;
-    const int64_t lane = (panel - group_start) * kPanelRows + r % kPanelRows;
-    for (int64_t q = 0; q < k; ++q) group[q * group_size * kPanelRows + lane] = w[r * k + q];
-  }
-  return packed;
-}
+std::vector<float> PackPanels(const float* w, int64_t n, int64_t k) { return PackPanelGroups(w, n, k); }
 
 void Gemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
           const Activation& act, float* y) {
-#if defined(__x86_64__)
-  if (kAvx512) {
-    avx512::VectorGemv(w, n, k, x, bias, addend, act, y);
-    return;
-  }
-#endif
-  if constexpr (kVectorKernels) {
-    VectorGemv(w, n, k, x, bias, addend, act, y);
-  } else {
-    PortableGemv(w, n, k, x, bias, addend, act, y);
-  }
+  kGemv(w, n, k, x, bias, addend, act, y);
 }
 
 void PortableGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias,
                   const float* addend, const Activation& act, float* y) {
-  PanelGemv(w, n, k, x, y);
-  if (bias != nullptr) ArrayView(y, n) += ConstArrayView(bias, n);
-  if (addend != nullptr) ArrayView(y, n) += ConstArrayView(addend, n);
-  PortableActivation(act, y, n);
+  PortablePanelGemv(w, n, k, x, bias, addend, act, y);
+}
+
+uint16_t RoundToBf16(float f) {
+  uint32_t bits = 0;
+  std::memcpy(&bits, &f, sizeof(bits));
+  // A NaN whose payload sits in the low half alone would round to infinity: keep it a NaN.
+  if ((bits & 0x7FFFFFFFu) > 0x7F800000u) return static_cast<uint16_t>((bits >> 16) | 0x0040u);
+  // Adding 0x7FFF rounds the upper half to nearest; the extra 1 when it is odd breaks ties to even.
+  // Finite values past the largest bf16 round to infinity, as they should.
+  bits += 0x7FFFu + ((bits >> 16) & 1u);
+  return static_cast<uint16_t>(bits >> 16);
+}
+
+float Bf16ToFloat(uint16_t h) {
+  const uint32_t bits = static_cast<uint32_t>(h) << 16;
+  float f = 0.0f;
+  std::memcpy(&f, &bits, sizeof(f));
+  return f;
+}
+
+int64_t PackedPairs(int64_t n, int64_t k) { return PackedFloats(n, (k + 1) / 2); }
+
+std::vector<uint32_t> PackPanelsBf16(const float* w, int64_t n, int64_t k) {
+  const int64_t pairs = (k + 1) / 2;
+  std::vector<uint32_t> words(static_cast<size_t>(n * pairs), 0u);
+  for (int64_t r = 0; r < n; ++r) {
+    for (int64_t q = 0; q < k; ++q) {
+      const uint32_t h = RoundToBf16(w[r * k + q]);
+      words[r * pairs + q / 2] |= q % 2 == 0 ? h << 16 : h;
+    }
+  }
+  return PackPanelGroups(words.data(), n, pairs);
+}
+
+void GemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+              const float* addend, const Activation& act, float* y) {
+  kGemvBf16(w, n, k, x, bias, addend, act, y);
+}
+
+void PortableGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                      const float* addend, const Activation& act, float* y) {
+  PortablePanelGemv(w, n, k, x, bias, addend, act, y);
 }
 
 void ApplyActivation(const Activation& act, float* data, int64_t n) {

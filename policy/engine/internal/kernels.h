@@ -94,6 +94,25 @@ void Gemv(const float* w, int64_t n, int64_t k, const float* x, const float* bia
 void PortableGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias,
                   const float* addend, const Activation& act, float* y);
 
+// bfloat16 weights (WeightPrecision::kBfloat16, model.h): the upper 16 bits of a float32 (sign, 8
+// exponent bits, 8 significant bits). Two columns share a 32-bit word, column 2j in its upper half
+// and 2j + 1 in its lower half (zero past an odd k's last column), so decoding a vector of words is
+// one mask and one 16-bit shift of a plain vector load, no shuffles. The words are packed like
+// PackPanels packs an n x ceil(k / 2) matrix. Accumulation stays float32.
+// Round to nearest, ties to even; a NaN stays a (quiet) NaN of the same sign.
+uint16_t RoundToBf16(float f);
+float Bf16ToFloat(uint16_t h);
+// Words of an n x k matrix once packed as bf16 pairs.
+int64_t PackedPairs(int64_t n, int64_t k);
+// Packs a row-major n x k float matrix as bf16 pairs, each weight rounded by RoundToBf16.
+std::vector<uint32_t> PackPanelsBf16(const float* w, int64_t n, int64_t k);
+// As Gemv for W packed by PackPanelsBf16: VectorGemvBf16 where kVectorKernels, else
+// PortableGemvBf16.
+void GemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+              const float* addend, const Activation& act, float* y);
+void PortableGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                      const float* addend, const Activation& act, float* y);
+
 // Applies an activation in place over n floats: VectorActivation where kVectorKernels supports
 // the function, else PortableActivation (Eigen, every function).
 void ApplyActivation(const Activation& act, float* data, int64_t n);

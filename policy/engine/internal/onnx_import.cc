@@ -5,6 +5,7 @@
 #include <cstring>
 #include <deque>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <set>
 #include <unordered_map>
@@ -36,7 +37,8 @@ constexpr int64_t kMaxOpset = 18;
 // Largest tensor accepted (256 MiB of floats); bounds what a corrupt file can make us allocate.
 constexpr int64_t kMaxElements = int64_t{1} << 26;
 
-enum class DType { kFloat, kInt64 };
+// kBf16Pairs: weights packed by PackPanelsBf16 (kernels.h), read only by the GEMV.
+enum class DType { kFloat, kInt64, kBf16Pairs };
 
 // A tensor while importing: a constant with its data, or a runtime float buffer (`root` is the
 // value that owns the storage; reshape-like ops make aliases of it).
@@ -47,6 +49,7 @@ struct Value {
   bool is_const = false;
   std::vector<float> f;
   std::vector<int64_t> i;
+  std::vector<uint32_t> pairs;  // kBf16Pairs
   int root = -1;
   int input_index = -1;  // graph input number when root is a graph input
 };
@@ -120,9 +123,15 @@ class Attributes {
   std::set<std::string> read_;
 };
 
+// A row-major n x k matrix for NewPackedWeights.
+struct MatrixRef {
+  const float* data;
+  int64_t n, k;
+};
+
 class Importer {
  public:
-  explicit Importer(const onnx::ModelProto& model) : model_(model) {}
+  Importer(const onnx::ModelProto& model, const LoadOptions& options) : model_(model), options_(options) {}
   std::unique_ptr<Program> Run();
 
  private:
@@ -137,6 +146,7 @@ class Importer {
   int CheckedAdd(Value v);
   int NewConst(const std::string& name, Dims dims, std::vector<float> data);
   int NewConstInts(const std::string& name, Dims dims, std::vector<int64_t> data);
+  int NewPackedWeights(const std::string& name, std::initializer_list<MatrixRef> matrices, Step* step);
   int NewRuntime(const std::string& name, Dims dims);
   int NewAlias(const std::string& name, Dims dims, int source);
   int64_t CheckedCount(const Dims& dims) const;
@@ -202,6 +212,7 @@ class Importer {
   void Finish(Program* program);
 
   const onnx::ModelProto& model_;
+  const LoadOptions options_;
   const onnx::NodeProto* node_ = nullptr;
   std::string node_name_;
   std::unique_ptr<Attributes> attrs_;
@@ -270,6 +281,27 @@ int Importer::NewConstInts(const std::string& name, Dims dims, std::vector<int64
   v.dims = std::move(dims);
   v.is_const = true;
   v.i = std::move(data);
+  return CheckedAdd(std::move(v));
+}
+
+// The matrices packed for the GEMV one after another, as float panels or, when the load options
+// ask for bf16, as bf16 pairs (then the step runs the bf16 GEMV).
+int Importer::NewPackedWeights(const std::string& name, std::initializer_list<MatrixRef> matrices, Step* step) {
+  step->bf16_weights = options_.weights == WeightPrecision::kBfloat16;
+  Value v;
+  v.name = name;
+  v.is_const = true;
+  for (const MatrixRef& m : matrices) {
+    if (step->bf16_weights) {
+      const std::vector<uint32_t> packed = PackPanelsBf16(m.data, m.n, m.k);
+      v.pairs.insert(v.pairs.end(), packed.begin(), packed.end());
+    } else {
+      const std::vector<float> packed = PackPanels(m.data, m.n, m.k);
+      v.f.insert(v.f.end(), packed.begin(), packed.end());
+    }
+  }
+  v.dtype = step->bf16_weights ? DType::kBf16Pairs : DType::kFloat;
+  v.dims = {static_cast<int64_t>(step->bf16_weights ? v.pairs.size() : v.f.size())};
   return CheckedAdd(std::move(v));
 }
 
@@ -1206,7 +1238,7 @@ void Importer::Gemm() {
   step.n = n;
   step.k = k;
   step.inputs = {a};
-  step.weight = NewConst(V(b).name + ":packed", {PackedFloats(n, k)}, PackPanels(w.data(), n, k));
+  step.weight = NewPackedWeights(V(b).name + ":packed", {{w.data(), n, k}}, &step);
   if (c >= 0) {
     const std::vector<float>& cd = ConstFloats(c, "C");
     const Dims& cdims = V(c).dims;
@@ -1254,7 +1286,7 @@ void Importer::MatMul() {
     }
     step.op = Op::kGemm;
     step.m = NumElements(a_batch) * m;
-    step.weight = NewConst(V(b).name + ":packed", {PackedFloats(n, k)}, PackPanels(w.data(), n, k));
+    step.weight = NewPackedWeights(V(b).name + ":packed", {{w.data(), n, k}}, &step);
     step.inputs = {a};
   } else {
     step.op = Op::kMatMul;
@@ -1633,19 +1665,15 @@ void Importer::Recurrent() {
   step.linear_before_reset = lbr;
   // All gates in one matrix-vector product each for W and R (kernels.cc GruStep, LstmStep), except
   // GRU's candidate rows of R without linear_before_reset, which multiply r * h: a block of their own.
-  step.weight = NewConst(V(w).name + ":packed", {PackedFloats(gates * hidden, input)},
-                         PackPanels(ConstFloats(w, "W").data(), gates * hidden, input));
+  step.weight =
+      NewPackedWeights(V(w).name + ":packed", {{ConstFloats(w, "W").data(), gates * hidden, input}}, &step);
   const float* rd = ConstFloats(r, "R").data();
-  std::vector<float> packed_r;
   if (lstm || lbr) {
-    packed_r = PackPanels(rd, gates * hidden, hidden);
+    step.recurrence = NewPackedWeights(V(r).name + ":packed", {{rd, gates * hidden, hidden}}, &step);
   } else {
-    packed_r = PackPanels(rd, 2 * hidden, hidden);
-    const std::vector<float> candidate = PackPanels(rd + 2 * hidden * hidden, hidden, hidden);
-    packed_r.insert(packed_r.end(), candidate.begin(), candidate.end());
+    step.recurrence = NewPackedWeights(
+        V(r).name + ":packed", {{rd, 2 * hidden, hidden}, {rd + 2 * hidden * hidden, hidden, hidden}}, &step);
   }
-  const int64_t packed_r_floats = static_cast<int64_t>(packed_r.size());
-  step.recurrence = NewConst(V(r).name + ":packed", {packed_r_floats}, std::move(packed_r));
   std::vector<float> bias(2 * gates * hidden, 0.0f);
   if (b >= 0) {
     bias = ConstFloats(b, "B");
@@ -1730,7 +1758,7 @@ void Importer::Finish(Program* program) {
   std::vector<int64_t> root_offset(values_.size(), -1);
   for (size_t i = 0; i < buffers.size(); ++i) root_offset[buffer_root[i]] = offsets[i];
 
-  std::vector<const std::vector<float>*> constant_blocks;
+  std::vector<ConstantBlock> constant_blocks;
   std::vector<int> constant_ids;
   program->values.resize(values_.size());
   for (size_t id = 0; id < values_.size(); ++id) {
@@ -1740,9 +1768,13 @@ void Importer::Finish(Program* program) {
     slot.dims = v.dims;
     if (!referenced[id]) continue;
     if (v.is_const) {
-      if (v.dtype != DType::kFloat) throw LoadError("integer constant '" + v.name + "' is used at run time");
+      if (v.dtype == DType::kInt64) throw LoadError("integer constant '" + v.name + "' is used at run time");
       slot.storage = Storage::kConstant;
-      constant_blocks.push_back(&v.f);
+      if (v.dtype == DType::kBf16Pairs) {
+        constant_blocks.push_back({v.pairs.data(), static_cast<int64_t>(v.pairs.size())});
+      } else {
+        constant_blocks.push_back({v.f.data(), static_cast<int64_t>(v.f.size())});
+      }
       constant_ids.push_back(static_cast<int>(id));
     } else if (values_[v.root].input_index >= 0) {
       slot.storage = Storage::kInput;
@@ -1770,6 +1802,7 @@ std::unique_ptr<Program> Importer::Run() {
                     "-" + std::to_string(kMaxOpset) + ")");
   }
   program->opset = opset_;
+  program->weight_precision = options_.weights;
   const onnx::GraphProto& graph = model_.graph();
   node_name_ = "initializers";
   for (const auto& t : graph.initializer()) {
@@ -1877,7 +1910,7 @@ std::unique_ptr<Program> Importer::Run() {
 
 }  // namespace
 
-std::unique_ptr<Program> ImportOnnx(const std::string& bytes) {
+std::unique_ptr<Program> ImportOnnx(const std::string& bytes, const LoadOptions& options) {
   onnx::ModelProto model;
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()) ||
       !model.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
@@ -1885,7 +1918,7 @@ std::unique_ptr<Program> ImportOnnx(const std::string& bytes) {
   }
   if (!model.has_graph()) throw LoadError("ONNX model has no graph");
   try {
-    return Importer(model).Run();
+    return Importer(model, options).Run();
   } catch (const LoadError&) {
     throw;
   } catch (const std::exception& e) {

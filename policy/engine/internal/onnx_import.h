@@ -10,6 +10,6 @@
 namespace burrow::policy::engine::internal {
 
 // Parses serialized ModelProto bytes and compiles them; throws LoadError.
-std::unique_ptr<Program> ImportOnnx(const std::string& bytes);
+std::unique_ptr<Program> ImportOnnx(const std::string& bytes, const LoadOptions& options);
 
 }  // namespace burrow::policy::engine::internal

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "policy/engine/internal/constant_pool.h"
+#include "policy/engine/model.h"
 
 namespace burrow::policy::engine::internal {
 
@@ -118,6 +119,9 @@ struct Step {
   int weight = -1;      // constant value id of pre-packed weights (Gemm, Conv, Rnn W)
   int recurrence = -1;  // constant value id of Rnn R, [gates*hidden, hidden]
   int bias = -1;        // constant value id of a bias, or -1
+  // kGemm, kGru, kLstm: weight and recurrence hold bf16 pairs (PackPanelsBf16, kernels.h) instead
+  // of float panels (LoadOptions::weights, model.h).
+  bool bf16_weights = false;
 
   // kGemm: m x k times (n x k)^T. kMatMul: per batch item, a_offsets/b_offsets index A/B.
   // kUnary, kBinary, kReduce: m is the output element count; kSoftmax: n is the softmax length.
@@ -154,12 +158,14 @@ struct ValueSlot {
   std::string name;
   Dims dims;
   Storage storage = Storage::kNone;
-  int64_t index = 0;  // offset in floats into the arena or the constant pool, or graph input number
+  // Offset in floats into the arena, in 4-byte units (a float or a bf16 pair) into the constant
+  // pool, or the graph input number.
+  int64_t index = 0;
 };
 
 struct Program {
   std::vector<ValueSlot> values;
-  ConstantPool constants;  // pre-packed weights and other float constants
+  ConstantPool constants;  // pre-packed weights (float or bf16 pairs) and other float constants
   std::vector<Step> steps;
   std::vector<int> inputs;               // value id per graph input
   std::vector<int> outputs;              // value id per graph output
@@ -173,6 +179,7 @@ struct Program {
   std::vector<std::string> fusions;         // e.g. "Gemm+Elu at /actor/Gemm"
   int64_t macs = 0;
   int64_t parameters = 0;
+  WeightPrecision weight_precision = WeightPrecision::kFloat32;
 };
 
 }  // namespace burrow::policy::engine::internal

@@ -209,6 +209,71 @@ inline void GroupProduct(const float* w, int64_t k, const float* x, Vec (&acc)[k
   }
 }
 
+// The two weights of each lane's bf16 pair (PackPanelsBf16, kernels.h): the upper half is a float
+// once its lower half is cleared, the lower half one once shifted up.
+[[gnu::always_inline]] inline Vec UpperBf16(const Bits& pair) { return (Vec)(pair & 0xFFFF0000u); }
+[[gnu::always_inline]] inline Vec LowerBf16(const Bits& pair) { return (Vec)(pair << 16); }
+[[gnu::always_inline]] inline Bits LoadPairs(const uint32_t* p) {
+  Bits v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+
+// GroupProduct on bf16 pairs: per word column one vector load per kLanes rows feeds two FMAs (its
+// upper and lower weights times x[q] and x[q + 1]), so the load stream is half that of float32 and
+// the decoding adds one mask and one shift per two FMAs. Narrow groups keep an even number of
+// partial sums: the upper halves go to even chains, the lower halves to odd ones.
+template <int kVecs>
+inline void GroupProduct(const uint32_t* w, int64_t k, const float* x, Vec (&acc)[kVecs]) {
+  constexpr int kChains = kVecs >= 8 ? 1 : ((8 + kVecs - 1) / kVecs + 1) / 2 * 2;
+  constexpr int kPairsPerStep = kChains == 1 ? 1 : kChains / 2;
+  constexpr int kOdd = kChains == 1 ? 0 : 1;  // chain offset of the lower halves
+  Vec part[kChains][kVecs];
+#pragma GCC unroll 16
+  for (int c = 0; c < kChains; ++c) {
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) part[c][i] = Splat(0.0f);
+  }
+  const int64_t pairs = k / 2;  // word columns with both halves used
+  int64_t p = 0;
+  for (; p + kPairsPerStep <= pairs; p += kPairsPerStep) {
+#pragma GCC unroll 16
+    for (int j = 0; j < kPairsPerStep; ++j) {
+      const float x0 = x[2 * (p + j)], x1 = x[2 * (p + j) + 1];
+      const uint32_t* wp = w + (p + j) * kVecs * kLanes;
+      const int even = kChains == 1 ? 0 : 2 * j;
+#pragma GCC unroll 16
+      for (int i = 0; i < kVecs; ++i) {
+        const Bits pair = LoadPairs(wp + i * kLanes);
+        part[even][i] += UpperBf16(pair) * x0;
+        part[even + kOdd][i] += LowerBf16(pair) * x1;
+      }
+    }
+  }
+  for (; p < pairs; ++p) {
+    const float x0 = x[2 * p], x1 = x[2 * p + 1];
+    const uint32_t* wp = w + p * kVecs * kLanes;
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) {
+      const Bits pair = LoadPairs(wp + i * kLanes);
+      part[0][i] += UpperBf16(pair) * x0;
+      part[kOdd][i] += LowerBf16(pair) * x1;
+    }
+  }
+  if (k % 2 != 0) {  // the last column, alone in the upper halves
+    const float x0 = x[k - 1];
+    const uint32_t* wp = w + pairs * kVecs * kLanes;
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) part[0][i] += UpperBf16(LoadPairs(wp + i * kLanes)) * x0;
+  }
+#pragma GCC unroll 16
+  for (int i = 0; i < kVecs; ++i) {
+    acc[i] = part[0][i];
+#pragma GCC unroll 16
+    for (int c = 1; c < kChains; ++c) acc[i] += part[c][i];
+  }
+}
+
 // Adds bias and addend, applies the activation and stores the group's `rows` outputs.
 template <int kVecs>
 inline void GroupFinish(Vec (&acc)[kVecs], int64_t rows, const float* bias, const float* addend,
@@ -242,8 +307,8 @@ inline void GroupFinish(Vec (&acc)[kVecs], int64_t rows, const float* bias, cons
   std::memcpy(y, out, sizeof(float) * static_cast<size_t>(rows));
 }
 
-template <int kVecs>
-void GroupGemv(const float* w, int64_t k, const float* x, int64_t rows, const float* bias,
+template <int kVecs, typename Weight>
+void GroupGemv(const Weight* w, int64_t k, const float* x, int64_t rows, const float* bias,
                const float* addend, const Activation& act, bool vector_act, float* y) {
   Vec acc[kVecs];
   GroupProduct<kVecs>(w, k, x, acc);
@@ -273,6 +338,42 @@ inline void DirectConvBlock(const float* in, const int64_t* offsets, int64_t tap
       for (int v = 0; v < kVecs; ++v) acc[j][v] += x[v] * wj;
     }
   }
+}
+
+// y[n] = act(W x + bias + addend) over W's panel groups, `columns` packed elements per row (k
+// floats, or ceil(k / 2) bf16 pairs).
+template <typename Weight>
+void PanelGroupsGemv(const Weight* w, int64_t n, int64_t k, int64_t columns, const float* x, const float* bias,
+                     const float* addend, const Activation& act, float* y) {
+  const bool vector_act = VectorSupports(act.fn);
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
+  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
+  int64_t p = 0;
+  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
+    const int64_t row = p * kPanelRows;
+    GroupGemv<kGroupVecs>(w + row * columns, k, x, std::min(kGroupRows, n - row), bias ? bias + row : nullptr,
+                          addend ? addend + row : nullptr, act, vector_act, y + row);
+  }
+  const int64_t row = p * kPanelRows;
+  const Weight* w_rest = w + row * columns;
+  const float* b_rest = bias ? bias + row : nullptr;
+  const float* a_rest = addend ? addend + row : nullptr;
+  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
+  switch (panels - p) {
+    case 3:
+      GroupGemv<3 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    case 2:
+      GroupGemv<2 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    case 1:
+      GroupGemv<kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
+      break;
+    default:
+      break;
+  }
+  if (!vector_act) PortableActivation(act, y, n);
 }
 
 }  // namespace
@@ -400,35 +501,12 @@ void VectorActivation(const Activation& act, float* data, int64_t n) { ActivateA
 
 void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
                 const Activation& act, float* y) {
-  const bool vector_act = VectorSupports(act.fn);
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
-  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
-  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
-  int64_t p = 0;
-  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
-    const int64_t row = p * kPanelRows;
-    GroupGemv<kGroupVecs>(w + row * k, k, x, std::min(kGroupRows, n - row), bias ? bias + row : nullptr,
-                          addend ? addend + row : nullptr, act, vector_act, y + row);
-  }
-  const int64_t row = p * kPanelRows;
-  const float* w_rest = w + row * k;
-  const float* b_rest = bias ? bias + row : nullptr;
-  const float* a_rest = addend ? addend + row : nullptr;
-  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
-  switch (panels - p) {
-    case 3:
-      GroupGemv<3 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    case 2:
-      GroupGemv<2 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    case 1:
-      GroupGemv<kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    default:
-      break;
-  }
-  if (!vector_act) PortableActivation(act, y, n);
+  PanelGroupsGemv(w, n, k, k, x, bias, addend, act, y);
+}
+
+void VectorGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                    const float* addend, const Activation& act, float* y) {
+  PanelGroupsGemv(w, n, k, (k + 1) / 2, x, bias, addend, act, y);
 }
 
 #if defined(BURROW_VECTOR_AVX512)

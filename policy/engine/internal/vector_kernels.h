@@ -4,8 +4,8 @@
 // polynomial exp, the direct convolution and max pooling. Written once with GCC vector extensions,
 // a vector being one machine register (8 floats for AVX2, 16 for AVX-512, 4 for NEON), so there is
 // no intrinsic and no per-ISA copy of the source; each has a portable Eigen twin in kernels.cc
-// (PortableGemv, PortableActivation, the unfolded convolution, MaxPoolInside) that the tests
-// compare it with (tests/policy/engine/vector_kernels_test.cc).
+// (PortableGemv, PortableGemvBf16, PortableActivation, the unfolded convolution, MaxPoolInside)
+// that the tests compare it with (tests/policy/engine/vector_kernels_test.cc).
 //
 // kVectorKernels says which of the two Execute() uses: these where the lanes map onto real vector
 // registers with fused multiply-add (x86-64 built with AVX2 and FMA, or aarch64), the portable
@@ -28,6 +28,10 @@ constexpr bool kVectorKernels = false;
 // ([n] each) may be null. Every weight is read once, in storage order.
 void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
                 const Activation& act, float* y);
+// The same for W packed as bf16 pairs by PackPanelsBf16 (kernels.h): half the bytes to stream,
+// decoded in registers, accumulated in float32. Portable twin: PortableGemvBf16.
+void VectorGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                    const float* addend, const Activation& act, float* y);
 
 // Whether VectorActivation (and VectorGemv's epilogue) computes fn itself; other functions are
 // handed to the portable kernel.
@@ -65,6 +69,8 @@ int64_t DirectConvPositions(const Window& w);
 namespace avx512 {
 void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
                 const Activation& act, float* y);
+void VectorGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                    const float* addend, const Activation& act, float* y);
 void VectorActivation(const Activation& act, float* data, int64_t n);
 void VectorDirectConv(const Window& w, const float* in, const float* packed, const int64_t* offsets,
                       const float* bias, const Activation& act, float* pitched, float* y);

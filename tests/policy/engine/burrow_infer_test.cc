@@ -128,6 +128,32 @@ TEST_F(BurrowInfer, BenchReportsLatencyAndZeroAllocations) {
   EXPECT_LE(j.at("p99_us").get<double>(), j.at("max_us").get<double>());
 }
 
+// --weights bf16: inspect reports the storage and fewer bytes; run and bench load that way. The
+// tiny model's weights (halves and integers) are exact in bf16, so its outputs do not move.
+TEST_F(BurrowInfer, WeightsOptionSelectsBf16Storage) {
+  const Result fp32 = Invoke("inspect " + model_ + " --json");
+  const Result bf16 = Invoke("inspect " + model_ + " --weights bf16 --json");
+  ASSERT_EQ(fp32.exit_code, 0) << fp32.output;
+  ASSERT_EQ(bf16.exit_code, 0) << bf16.output;
+  const nlohmann::json f = nlohmann::json::parse(fp32.output), b = nlohmann::json::parse(bf16.output);
+  EXPECT_EQ(f.at("weights"), "fp32");
+  EXPECT_EQ(b.at("weights"), "bf16");
+  EXPECT_LT(b.at("weight_bytes").get<int64_t>(), f.at("weight_bytes").get<int64_t>());
+
+  WriteInputs({{"inputs", {{"x", Tensor({1, 4}, {1, 2, 3, 4})}}}});
+  const Result run = Invoke(RunArgs() + " --weights bf16");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(ReadOutputs().at("outputs").at("y").at("data"), nlohmann::json({1.5, 4.5, 0.0}));
+
+  const Result bench = Invoke("bench --model " + model_ + " --weights bf16 --iterations 50 --json");
+  ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  EXPECT_EQ(nlohmann::json::parse(bench.output).at("weights"), "bf16");
+
+  const Result wrong = Invoke("inspect " + model_ + " --weights fp16");
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_NE(wrong.output.find("fp16 not in {fp32,bf16}"), std::string::npos) << wrong.output;
+}
+
 TEST_F(BurrowInfer, CorruptModelIsAnErrorNotACrash) {
   std::ofstream(model_, std::ios::binary) << "definitely not protobuf";
   const Result r = Invoke("inspect " + model_);

@@ -1,7 +1,10 @@
 // Golden numerics: every per-op model and network family built by make_golden_models.py (PyTorch,
 // float64 references) must be reproduced by the engine within the tolerance stated per case, and
 // the rl_sar TorchScript policies exported to ONNX must reproduce golden_vectors.json. Each golden
-// model is also run repeatedly to check bit-identical results and zero heap allocation.
+// model is also run repeatedly to check bit-identical results and zero heap allocation. The same
+// cases loaded with bf16 weights (WeightPrecision::kBfloat16) are checked against references with
+// the weights rounded alike, and the network families against the float32 references within the
+// bf16 tolerance derived below.
 
 #include <cmath>
 #include <fstream>
@@ -115,18 +118,27 @@ std::string CompareWithin(const std::vector<float>& got, const std::vector<doubl
          std::to_string(want[worst_index]);
 }
 
-class GoldenTest : public ::testing::TestWithParam<GoldenCase> {};
+// A reference a golden run is compared with: a key of the manifest case ("outputs", the float64
+// run of the module as exported; "outputs_bf16", the same with the bf16-stored weights rounded).
+struct Reference {
+  const char* key;
+  double rel_tol;
+  double abs_tol;
+};
 
-TEST_P(GoldenTest, MatchesPyTorch) {
-  const GoldenCase& param = GetParam();
+// Loads a golden case with the options, runs it on the case's inputs, compares every output with
+// each reference, then checks that a second run is bit-identical and that runs allocate nothing.
+void CheckGoldenCase(const std::string& name, const LoadOptions& options,
+                     std::initializer_list<Reference> references) {
   const nlohmann::json* found = nullptr;
   for (const auto& c : Manifest().at("cases")) {
-    if (c.at("name") == param.name) found = &c;
+    if (c.at("name") == name) found = &c;
   }
-  ASSERT_NE(found, nullptr) << param.name << " missing from the generated manifest";
+  ASSERT_NE(found, nullptr) << name << " missing from the generated manifest";
   const nlohmann::json& golden = *found;
 
-  Model model = Model::Load(kGoldenDir + golden.at("model").get<std::string>());
+  Model model = Model::Load(kGoldenDir + golden.at("model").get<std::string>(), options);
+  ASSERT_EQ(model.weight_precision(), options.weights);
   Session session(model);
   ASSERT_EQ(golden.at("inputs").size(), model.inputs().size());
   std::vector<std::vector<float>> inputs;
@@ -143,14 +155,16 @@ TEST_P(GoldenTest, MatchesPyTorch) {
   }
   ASSERT_EQ(session.Run(), RunStatus::kOk);
 
-  for (size_t i = 0; i < outputs.size(); ++i) {
-    const TensorInfo& info = model.outputs()[i];
-    const auto& want = golden.at("outputs").at(info.name);
-    EXPECT_EQ(want.at("shape").get<std::vector<int64_t>>(), info.shape) << info.name;
-    EXPECT_EQ(
-        CompareWithin(outputs[i], want.at("data").get<std::vector<double>>(), param.rel_tol, param.abs_tol),
-        "")
-        << param.name << " output " << info.name;
+  for (const Reference& reference : references) {
+    for (size_t i = 0; i < outputs.size(); ++i) {
+      const TensorInfo& info = model.outputs()[i];
+      const auto& want = golden.at(reference.key).at(info.name);
+      EXPECT_EQ(want.at("shape").get<std::vector<int64_t>>(), info.shape) << info.name;
+      EXPECT_EQ(CompareWithin(outputs[i], want.at("data").get<std::vector<double>>(), reference.rel_tol,
+                              reference.abs_tol),
+                "")
+          << name << " output " << info.name << " against " << reference.key;
+    }
   }
 
   // Deterministic: a second run gives bit-identical outputs.
@@ -165,10 +179,66 @@ TEST_P(GoldenTest, MatchesPyTorch) {
   EXPECT_EQ(counter.count(), 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Engine, GoldenTest, ::testing::ValuesIn(kCases),
-                         [](const ::testing::TestParamInfo<GoldenCase>& info) {
-                           return std::string(info.param.name);
-                         });
+LoadOptions WithWeights(WeightPrecision weights) {
+  LoadOptions options;
+  options.weights = weights;
+  return options;
+}
+
+std::string CaseName(const ::testing::TestParamInfo<GoldenCase>& info) { return info.param.name; }
+
+class GoldenTest : public ::testing::TestWithParam<GoldenCase> {};
+
+TEST_P(GoldenTest, MatchesPyTorch) {
+  const GoldenCase& param = GetParam();
+  CheckGoldenCase(param.name, LoadOptions{}, {{"outputs", param.rel_tol, param.abs_tol}});
+}
+
+INSTANTIATE_TEST_SUITE_P(Engine, GoldenTest, ::testing::ValuesIn(kCases), CaseName);
+
+// bf16 weights, every case: against the reference whose bf16-stored weights (every Linear weight,
+// GRU/LSTM W and R) were rounded to bfloat16 by make_golden_models.py's own round-to-nearest-even
+// (checked there against PyTorch's), at the case's float32 tolerance. Rounding is then the
+// engine's exactly and the arithmetic float32; a wrong rounding (truncating moves a weight by up to
+// 2^-8 relative, ~1e-4 at the outputs), a decoding slip or a weight left in float32 (the two
+// references differ by up to 1.2e-3) fails. Measured: at most 4.8e-7 off.
+class GoldenBf16Test : public ::testing::TestWithParam<GoldenCase> {};
+
+TEST_P(GoldenBf16Test, MatchesPyTorchWithRoundedWeights) {
+  const GoldenCase& param = GetParam();
+  CheckGoldenCase(param.name, WithWeights(WeightPrecision::kBfloat16),
+                  {{"outputs_bf16", param.rel_tol, param.abs_tol}});
+}
+
+INSTANTIATE_TEST_SUITE_P(Engine, GoldenBf16Test, ::testing::ValuesIn(kCases), CaseName);
+
+// bf16 weights against the exact float32 model, the network families (a)-(e). bfloat16 keeps 8
+// significant bits, so each stored weight is w (1 + d) with |d| <= 2^-8, and one layer's output
+// moves by sum_i d_i w_i x_i. The d_i behave as independent and uniform (std 2^-8 / sqrt 3): a
+// standard deviation of 2^-8 / sqrt 3 * ||w o x||_2, and with PyTorch's default init (w uniform in
+// +-1/sqrt(fan_in), so ||w o x||_2 ~ rms(x) / sqrt 3) 2^-8 / 3 * rms(x) = 1.3e-3 * rms(x) per
+// layer. Over five layers with gains ~1 the errors add in quadrature: 2.9e-3 * rms(x), at most
+// 1.5e-3 for these networks' activations (rms(x) <= 0.5), and the largest of up to 546 outputs
+// lies within ~3.5 of those: 5e-3 absolute asserted (plus 5e-3 relative for outputs above 1).
+// Measured on these families: at most 7.1e-4, rms 2-3.3e-4 (float32 weights: ~1e-6).
+constexpr double kBf16Tolerance = 5e-3;
+
+const GoldenCase kFamilies[] = {
+    {"family_a_blind_mlp", kBf16Tolerance, kBf16Tolerance},
+    {"family_b_history_mlp", kBf16Tolerance, kBf16Tolerance},
+    {"family_c_depth_encoder", kBf16Tolerance, kBf16Tolerance},
+    {"family_d_recurrent_head", kBf16Tolerance, kBf16Tolerance},
+    {"family_e_history_actor", kBf16Tolerance, kBf16Tolerance},
+};
+
+class GoldenBf16FamilyTest : public ::testing::TestWithParam<GoldenCase> {};
+
+TEST_P(GoldenBf16FamilyTest, StaysWithinBf16ToleranceOfFloat32Model) {
+  const GoldenCase& param = GetParam();
+  CheckGoldenCase(param.name, WithWeights(WeightPrecision::kBfloat16), {{"outputs", param.rel_tol, param.abs_tol}});
+}
+
+INSTANTIATE_TEST_SUITE_P(Engine, GoldenBf16FamilyTest, ::testing::ValuesIn(kFamilies), CaseName);
 
 // The loader fuzz test's mutations, on graphs as torch exports them (shape arithmetic to fold,
 // GRU, Pad, Expand): every mutant is a LoadError or a model that runs.

@@ -4,9 +4,14 @@
 Usage: make_golden_models.py OUT_DIR [--rl-sar DIR]
 
 Writes OUT_DIR/<case>.onnx and OUT_DIR/manifest.json:
-  {"cases": [{"name", "model", "opset", "inputs": {name: {"shape", "data"}}, "outputs": {...}}]}
+  {"cases": [{"name", "model", "opset", "inputs": {name: {"shape", "data"}}, "outputs": {...},
+              "outputs_bf16": {...}}]}
 Weights are random with fixed seeds; the ONNX files are float32 while the references come from
 the same module run in float64, so the comparison measures the engine's error alone.
+"outputs_bf16" is the same float64 run with the weights the engine stores as bfloat16 when asked
+to (WeightPrecision::kBfloat16: every Linear weight, GRU/LSTM input and recurrent matrices) rounded
+to bfloat16 first, so that an engine loaded with bf16 weights can be checked to the float32
+tolerance too.
 The network families are also saved as traced TorchScript (OUT_DIR/family_*.pt) for the benchmarks.
 The rl_sar TorchScript policies, when present, are exported to OUT_DIR/rl_sar_<name>.onnx.
 """
@@ -53,6 +58,45 @@ def randomize(module, seed):
     return module
 
 
+def bf16_round(a):
+    """float32 -> bfloat16 -> float32, round to nearest even (the engine's RoundToBf16; the weights
+    here are finite)."""
+    bits = np.ascontiguousarray(a, dtype=np.float32).view(np.uint32).astype(np.uint64)
+    bits = (bits + 0x7FFF + ((bits >> 16) & 1)) & 0xFFFF0000
+    return bits.astype(np.uint32).view(np.float32)
+
+
+def round_gemv_weights(module):
+    """Rounds to bfloat16, in place, the weights the engine stores as bf16 with
+    WeightPrecision::kBfloat16: nn.Linear weights (Gemm / MatMul with a constant B) and the GRU /
+    LSTM input and recurrent matrices. Biases, convolutions and normalisations stay as they are."""
+    with torch.no_grad():
+        for m in module.modules():
+            if isinstance(m, nn.Linear):
+                params = [m.weight]
+            elif isinstance(m, (nn.GRU, nn.LSTM)):
+                params = [p for n, p in m.named_parameters() if n.startswith("weight_")]
+            else:
+                continue
+            for p in params:
+                rounded = torch.from_numpy(bf16_round(p.detach().float().numpy()))
+                # PyTorch's own float -> bfloat16 conversion rounds to nearest even as well.
+                assert torch.equal(rounded, p.detach().float().to(torch.bfloat16).float())
+                p.copy_(rounded.to(p.dtype))
+
+
+def flatten_outputs(outs):
+    if isinstance(outs, torch.Tensor):
+        outs = (outs,)
+    flat = []
+    for o in outs:
+        if isinstance(o, (tuple, list)):
+            flat.extend(o)
+        else:
+            flat.append(o)
+    return flat
+
+
 def tensor_json(t):
     a = np.asarray(t, dtype=np.float64)
     return {"shape": list(a.shape), "data": [float(np.float32(x)) for x in a.reshape(-1)]}
@@ -74,24 +118,22 @@ class Writer:
                 torch.jit.trace(module, tuple(inputs)).save(os.path.join(self.out_dir, name + ".pt"))
             # Inputs as float32 values, evaluated in float64.
             ins64 = [x.float().double() for x in inputs]
-            outs = module.double()(*ins64)
-        if isinstance(outs, torch.Tensor):
-            outs = (outs,)
-        flat = []
-        for o in outs:
-            if isinstance(o, (tuple, list)):
-                flat.extend(o)
-            else:
-                flat.append(o)
-        self.add(name, opset, dict(zip(input_names, ins64)), dict(zip(output_names, flat)))
+            outs = flatten_outputs(module.double()(*ins64))
+            round_gemv_weights(module)
+            outs_bf16 = flatten_outputs(module(*ins64))
+        self.add(name, opset, dict(zip(input_names, ins64)), dict(zip(output_names, outs)),
+                 dict(zip(output_names, outs_bf16)))
 
-    def add(self, name, opset, inputs, outputs):
+    def add(self, name, opset, inputs, outputs, outputs_bf16):
+        def tensors(d):
+            return {k: tensor_json(v.detach().numpy() if isinstance(v, torch.Tensor) else v) for k, v in d.items()}
         self.cases.append({
             "name": name,
             "model": name + ".onnx",
             "opset": opset,
-            "inputs": {k: tensor_json(v.numpy() if isinstance(v, torch.Tensor) else v) for k, v in inputs.items()},
-            "outputs": {k: tensor_json(v.detach().numpy() if isinstance(v, torch.Tensor) else v) for k, v in outputs.items()},
+            "inputs": tensors(inputs),
+            "outputs": tensors(outputs),
+            "outputs_bf16": tensors(outputs_bf16),
         })
 
     def finish(self):
@@ -204,19 +246,21 @@ def gru_reset_before(w):
 
     def sig(v):
         return 1.0 / (1.0 + np.exp(-v))
-    Wd, Rd, Bd = W[0].astype(np.float64), R[0].astype(np.float64), B[0].astype(np.float64)
-    h = h0[0, 0].astype(np.float64)
-    ys = []
-    for t in range(seq):
-        xt = x[t, 0].astype(np.float64)
-        gx = Wd @ xt + Bd[:3 * hid]
-        z = sig(gx[:hid] + Rd[:hid] @ h + Bd[3 * hid:4 * hid])
-        rr = sig(gx[hid:2 * hid] + Rd[hid:2 * hid] @ h + Bd[4 * hid:5 * hid])
-        cand = np.tanh(gx[2 * hid:] + Rd[2 * hid:] @ (rr * h) + Bd[5 * hid:])
-        h = (1 - z) * cand + z * h
-        ys.append(h.copy())
-    w.add("gru_reset_before", 14, {"x": x, "h0": h0},
-          {"y": np.array(ys).reshape(seq, 1, 1, hid), "hn": h.reshape(1, 1, hid)})
+
+    def run(W, R):
+        Wd, Rd, Bd = W[0].astype(np.float64), R[0].astype(np.float64), B[0].astype(np.float64)
+        h = h0[0, 0].astype(np.float64)
+        ys = []
+        for t in range(seq):
+            xt = x[t, 0].astype(np.float64)
+            gx = Wd @ xt + Bd[:3 * hid]
+            z = sig(gx[:hid] + Rd[:hid] @ h + Bd[3 * hid:4 * hid])
+            rr = sig(gx[hid:2 * hid] + Rd[hid:2 * hid] @ h + Bd[4 * hid:5 * hid])
+            cand = np.tanh(gx[2 * hid:] + Rd[2 * hid:] @ (rr * h) + Bd[5 * hid:])
+            h = (1 - z) * cand + z * h
+            ys.append(h.copy())
+        return {"y": np.array(ys).reshape(seq, 1, 1, hid), "hn": h.reshape(1, 1, hid)}
+    w.add("gru_reset_before", 14, {"x": x, "h0": h0}, run(W, R), run(bf16_round(W), bf16_round(R)))
 
 
 # The network families are burrow's pipe student's (tools/pipe_student.py) at the sizes below.

@@ -1,4 +1,5 @@
-// Running: binding by name, results, determinism, and no heap allocation per run.
+// Running: binding by name, results, determinism, and no heap allocation per run, with float32
+// and with the opt-in bf16 weights.
 
 #include "policy/engine/session.h"
 
@@ -116,6 +117,65 @@ TEST(Session, RunDoesNotAllocate) {
   Buffers b = BindAll(model, session);
   ASSERT_EQ(session.Run(), RunStatus::kOk);  // warm-up outside the window
   // The counter itself must see allocations, or a zero below would prove nothing.
+  ASSERT_TRUE(tools::AllocationCounter::Works());
+  tools::AllocationCounter counter;
+  for (int i = 0; i < 100; ++i) session.Run();
+  EXPECT_EQ(counter.count(), 0);
+}
+
+// One run of a fresh session of the model on BindAll's inputs.
+std::vector<std::vector<float>> RunOnce(const Model& model) {
+  Session session(model);
+  Buffers b = BindAll(model, session);
+  EXPECT_EQ(session.Run(), RunStatus::kOk);
+  return b.outputs;
+}
+
+LoadOptions WithWeights(WeightPrecision weights) {
+  LoadOptions options;
+  options.weights = weights;
+  return options;
+}
+
+// The default is float32, stored as before: the same bytes and the same results as asking for it.
+TEST(Session, DefaultLoadStoresFloat32Weights) {
+  const std::string bytes = test_models::KitchenSinkModel();
+  const Model by_default = Model::FromBytes(bytes);
+  const Model explicit_fp32 = Model::FromBytes(bytes, WithWeights(WeightPrecision::kFloat32));
+  EXPECT_EQ(by_default.weight_precision(), WeightPrecision::kFloat32);
+  EXPECT_EQ(by_default.weight_bytes(), explicit_fp32.weight_bytes());
+  EXPECT_EQ(RunOnce(by_default), RunOnce(explicit_fp32));
+}
+
+// bf16 weights on the model with every kernel family (Gemm at batch 1 and 3, GRU, LSTM, the rest
+// float32): fewer bytes, results near the float32 ones but not equal (the option took effect),
+// bit-identical run to run and session to session, no allocation.
+TEST(Session, Bf16WeightsRunDeterministicallyWithoutAllocating) {
+  const std::string bytes = test_models::KitchenSinkModel();
+  const Model fp32_model = Model::FromBytes(bytes);
+  const Model model = Model::FromBytes(bytes, WithWeights(WeightPrecision::kBfloat16));
+  EXPECT_EQ(model.weight_precision(), WeightPrecision::kBfloat16);
+  EXPECT_LT(model.weight_bytes(), fp32_model.weight_bytes());
+  const auto exact = RunOnce(fp32_model);
+  const auto reference = RunOnce(model);
+  ASSERT_EQ(reference.size(), exact.size());
+  bool any_differs = false;
+  for (size_t i = 0; i < reference.size(); ++i) {
+    for (size_t j = 0; j < reference[i].size(); ++j) {
+      // Weights of up to 0.5 in magnitude rounded by up to 2^-8 relative: a few layers deep, well
+      // under 2^-5.
+      EXPECT_NEAR(reference[i][j], exact[i][j], 1.0 / 32) << "output " << i << " element " << j;
+      any_differs |= reference[i][j] != exact[i][j];
+    }
+  }
+  EXPECT_TRUE(any_differs);
+
+  Session session(model);
+  Buffers b = BindAll(model, session);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(session.Run(), RunStatus::kOk);
+    EXPECT_EQ(b.outputs, reference);
+  }
   ASSERT_TRUE(tools::AllocationCounter::Works());
   tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) session.Run();

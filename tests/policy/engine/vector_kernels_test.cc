@@ -1,14 +1,16 @@
 // The hand-vectorised kernels (vector_kernels.h), every compilation of them this build has (the
 // native one, and on x86-64 the AVX-512 one where the CPU runs it), against their portable Eigen
-// twins and a float64 reference: packed matrix-vector products with fused bias, addend and
-// activation over awkward shapes, the polynomial activations over their whole range, the direct
-// and positions convolutions against the unfolded one, and max pooling.
+// twins and a float64 reference: packed matrix-vector products (float32 and bf16 weights) with
+// fused bias, addend and activation over awkward shapes, the polynomial activations over their
+// whole range, the direct and positions convolutions against the unfolded one, and max pooling;
+// and the bf16 rounding itself.
 
 #include "policy/engine/internal/vector_kernels.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -79,16 +81,18 @@ struct KernelSet {
   const char* name;
   bool (*available)();
   decltype(&VectorGemv) gemv;
+  decltype(&VectorGemvBf16) gemv_bf16;
   decltype(&VectorActivation) activation;
   decltype(&VectorDirectConv) direct_conv;
   decltype(&VectorMaxPool) max_pool;
 };
 
 const KernelSet kKernelSets[] = {
-    {"native", [] { return true; }, &VectorGemv, &VectorActivation, &VectorDirectConv, &VectorMaxPool},
+    {"native", [] { return true; }, &VectorGemv, &VectorGemvBf16, &VectorActivation, &VectorDirectConv,
+     &VectorMaxPool},
 #if defined(__x86_64__)
-    {"avx512", &CpuHasAvx512, &avx512::VectorGemv, &avx512::VectorActivation, &avx512::VectorDirectConv,
-     &avx512::VectorMaxPool},
+    {"avx512", &CpuHasAvx512, &avx512::VectorGemv, &avx512::VectorGemvBf16, &avx512::VectorActivation,
+     &avx512::VectorDirectConv, &avx512::VectorMaxPool},
 #endif
 };
 
@@ -102,6 +106,43 @@ class VectorKernels : public ::testing::TestWithParam<KernelSet> {
   }
 };
 
+template <typename Weight>
+using GemvKernel = void (*)(const Weight*, int64_t, int64_t, const float*, const float*, const float*,
+                            const Activation&, float*);
+
+// One weight storage's vector and portable GEMV on `packed` (an n x k matrix) for every activation
+// with and without bias and addend, against float64 on `w`, the weights as the storage holds them.
+// float32 accumulation over k terms of magnitude <= 0.5 against float64: the engine's golden
+// tolerance (1e-5 absolute and relative) with room to spare.
+template <typename Weight>
+void CheckGemv(GemvKernel<Weight> vector_gemv, GemvKernel<Weight> portable_gemv, const std::vector<Weight>& packed,
+               const std::vector<float>& w, int64_t n, int64_t k) {
+  const std::vector<float> x = Seeded(static_cast<size_t>(k), 7, 1.0f);
+  const std::vector<float> bias = Seeded(static_cast<size_t>(n), 8, 0.3f);
+  const std::vector<float> addend = Seeded(static_cast<size_t>(n), 9, 0.3f);
+  for (const Activation& act : kActivations) {
+    for (int extras = 0; extras < 4; ++extras) {
+      const float* b = (extras & 1) ? bias.data() : nullptr;
+      const float* a = (extras & 2) ? addend.data() : nullptr;
+      // One guard float past the end: the padding rows of the packing must not be stored.
+      std::vector<float> vec(static_cast<size_t>(n) + 1, 42.0f), port(static_cast<size_t>(n) + 1, 42.0f);
+      vector_gemv(packed.data(), n, k, x.data(), b, a, act, vec.data());
+      portable_gemv(packed.data(), n, k, x.data(), b, a, act, port.data());
+      ASSERT_EQ(vec[n], 42.0f) << Describe(act, n, k);
+      ASSERT_EQ(port[n], 42.0f) << Describe(act, n, k);
+      for (int64_t r = 0; r < n; ++r) {
+        double pre = (b ? b[r] : 0.0) + (a ? a[r] : 0.0);
+        for (int64_t q = 0; q < k; ++q) pre += static_cast<double>(w[r * k + q]) * x[q];
+        const double want = Reference(act, pre);
+        const double tol = 1e-5 + 1e-5 * std::fabs(want);
+        ASSERT_NEAR(vec[r], want, tol) << "vector, row " << r << ", " << Describe(act, n, k);
+        ASSERT_NEAR(port[r], want, tol) << "portable, row " << r << ", " << Describe(act, n, k);
+        ASSERT_NEAR(vec[r], port[r], tol) << "row " << r << ", " << Describe(act, n, k);
+      }
+    }
+  }
+}
+
 // Row counts around the packing's vectors, 16-row panels and 64-row groups; column counts from
 // one to a wide layer.
 TEST_P(VectorKernels, GemvMatchesPortableKernelAndFloat64ForEveryShapeAndActivation) {
@@ -109,47 +150,93 @@ TEST_P(VectorKernels, GemvMatchesPortableKernelAndFloat64ForEveryShapeAndActivat
     for (int64_t k : {1, 3, 45, 130}) {
       const std::vector<float> w =
           Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 131 + k), 0.5f);
-      const std::vector<float> packed = PackPanels(w.data(), n, k);
-      const std::vector<float> x = Seeded(static_cast<size_t>(k), 7, 1.0f);
-      const std::vector<float> bias = Seeded(static_cast<size_t>(n), 8, 0.3f);
-      const std::vector<float> addend = Seeded(static_cast<size_t>(n), 9, 0.3f);
-      for (const Activation& act : kActivations) {
-        for (int extras = 0; extras < 4; ++extras) {
-          const float* b = (extras & 1) ? bias.data() : nullptr;
-          const float* a = (extras & 2) ? addend.data() : nullptr;
-          // One guard float past the end: the padding rows of the packing must not be stored.
-          std::vector<float> vec(static_cast<size_t>(n) + 1, 42.0f), port(static_cast<size_t>(n) + 1, 42.0f);
-          GetParam().gemv(packed.data(), n, k, x.data(), b, a, act, vec.data());
-          PortableGemv(packed.data(), n, k, x.data(), b, a, act, port.data());
-          ASSERT_EQ(vec[n], 42.0f) << Describe(act, n, k);
-          ASSERT_EQ(port[n], 42.0f) << Describe(act, n, k);
-          for (int64_t r = 0; r < n; ++r) {
-            double pre = (b ? b[r] : 0.0) + (a ? a[r] : 0.0);
-            for (int64_t q = 0; q < k; ++q) pre += static_cast<double>(w[r * k + q]) * x[q];
-            const double want = Reference(act, pre);
-            // float32 accumulation over k terms of magnitude <= 0.5 against float64: the engine's
-            // golden tolerance (1e-5 absolute and relative) with room to spare.
-            const double tol = 1e-5 + 1e-5 * std::fabs(want);
-            ASSERT_NEAR(vec[r], want, tol) << "vector, row " << r << ", " << Describe(act, n, k);
-            ASSERT_NEAR(port[r], want, tol) << "portable, row " << r << ", " << Describe(act, n, k);
-            ASSERT_NEAR(vec[r], port[r], tol) << "row " << r << ", " << Describe(act, n, k);
-          }
-        }
-      }
+      CheckGemv<float>(GetParam().gemv, &PortableGemv, PackPanels(w.data(), n, k), w, n, k);
     }
   }
 }
 
-TEST_P(VectorKernels, GemvIsBitIdenticalRunToRun) {
+// bf16 weights, compared with float64 on the rounded weights (the tolerance stays the float32 one:
+// the rounding is the only approximation, and it is the reference's too). Odd column counts put
+// the last column alone in the upper halves.
+TEST_P(VectorKernels, GemvBf16MatchesPortableKernelAndFloat64OnTheRoundedWeights) {
+  for (int64_t n : {1, 8, 17, 48, 64, 65, 130}) {
+    for (int64_t k : {1, 2, 3, 45, 64, 131}) {
+      std::vector<float> w = Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 137 + k), 0.5f);
+      const std::vector<uint32_t> packed = PackPanelsBf16(w.data(), n, k);
+      ASSERT_EQ(static_cast<int64_t>(packed.size()), PackedPairs(n, k));
+      for (float& f : w) f = Bf16ToFloat(RoundToBf16(f));
+      CheckGemv<uint32_t>(GetParam().gemv_bf16, &PortableGemvBf16, packed, w, n, k);
+    }
+  }
+}
+
+TEST_P(VectorKernels, GemvIsBitIdenticalRunToRunForBothWeightStorages) {
   const int64_t n = 100, k = 77;
-  const std::vector<float> packed = PackPanels(Seeded(n * k, 3, 0.5f).data(), n, k);
+  const std::vector<float> w = Seeded(n * k, 3, 0.5f);
+  const std::vector<float> packed = PackPanels(w.data(), n, k);
+  const std::vector<uint32_t> packed_bf16 = PackPanelsBf16(w.data(), n, k);
   const std::vector<float> x = Seeded(k, 4, 1.0f);
   const Activation elu{UnaryFn::kElu, 1.0f, 0.0f};
-  std::vector<float> first(n), again(n);
+  std::vector<float> first(n), first_bf16(n), again(n);
   GetParam().gemv(packed.data(), n, k, x.data(), nullptr, nullptr, elu, first.data());
+  GetParam().gemv_bf16(packed_bf16.data(), n, k, x.data(), nullptr, nullptr, elu, first_bf16.data());
   for (int i = 0; i < 3; ++i) {
     GetParam().gemv(packed.data(), n, k, x.data(), nullptr, nullptr, elu, again.data());
     EXPECT_EQ(again, first);
+    GetParam().gemv_bf16(packed_bf16.data(), n, k, x.data(), nullptr, nullptr, elu, again.data());
+    EXPECT_EQ(again, first_bf16);
+  }
+}
+
+uint32_t FloatBits(float f) {
+  uint32_t bits = 0;
+  std::memcpy(&bits, &f, sizeof(bits));
+  return bits;
+}
+
+float BitsFloat(uint32_t bits) {
+  float f = 0.0f;
+  std::memcpy(&f, &bits, sizeof(f));
+  return f;
+}
+
+TEST(Bf16, RoundsToNearestTiesToEven) {
+  EXPECT_EQ(RoundToBf16(1.0f), 0x3F80u);
+  EXPECT_EQ(RoundToBf16(-2.0f), 0xC000u);
+  // 1 + 2^-8 lies halfway between 1 and 1 + 2^-7: to the even one, 1. 1 + 3 * 2^-8 lies halfway
+  // between 1 + 2^-7 (odd) and 1 + 2^-6: up to the even one.
+  EXPECT_EQ(RoundToBf16(BitsFloat(0x3F808000u)), 0x3F80u);
+  EXPECT_EQ(RoundToBf16(BitsFloat(0x3F818000u)), 0x3F82u);
+  // Just past or short of halfway: to the nearer one.
+  EXPECT_EQ(RoundToBf16(BitsFloat(0x3F808001u)), 0x3F81u);
+  EXPECT_EQ(RoundToBf16(BitsFloat(0x3F817FFFu)), 0x3F81u);
+  // Carries into the exponent; overflows to infinity; keeps signed zeros, infinities, NaN.
+  EXPECT_EQ(RoundToBf16(BitsFloat(0x3FFFFFFFu)), 0x4000u);
+  EXPECT_EQ(RoundToBf16(std::numeric_limits<float>::max()), 0x7F80u);
+  EXPECT_EQ(RoundToBf16(-0.0f), 0x8000u);
+  EXPECT_EQ(RoundToBf16(std::numeric_limits<float>::infinity()), 0x7F80u);
+  EXPECT_TRUE(std::isnan(Bf16ToFloat(RoundToBf16(std::numeric_limits<float>::quiet_NaN()))));
+  // A NaN whose payload is in the low half alone must not become infinity.
+  EXPECT_TRUE(std::isnan(Bf16ToFloat(RoundToBf16(BitsFloat(0x7F800001u)))));
+  EXPECT_TRUE(std::isnan(Bf16ToFloat(RoundToBf16(BitsFloat(0xFF800001u)))));
+}
+
+// Over many floats: the result is one of the two bf16 neighbours, the nearer one, and within
+// half a unit in the last place of 8 significant bits, 2^-8 relative, of the float (normal range).
+TEST(Bf16, RoundingIsTheNearerNeighbourWithinHalfAUnit) {
+  uint32_t seed = 99;
+  for (int i = 0; i < 200000; ++i) {
+    seed = seed * 1664525u + 1013904223u;
+    const uint32_t bits = (seed & 0x807FFFFFu) | ((64u + (seed >> 24) % 128u) << 23);  // |f| in [2^-63, 2^64)
+    const float f = BitsFloat(bits);
+    const uint16_t h = RoundToBf16(f);
+    const uint16_t below = static_cast<uint16_t>(bits >> 16);
+    ASSERT_TRUE(h == below || h == below + 1) << std::hex << bits;
+    const double error = std::fabs(static_cast<double>(Bf16ToFloat(h)) - f);
+    const double other = std::fabs(static_cast<double>(Bf16ToFloat(h == below ? below + 1 : below)) - f);
+    ASSERT_LE(error, other) << std::hex << bits;
+    ASSERT_LE(error, std::ldexp(std::fabs(f), -8)) << std::hex << bits;
+    ASSERT_EQ(FloatBits(Bf16ToFloat(h)) & 0xFFFFu, 0u);
   }
 }
 
