@@ -164,6 +164,10 @@ void DdsBridge::PublishPeriodic() {
   msg.collision_periods = static_cast<std::uint32_t>(collision_periods_);
   msg.fell = fell_;
   msg.failed = robot_->failed();
+  msg.wall_contacts = static_cast<std::uint32_t>(truth.wall_contacts);
+  msg.obstacle_contacts = static_cast<std::uint32_t>(truth.obstacle_contacts);
+  msg.wall_impulse = truth.wall_impulse;
+  msg.obstacle_impulse = truth.obstacle_impulse;
   truth_writer_.Write(msg);
   privileged_is_current_ = false;
   PublishPrivileged(&truth);

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include "common/yaml_reader.h"
@@ -126,6 +127,14 @@ SimRobot::SimRobot(const Scenario& scenario)
     const std::string name = kObstacleGeomPrefix + std::to_string(i);
     obstacle_geoms_.push_back(RequireId(m, mjOBJ_GEOM, name.c_str(), scenario.source));
   }
+  // For TallyContacts: a world geom is the wall unless it is ground or an obstacle.
+  geom_roles_.assign(m->ngeom, GeomRole::kBody);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == 0) geom_roles_[g] = GeomRole::kWall;
+  }
+  for (const int g : ground_geoms_) geom_roles_[g] = GeomRole::kGround;
+  for (const int g : obstacle_geoms_) geom_roles_[g] = GeomRole::kObstacle;
+  for (const int g : foot_geoms_) geom_roles_[g] = GeomRole::kFoot;
   PipeDepthGeoms pipe;
   if (scene_.has_pipe) {
     pipe.inner_geom = RequireId(m, mjOBJ_GEOM, kPipeDepthInnerGeom, scenario.source);
@@ -247,6 +256,8 @@ void SimRobot::Reset(const EpisodeVariation& variation) {
   }
 
   SpawnAtRest();
+  wall_impulse_ = obstacle_impulse_ = 0.0;
+  TallyContacts(0.0);
   command_ = MotorCommand{};
   applied_tau_ = JointVector{};
   failure_ = nullptr;
@@ -354,8 +365,34 @@ StepStatus SimRobot::Step(int physics_steps) {
     ApplyMotorLaw();
     mj_step(model_.get(), data_.get());
     CheckWarnings();
+    // mj_step leaves the contacts and forces it integrated with: those of this step.
+    TallyContacts(model_->opt.timestep);
   }
   return failed() ? StepStatus::kFailed : StepStatus::kOk;
+}
+
+void SimRobot::TallyContacts(double duration) {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  body_contacts_ = wall_contacts_ = obstacle_contacts_ = 0;
+  for (int c = 0; c < d->ncon; ++c) {
+    GeomRole world = geom_roles_[d->contact[c].geom1];
+    GeomRole robot = geom_roles_[d->contact[c].geom2];
+    if (world >= GeomRole::kFoot) std::swap(world, robot);
+    // Footsteps and self-collisions (world geoms never collide with each other) are no collisions.
+    if (robot != GeomRole::kBody || world >= GeomRole::kFoot) continue;
+    ++body_contacts_;
+    if (world == GeomRole::kGround) continue;
+    mjtNum force[6];  // in the contact frame, normal first
+    mj_contactForce(m, d, c, force);
+    if (world == GeomRole::kWall) {
+      ++wall_contacts_;
+      wall_impulse_ += force[0] * duration;
+    } else {
+      ++obstacle_contacts_;
+      obstacle_impulse_ += force[0] * duration;
+    }
+  }
 }
 
 void SimRobot::ReadState(RobotState* state) const {
@@ -394,15 +431,11 @@ GroundTruth SimRobot::ReadTruth() const {
     truth.base_linear_velocity[k] = d->qvel[free_dof + k];
     truth.base_angular_velocity[k] = d->qvel[free_dof + 3 + k];
   }
-  for (int c = 0; c < d->ncon; ++c) {
-    const int geoms[2] = {d->contact[c].geom1, d->contact[c].geom2};
-    const bool world[2] = {model_->geom_bodyid[geoms[0]] == 0, model_->geom_bodyid[geoms[1]] == 0};
-    if (world[0] == world[1]) continue;  // self-collision (world geoms never collide)
-    const int robot_geom = world[0] ? geoms[1] : geoms[0];
-    bool foot = false;
-    for (const int foot_geom : foot_geoms_) foot = foot || robot_geom == foot_geom;
-    if (!foot) ++truth.body_contacts;
-  }
+  truth.body_contacts = body_contacts_;
+  truth.wall_contacts = wall_contacts_;
+  truth.obstacle_contacts = obstacle_contacts_;
+  truth.wall_impulse = wall_impulse_;
+  truth.obstacle_impulse = obstacle_impulse_;
   const auto& p = truth.base_position;
   const auto& q = truth.base_quaternion;
   const PipeLayout& pipe = scene_.pipe;

@@ -18,6 +18,10 @@
 // Failure: MuJoCo's instability warnings (bad qpos/qvel/qacc, contact or constraint buffers full)
 // mark the episode failed; a failed SimRobot no longer advances until Reset().
 //
+// Collisions: after every physics step the contacts of non-foot robot geoms are sorted by what they
+// touch (pipe wall, obstacle, floor or platform), and the normal force of those against the wall and
+// the obstacles (mj_contactForce) is integrated into impulses since the episode start (ReadTruth).
+//
 // Episodes: Reset(EpisodeVariation) starts one with the parameters that change without
 // recompiling the model (domain randomisation: the seed of the obstacle layout, pushes and noise,
 // friction, added mass, motor strength, spawn yaw, camera pose and noise). The compiled model is
@@ -65,6 +69,12 @@ struct GroundTruth {
   std::array<double, 3> base_linear_velocity{};   // m/s, world
   std::array<double, 3> base_angular_velocity{};  // rad/s, base frame
   int body_contacts = 0;             // contacts between the world and robot geoms other than the feet
+  int wall_contacts = 0;             // of which with the pipe wall (staves, duct boxes, their end faces)
+  int obstacle_contacts = 0;         // of which with obstacles (the rest: floor and platforms)
+  // N·s since the episode start: the normal force of those wall (obstacle) contacts, summed and
+  // integrated over every physics step, so nothing between two reads is missed.
+  double wall_impulse = 0.0;
+  double obstacle_impulse = 0.0;
   double height_above_ground = 0.0;  // m, base above the ground below it (past the pipe entrance: its inner bottom)
   double tilt = 0.0;                 // rad between the base's z axis and world up
   double progress_x = 0.0;           // m along +x from the pipe entrance (flat: from the spawn)
@@ -190,6 +200,9 @@ class SimRobot {
   void ApplyMotorLaw();
   void PushIfDue();
   void CheckWarnings();
+  // Counts the current non-foot contacts by what they touch and adds their normal force times
+  // `duration` (s) to the impulses. Does not allocate.
+  void TallyContacts(double duration);
   void SpawnAtRest();
   void CheckFitsPipe() const;
   // Writes scene_.pipe.obstacles into the model's obstacle geoms.
@@ -204,6 +217,9 @@ class SimRobot {
   std::vector<int> ground_geoms_;    // the floor, or the entry and exit platforms
   std::vector<int> wall_geoms_;      // every other world geom that collides
   std::vector<int> obstacle_geoms_;  // obstacle i's box
+  // What each geom is, for telling collisions from footsteps.
+  enum class GeomRole : std::uint8_t { kGround, kWall, kObstacle, kFoot, kBody };  // the robot's last
+  std::vector<GeomRole> geom_roles_;
 
   // Addresses of the 12 motors' joints in SDK order (mapped by joint name).
   std::array<int, kNumJoints> qpos_address_{};
@@ -225,6 +241,9 @@ class SimRobot {
   internal::SeededRandom push_random_;
   double next_push_time_ = 0.0;
   std::uint64_t pushes_applied_ = 0;
+  // The truth's contact fields: counts of the last step, impulses of the episode.
+  int body_contacts_ = 0, wall_contacts_ = 0, obstacle_contacts_ = 0;
+  double wall_impulse_ = 0.0, obstacle_impulse_ = 0.0;
 
   std::unique_ptr<RayCaster> surfaces_;
   std::unique_ptr<DepthCamera> camera_;

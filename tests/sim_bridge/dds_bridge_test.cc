@@ -423,6 +423,47 @@ TEST(BurrowSim, WithoutTorqueTheRobotFallsAndTheSummarySaysSo) {
   EXPECT_GT(JsonNumber(run.json, "collision_periods"), 0.0);
 }
 
+// A limp robot collapsing inside a pipe without obstacles lies on the floor staves (here they
+// catch the trunk too), which are the pipe wall's: the truth
+// topic carries the wall contacts and impulse, bit for bit what SimRobot computes for the same
+// scenario and commands (lockstep is deterministic), and no obstacle impulse.
+TEST(BurrowSim, TruthCarriesTheWallAndObstacleImpulses) {
+  const std::string path = WriteScenario("impulse_scenario",
+                                         "  spawn_x: 4.0\nworld:\n  type: pipe\n  radius: 0.3\n  length: 8.0\n"
+                                         "  body_floor_contact: true\ncamera:\n  enabled: false\n");
+  const common::JointCommand limp;  // kp = kd = 0
+  GroundTruthMsg truth{};           // the newest sample seen
+  bool monotonic = true;
+  const LockstepRun run = RunLockstep(
+      path, UniqueDomain(17), 2.0, {}, [&](std::uint32_t) { return limp; },
+      [&](TestController& controller, const dds::LowState&) {
+        controller.truth().Take([&](const GroundTruthMsg& t) {
+          monotonic = monotonic && t.wall_impulse >= truth.wall_impulse;
+          truth = t;
+        });
+      });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  ASSERT_GT(truth.time, 1.0);
+  EXPECT_TRUE(monotonic);
+
+  SimRobot robot(Scenario::FromFile(path));
+  MotorCommand command;
+  command.mode.fill(1);
+  command.target = limp;
+  ASSERT_TRUE(robot.SetCommand(command));
+  ASSERT_EQ(robot.Step(static_cast<int>(std::lround(truth.time / robot.scenario().timestep))), StepStatus::kOk);
+  const GroundTruth expected = robot.ReadTruth();
+  ASSERT_EQ(expected.time, truth.time);
+  EXPECT_GT(expected.wall_impulse, 0.0);
+  EXPECT_GT(expected.wall_contacts, 0);
+  EXPECT_EQ(truth.wall_impulse, expected.wall_impulse);
+  EXPECT_EQ(truth.wall_contacts, static_cast<std::uint32_t>(expected.wall_contacts));
+  EXPECT_EQ(truth.body_contacts, static_cast<std::uint32_t>(expected.body_contacts));
+  EXPECT_EQ(truth.obstacle_impulse, 0.0);
+  EXPECT_EQ(truth.obstacle_contacts, 0u);
+  std::remove(path.c_str());
+}
+
 TEST(BurrowSim, ScriptedRemoteReachesLowStateAndWirelessController) {
   const std::string path = WriteScenario("remote_scenario",
                                          "world:\n  type: flat\ncamera:\n  enabled: false\nremote:\n"

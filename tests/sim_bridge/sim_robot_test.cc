@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "shipped_scenarios.h"
+#include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
 namespace {
@@ -58,6 +59,8 @@ TEST(SimRobot, StandsTenSecondsUnderAConstantStandPoseCommand) {
   EXPECT_NEAR(state.imu_accelerometer[2], kGravity, 0.05);
   EXPECT_EQ(state.tick, 10000u);
   EXPECT_EQ(robot.ReadTruth().body_contacts, 0);
+  EXPECT_EQ(robot.ReadTruth().wall_impulse, 0.0);  // footsteps are no collisions
+  EXPECT_EQ(robot.ReadTruth().obstacle_impulse, 0.0);
 }
 
 // Standing 3 m inside the pipe: the feet rest on the feet-only floor staves (10 cm thick, so the
@@ -83,6 +86,11 @@ void ExpectStandsInsideThePipe(PipeOptions::WallCollision walls) {
   const double weight = robot.robot().total_mass() * kGravity;
   EXPECT_GT(total_force, 0.98 * weight);
   EXPECT_LT(total_force, 1.02 * weight / std::cos(22.5 * 3.14159265358979 / 180));
+  // The feet on the floor staves are no collisions with the pipe wall.
+  const GroundTruth truth = robot.ReadTruth();
+  EXPECT_EQ(truth.body_contacts, 0);
+  EXPECT_EQ(truth.wall_impulse, 0.0);
+  EXPECT_EQ(truth.obstacle_impulse, 0.0);
 }
 
 TEST(SimRobot, StandsInsideThePipeOnTheFloorStaves) {
@@ -100,7 +108,12 @@ TEST(SimRobot, FallsWithoutTorque) {
   const double spawn_height = robot.ReadTruth().base_position[2];
   ASSERT_EQ(robot.Step(StepsFor(robot, 2.0)), StepStatus::kOk);
   EXPECT_LT(robot.ReadTruth().base_position[2], spawn_height - 0.2);
-  EXPECT_GT(robot.ReadTruth().body_contacts, 0);  // lying on thighs, calves or trunk
+  const GroundTruth truth = robot.ReadTruth();
+  EXPECT_GT(truth.body_contacts, 0);  // lying on thighs, calves or trunk
+  // ... on the floor, which is neither the pipe wall nor an obstacle.
+  EXPECT_EQ(truth.wall_contacts + truth.obstacle_contacts, 0);
+  EXPECT_EQ(truth.wall_impulse, 0.0);
+  EXPECT_EQ(truth.obstacle_impulse, 0.0);
   RobotState state;
   robot.ReadState(&state);
   for (double tau : state.tau_est) EXPECT_EQ(tau, 0.0);
@@ -395,6 +408,80 @@ TEST(SimRobot, TruthPlacesTheBaseAboveTheGroundAndAlongThePipe) {
   EXPECT_DOUBLE_EQ(truth.height_above_ground, truth.base_position[2] - (pipe.axis_z - pipe.radius));
   EXPECT_DOUBLE_EQ(truth.progress_x, 4.0 - pipe.x_start);
   EXPECT_NEAR(truth.tilt, 0.0, 1e-9);
+}
+
+// Pushed sideways inside a pipe without obstacles, the standing robot hits the wall: the wall
+// impulse grows from 0 and never shrinks, nothing is put down to obstacles, and a reset clears it.
+TEST(SimRobot, PushedAgainstThePipeWallItsWallImpulseGrows) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.robot.spawn_x = 4.0;
+  scenario.pipe.obstacles.count = 0;
+  scenario.camera.enabled = false;
+  scenario.pushes.interval_s = 1.0;
+  scenario.pushes.max_velocity = 2.0;
+  SimRobot robot(scenario);
+  ASSERT_TRUE(robot.SetCommand(StandCommand(robot)));
+  ASSERT_EQ(robot.Step(StepsFor(robot, 1.0) - 1), StepStatus::kOk) << robot.failure();  // before the push
+  GroundTruth truth = robot.ReadTruth();
+  EXPECT_EQ(truth.body_contacts, 0);
+  EXPECT_EQ(truth.wall_impulse, 0.0);
+  double impulse = 0.0;
+  int wall_periods = 0;
+  for (int period = 0; period < 100; ++period) {  // 2 s: the pushes at 1 s and 2 s
+    ASSERT_EQ(robot.Step(10), StepStatus::kOk) << robot.failure();
+    truth = robot.ReadTruth();
+    EXPECT_GE(truth.wall_impulse, impulse) << period;
+    impulse = truth.wall_impulse;
+    EXPECT_EQ(truth.obstacle_contacts, 0);
+    EXPECT_EQ(truth.obstacle_impulse, 0.0);
+    EXPECT_LE(truth.wall_contacts, truth.body_contacts);
+    if (truth.wall_contacts > 0) ++wall_periods;
+  }
+  EXPECT_GT(robot.pushes_applied(), 0u);
+  EXPECT_GT(wall_periods, 0);
+  EXPECT_GT(impulse, 0.0);
+  robot.Reset();
+  EXPECT_EQ(robot.ReadTruth().wall_impulse, 0.0);
+  EXPECT_EQ(robot.ReadTruth().wall_contacts, 0);
+}
+
+// A limp robot standing astride an obstacle on the pipe floor sinks onto it: the obstacle carries
+// the trunk, so its impulse grows at about the robot's weight, and stepping in contact allocates
+// nothing.
+TEST(SimRobot, LyingOnAnObstacleItsObstacleImpulseGrowsAtTheWeight) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.camera.enabled = false;
+  scenario.pipe.obstacles = ObstacleOptions{1, 0.15, 0.15, 0.4, 0.4, 0.1};
+  // The first seed that puts the obstacle on the pipe floor, clear of the entrance and the exit.
+  PipeLayout layout;
+  for (scenario.seed = 1; scenario.seed < 1000; ++scenario.seed) {
+    layout = LayOutPipe(scenario.pipe, scenario.seed);
+    const Obstacle& o = layout.obstacles[0];
+    if (std::fabs(o.angle) < 0.2 && o.x > layout.x_start + 1.0 && o.x < layout.x_end - 1.0) break;
+  }
+  ASSERT_LT(scenario.seed, 1000u);
+  scenario.robot.spawn_x = layout.obstacles[0].x;  // standing astride it, clear of it
+  SimRobot robot(scenario);
+  EXPECT_EQ(robot.ReadTruth().body_contacts, 0);
+  EXPECT_EQ(robot.ReadTruth().obstacle_impulse, 0.0);
+  ASSERT_EQ(robot.Step(StepsFor(robot, 1.0)), StepStatus::kOk) << robot.failure();  // no torque: it sinks
+  const GroundTruth settled = robot.ReadTruth();
+  EXPECT_GT(settled.obstacle_contacts, 0);
+  EXPECT_GT(settled.obstacle_impulse, 0.0);
+  EXPECT_LE(settled.wall_contacts + settled.obstacle_contacts, settled.body_contacts);
+
+  ASSERT_TRUE(tools::AllocationCounter::Works());
+  tools::AllocationCounter counter;
+  ASSERT_EQ(robot.Step(StepsFor(robot, 1.0)), StepStatus::kOk) << robot.failure();
+  EXPECT_EQ(counter.count(), 0);
+  const GroundTruth later = robot.ReadTruth();
+  EXPECT_GT(later.obstacle_contacts, 0);
+  // At rest the trunk lies on the obstacle's top and the feet hang nearly free: over a second the
+  // impulse grows by about the weight times 1 s, plus a few N·s of the limp legs leaning on its sides.
+  const double weight = robot.robot().total_mass() * kGravity;
+  const double carried = later.obstacle_impulse - settled.obstacle_impulse;  // over 1 s
+  EXPECT_GT(carried, 0.9 * weight);
+  EXPECT_LT(carried, 1.2 * weight);
 }
 
 TEST(SimRobot, DepthIsDueAtTheCameraRate) {

@@ -5,6 +5,15 @@
 #include <cstdio>
 
 namespace burrow::eval {
+namespace {
+
+// A new episode begins where contact starts after a sample without it.
+void CountEpisode(bool contact, bool* was_in_contact, std::uint32_t* episodes) {
+  if (contact && !*was_in_contact) ++*episodes;
+  *was_in_contact = contact;
+}
+
+}  // namespace
 
 const char* ToString(Outcome outcome) {
   switch (outcome) {
@@ -41,8 +50,12 @@ Outcome TrialJudge::Feed(const TruthSample& sample) {
   }
   const bool contact = sample.body_contacts > 0;
   if (contact) ++metrics_.contact_periods;
-  if (contact && !in_contact_) ++metrics_.collisions;
-  in_contact_ = contact;
+  CountEpisode(contact, &in_contact_, &metrics_.collisions);
+  CountEpisode(sample.wall_contacts > 0, &at_wall_, &metrics_.wall_collisions);
+  CountEpisode(sample.obstacle_contacts > 0, &at_obstacle_, &metrics_.obstacle_collisions);
+  // The simulator's impulses run from its episode start: the walk's share is the growth since Start.
+  metrics_.wall_impulse = sample.wall_impulse - first_.wall_impulse;
+  metrics_.obstacle_impulse = sample.obstacle_impulse - first_.obstacle_impulse;
   if (sample.time_s >= next_keep_s_) {
     trajectory_.push_back(sample);
     next_keep_s_ = sample.time_s + params_.trajectory_period_s;

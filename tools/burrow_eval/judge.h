@@ -1,7 +1,7 @@
 #pragma once
 // TrialJudge: decides how a trial ended from the simulator's ground truth, sample by sample, and
 // accumulates the trial's metrics (the paper's crossing time and centre-line distance, plus speed,
-// wall contacts and the trajectory for plots). Pure computation on the samples it is fed, so the
+// collisions with the wall and obstacles and the trajectory for plots). Pure computation on the samples it is fed, so the
 // classification rules are unit-tested without a simulator:
 //   success  the base passed the goal (pipe exit / finish line), progress_x >= goal
 //   fell     base lower than sim::kFallHeight above the ground beneath it, or tilted past kFallTilt
@@ -29,8 +29,12 @@ struct TruthSample {
   double progress_x = 0.0;     // m from the pipe entrance (flat: from the spawn)
   double height = 0.0;         // m, base above the ground beneath it
   double tilt = 0.0;           // rad from upright
-  std::uint32_t body_contacts = 0;  // non-foot robot geoms touching the world
-  bool sim_failed = false;          // the simulator marked the episode failed (MuJoCo instability)
+  std::uint32_t body_contacts = 0;      // non-foot robot geoms touching the world
+  std::uint32_t wall_contacts = 0;      // of which the pipe wall
+  std::uint32_t obstacle_contacts = 0;  // of which obstacles
+  double wall_impulse = 0.0;            // N·s since the episode start (the sim integrates it)
+  double obstacle_impulse = 0.0;        // N·s, likewise
+  bool sim_failed = false;              // the simulator marked the episode failed (MuJoCo instability)
 };
 
 struct JudgeParams {
@@ -54,7 +58,11 @@ struct TrialMetrics {
   double max_centerline_dist_m = 0.0;
   std::uint64_t centerline_samples = 0;  // samples inside the pipe; 0: the two above mean nothing
   std::uint32_t collisions = 0;         // separate episodes of non-foot contact with the world
+  std::uint32_t wall_collisions = 0;      // of contact with the pipe wall
+  std::uint32_t obstacle_collisions = 0;  // of contact with obstacles
   std::uint32_t contact_periods = 0;    // samples with non-foot contact
+  double wall_impulse = 0.0;            // N·s of normal contact force on the wall while walking
+  double obstacle_impulse = 0.0;        // N·s, on obstacles
   std::uint64_t samples = 0;
 };
 
@@ -86,6 +94,8 @@ class TrialJudge {
   double best_progress_time_ = 0.0;  // when it last grew by stuck_progress_m
   double centerline_sum_ = 0.0;
   bool in_contact_ = false;
+  bool at_wall_ = false;
+  bool at_obstacle_ = false;
   double next_keep_s_ = 0.0;
   Outcome outcome_ = Outcome::kRunning;
   std::string detail_;

@@ -75,6 +75,7 @@ std::vector<RowSummary> Summarize(const Suite& suite, const std::vector<TrialRes
     s.row = &row;
     s.paper = PaperFigureFor(row.world, row.radius_m, row.has_obstacles());
     double time_sum = 0.0, speed_sum = 0.0, centre_sum = 0.0, centre_max = 0.0, collision_sum = 0.0;
+    double wall_collision_sum = 0.0, obstacle_collision_sum = 0.0, wall_impulse_sum = 0.0, obstacle_impulse_sum = 0.0;
     int measured = 0, centred = 0;
     for (const TrialResult& t : trials) {
       if (t.row != row.name) continue;
@@ -91,6 +92,10 @@ std::vector<RowSummary> Summarize(const Suite& suite, const std::vector<TrialRes
       ++measured;
       speed_sum += t.metrics.mean_speed_mps;
       collision_sum += t.metrics.collisions;
+      wall_collision_sum += t.metrics.wall_collisions;
+      obstacle_collision_sum += t.metrics.obstacle_collisions;
+      wall_impulse_sum += t.metrics.wall_impulse;
+      obstacle_impulse_sum += t.metrics.obstacle_impulse;
       if (t.metrics.centerline_samples == 0) continue;
       ++centred;
       centre_sum += t.metrics.mean_centerline_dist_m;
@@ -105,6 +110,10 @@ std::vector<RowSummary> Summarize(const Suite& suite, const std::vector<TrialRes
     if (measured > 0) {
       s.mean_speed_mps = speed_sum / measured;
       s.mean_collisions = collision_sum / measured;
+      s.mean_wall_collisions = wall_collision_sum / measured;
+      s.mean_obstacle_collisions = obstacle_collision_sum / measured;
+      s.mean_wall_impulse = wall_impulse_sum / measured;
+      s.mean_obstacle_impulse = obstacle_impulse_sum / measured;
     }
     rows.push_back(s);
   }
@@ -140,6 +149,10 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                           {"mean_centerline_dist_m", OptionalNumber(s.mean_centerline_dist_m)},
                           {"max_centerline_dist_m", OptionalNumber(s.max_centerline_dist_m)},
                           {"mean_collisions", s.mean_collisions},
+                          {"mean_wall_collisions", s.mean_wall_collisions},
+                          {"mean_obstacle_collisions", s.mean_obstacle_collisions},
+                          {"mean_wall_impulse_Ns", s.mean_wall_impulse},
+                          {"mean_obstacle_impulse_Ns", s.mean_obstacle_impulse},
                           {"outcomes",
                            {{"success", s.successes}, {"fell", s.fell}, {"stuck", s.stuck},
                             {"timeout", s.timeout}, {"error", s.errors}}}};
@@ -166,7 +179,11 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                              {"mean_centerline_dist_m", CentreLine(m, m.mean_centerline_dist_m)},
                              {"max_centerline_dist_m", CentreLine(m, m.max_centerline_dist_m)},
                              {"collisions", m.collisions},
+                             {"wall_collisions", m.wall_collisions},
+                             {"obstacle_collisions", m.obstacle_collisions},
                              {"contact_periods", m.contact_periods},
+                             {"wall_impulse_Ns", m.wall_impulse},
+                             {"obstacle_impulse_Ns", m.obstacle_impulse},
                              {"safety_interventions", t.controller.interventions},
                              {"safety_summary", t.controller.safety_summary},
                              {"controller_final_mode", t.controller.final_mode},
@@ -201,8 +218,9 @@ std::string ReportMarkdown(const Suite& suite, const RunInfo& info, const std::v
   md << "\n\n";
 
   md << "| Row | World | Obstacles | Friction | Command | Trials | Success | Time (s) | Speed (m/s) "
-        "| Centre-line mean / max (m) | Contacts | fell / stuck / timeout / error | Paper |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| Centre-line mean / max (m) | Contacts (wall / obst.) | Impulse wall / obst. (N·s) "
+        "| fell / stuck / timeout / error | Paper |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RowSummary& s : rows) {
     const Row& r = *s.row;
     std::string paper = "—";
@@ -215,23 +233,29 @@ std::string ReportMarkdown(const Suite& suite, const RunInfo& info, const std::v
        << " | " << Fixed(r.friction, 2) << " | " << CommandText(r.command) << " | " << s.trials << " | "
        << Percent(s.success_rate) << " | " << OptionalFixed(s.mean_time_s, 2) << " | "
        << Fixed(s.mean_speed_mps, 3) << " | " << OptionalFixed(s.mean_centerline_dist_m, 3) << " / "
-       << OptionalFixed(s.max_centerline_dist_m, 3) << " | " << Fixed(s.mean_collisions, 1) << " | " << s.fell << " / "
+       << OptionalFixed(s.max_centerline_dist_m, 3) << " | " << Fixed(s.mean_collisions, 1) << " ("
+       << Fixed(s.mean_wall_collisions, 1) << " / " << Fixed(s.mean_obstacle_collisions, 1) << ") | "
+       << Fixed(s.mean_wall_impulse, 1) << " / " << Fixed(s.mean_obstacle_impulse, 1) << " | " << s.fell << " / "
        << s.stuck << " / " << s.timeout << " / " << s.errors << " | " << paper << " |\n";
   }
   md << "\nSuccess: the base passed the pipe exit (flat: the finish line). Time: simulated seconds from entering "
         "Walk to that point, mean over successful trials (the paper times its 18 m sub-terrain; the pipe here is "
         "its 16 m pipe after the 2 m platform). Centre-line distance: |y| of the base origin from the pipe axis "
         "while inside the pipe (flat: from the spawn line); — where no trial entered the pipe. Contacts: separate episodes of non-foot contact with "
-        "the world, mean per trial. Paper: the seed paper's Table III (final policy, 16 trials per row) or its "
+        "the world (of which with the pipe wall / with obstacles; the rest are the floor or a platform), mean per "
+        "trial. Impulse: normal contact force of those wall / obstacle contacts integrated over the walk, mean per "
+        "trial. Paper: the seed paper's Table III (final policy, 16 trials per row) or its "
         "real-robot pipe speed, where a row has the same radius and obstacle setting.\n";
 
   md << "\n## Trials\n\n| Row | Seed | Outcome | Time (s) | Progress (m) | Speed (m/s) | Centre-line max (m) "
-        "| Contacts | Interventions | RTF | Detail |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| Contacts (wall / obst.) | Impulse wall / obst. (N·s) | Interventions | RTF | Detail |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TrialResult& t : trials) {
     md << "| " << t.row << " | " << t.seed << " | " << ToString(t.outcome) << " | " << Fixed(t.metrics.time_s, 2)
        << " | " << Fixed(t.metrics.distance_m, 2) << " | " << Fixed(t.metrics.mean_speed_mps, 3) << " | "
        << (t.metrics.centerline_samples > 0 ? Fixed(t.metrics.max_centerline_dist_m, 3) : "—") << " | "
-       << t.metrics.collisions << " | "
+       << t.metrics.collisions << " (" << t.metrics.wall_collisions << " / " << t.metrics.obstacle_collisions
+       << ") | " << Fixed(t.metrics.wall_impulse, 1) << " / " << Fixed(t.metrics.obstacle_impulse, 1) << " | "
        << t.controller.interventions << " | " << Fixed(t.realtime_factor, 1) << " | " << t.detail << " |\n";
   }
   bool any_video = false;

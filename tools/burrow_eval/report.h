@@ -1,6 +1,6 @@
 #pragma once
 // Report: a suite run's results as the paper presents them. Aggregates trials into rows (success
-// rate, mean crossing time over the successful trials, speed, centre-line distance, contacts),
+// rate, mean crossing time over the successful trials, speed, centre-line distance, collisions),
 // matches rows against the seed paper's Table III and real-robot figures, and writes
 // results.json (every trial; field list in docs/eval.md) and report.md (the table, the paper's
 // numbers beside matching rows, which policy ran and what that policy is). Pure functions of their
@@ -41,7 +41,11 @@ struct RowSummary {
   // Over the non-error trials that entered the pipe (flat: all); empty if none did.
   std::optional<double> mean_centerline_dist_m;  // mean of the trials' means
   std::optional<double> max_centerline_dist_m;
-  double mean_collisions = 0.0;
+  double mean_collisions = 0.0;           // over the non-error trials, like the three below
+  double mean_wall_collisions = 0.0;
+  double mean_obstacle_collisions = 0.0;
+  double mean_wall_impulse = 0.0;         // N·s
+  double mean_obstacle_impulse = 0.0;     // N·s
   std::optional<PaperFigure> paper;
 };
 

@@ -24,6 +24,10 @@ TruthSample FromMessage(const sim::GroundTruthMsg& msg) {
   s.height = msg.height_above_ground;
   s.tilt = msg.tilt;
   s.body_contacts = msg.body_contacts;
+  s.wall_contacts = msg.wall_contacts;
+  s.obstacle_contacts = msg.obstacle_contacts;
+  s.wall_impulse = msg.wall_impulse;
+  s.obstacle_impulse = msg.obstacle_impulse;
   s.sim_failed = msg.failed;
   return s;
 }

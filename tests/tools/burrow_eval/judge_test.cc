@@ -134,6 +134,44 @@ TEST(TrialJudgeTest, CollisionsCountContactEpisodes) {
   EXPECT_EQ(judge.metrics().contact_periods, 3u);
 }
 
+// Wall and obstacle episodes are counted apart (a body contact with neither is the floor); the
+// impulses are the simulator's running totals' growth from the first sample of the walk on.
+TEST(TrialJudgeTest, CollisionsAndImpulsesSplitIntoWallAndObstacles) {
+  TrialJudge judge(Params());
+  judge.Start();
+  struct Step {
+    std::uint32_t body, wall, obstacle;
+    double wall_impulse, obstacle_impulse;  // N·s since the sim's episode start
+  };
+  const Step steps[] = {
+      {0, 0, 0, 4.0, 0.0},  // 4 N·s against the wall before walking (standing up)
+      {1, 1, 0, 4.5, 0.0},  // wall
+      {2, 1, 1, 5.0, 0.2},  // wall and an obstacle at once
+      {1, 0, 1, 5.0, 0.7},  // the obstacle alone: the same obstacle episode
+      {1, 0, 0, 5.0, 0.7},  // a knee on the floor: a body contact, neither wall nor obstacle
+      {0, 0, 0, 5.0, 0.7},
+      {1, 1, 0, 6.5, 0.7},  // the wall again
+  };
+  double t = 0.0;
+  for (const Step& step : steps) {
+    TruthSample s = At(t, t * 0.5);
+    s.body_contacts = step.body;
+    s.wall_contacts = step.wall;
+    s.obstacle_contacts = step.obstacle;
+    s.wall_impulse = step.wall_impulse;
+    s.obstacle_impulse = step.obstacle_impulse;
+    judge.Feed(s);
+    t += 0.02;
+  }
+  const TrialMetrics& m = judge.metrics();
+  EXPECT_EQ(m.collisions, 2u);
+  EXPECT_EQ(m.wall_collisions, 2u);
+  EXPECT_EQ(m.obstacle_collisions, 1u);
+  EXPECT_EQ(m.contact_periods, 5u);
+  EXPECT_NEAR(m.wall_impulse, 2.5, 1e-12);
+  EXPECT_NEAR(m.obstacle_impulse, 0.7, 1e-12);
+}
+
 TEST(TrialJudgeTest, TrajectoryKeepsOneSamplePerPeriodAndTheLast) {
   JudgeParams p = Params();
   p.trajectory_period_s = 0.1;

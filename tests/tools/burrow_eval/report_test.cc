@@ -38,9 +38,22 @@ TrialResult Trial(const std::string& row, Outcome outcome, double time_s, double
   return t;
 }
 
+// `trial` with collisions: `wall` and `obstacle` episodes and impulses (N·s).
+TrialResult Collided(TrialResult trial, std::uint32_t wall, std::uint32_t obstacle, double wall_impulse,
+                     double obstacle_impulse) {
+  trial.metrics.collisions = wall + obstacle;
+  trial.metrics.wall_collisions = wall;
+  trial.metrics.obstacle_collisions = obstacle;
+  trial.metrics.wall_impulse = wall_impulse;
+  trial.metrics.obstacle_impulse = obstacle_impulse;
+  return trial;
+}
+
 std::vector<TrialResult> Trials() {
-  return {Trial("r0.2_obstacles", Outcome::kSuccess, 20.0, 0.8), Trial("r0.2_obstacles", Outcome::kSuccess, 30.0, 0.6),
-          Trial("r0.2_obstacles", Outcome::kStuck, 12.0, 0.1), Trial("r0.2_obstacles", Outcome::kError, 0.0, 9.0),
+  return {Collided(Trial("r0.2_obstacles", Outcome::kSuccess, 20.0, 0.8), 2, 1, 3.0, 1.5),
+          Trial("r0.2_obstacles", Outcome::kSuccess, 30.0, 0.6),
+          Collided(Trial("r0.2_obstacles", Outcome::kStuck, 12.0, 0.1), 1, 2, 6.0, 4.5),
+          Collided(Trial("r0.2_obstacles", Outcome::kError, 0.0, 9.0), 9, 9, 90.0, 90.0),
           Trial("flat", Outcome::kFell, 3.0, 0.4)};
 }
 
@@ -75,6 +88,13 @@ TEST(SummarizeTest, RatesOverAllTrialsTimesOverSuccessesErrorsNotMeasured) {
   ASSERT_TRUE(pipe.paper);
   EXPECT_FALSE(rows[1].mean_time_s);
   EXPECT_EQ(rows[1].fell, 1);
+  // Collisions: means over the three measured trials (the error trial's are no measurement).
+  EXPECT_DOUBLE_EQ(pipe.mean_collisions, 2.0);
+  EXPECT_DOUBLE_EQ(pipe.mean_wall_collisions, 1.0);
+  EXPECT_DOUBLE_EQ(pipe.mean_obstacle_collisions, 1.0);
+  EXPECT_DOUBLE_EQ(pipe.mean_wall_impulse, 3.0);
+  EXPECT_DOUBLE_EQ(pipe.mean_obstacle_impulse, 2.0);
+  EXPECT_DOUBLE_EQ(rows[1].mean_wall_impulse, 0.0);
 }
 
 TEST(ResultsJsonTest, HasEveryFieldTheIssueNames) {
@@ -98,6 +118,14 @@ TEST(ResultsJsonTest, HasEveryFieldTheIssueNames) {
   EXPECT_EQ(json["trials"][2]["outcome"], "stuck");
   EXPECT_EQ(json["trials"][3]["outcome"], "error");
   EXPECT_TRUE(json["trials"][4]["max_centerline_dist_m"].is_null());
+  EXPECT_EQ(json["trials"][2]["wall_collisions"], 1);
+  EXPECT_EQ(json["trials"][2]["obstacle_collisions"], 2);
+  EXPECT_DOUBLE_EQ(json["trials"][2]["wall_impulse_Ns"].get<double>(), 6.0);
+  EXPECT_DOUBLE_EQ(json["trials"][2]["obstacle_impulse_Ns"].get<double>(), 4.5);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["mean_wall_collisions"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["mean_obstacle_collisions"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["mean_wall_impulse_Ns"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["mean_obstacle_impulse_Ns"].get<double>(), 2.0);
 }
 
 TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
@@ -115,6 +143,12 @@ TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
   EXPECT_NE(line.find("50 %"), std::string::npos) << line;
   EXPECT_NE(line.find("25.00"), std::string::npos) << line;        // this run's time
   EXPECT_NE(line.find("93.75 % in 25.32 s"), std::string::npos) << line;  // the paper's
+  EXPECT_NE(line.find("| 2.0 (1.0 / 1.0) | 3.0 / 2.0 |"), std::string::npos) << line;  // collisions, impulses
+  const std::size_t stuck_trial = md.find("| r0.2_obstacles | 0 | stuck |");
+  ASSERT_NE(stuck_trial, std::string::npos) << md;
+  EXPECT_NE(md.substr(stuck_trial, md.find('\n', stuck_trial) - stuck_trial).find("| 3 (1 / 2) | 6.0 / 4.5 |"),
+            std::string::npos)
+      << md;
   const std::size_t flat_line = md.find("| flat |");
   ASSERT_NE(flat_line, std::string::npos);
   EXPECT_NE(md.substr(flat_line, md.find('\n', flat_line) - flat_line).find("| — |"), std::string::npos);
