@@ -85,6 +85,11 @@ CheckResult CheckPolicy(const DeployConfig& config, const std::optional<common::
     detail << b.name << ": " << b.stages.size() << " stage(s) at " << b.control_hz << " Hz, observations";
     for (const auto& obs : b.observations) detail << " " << obs.name << "[" << obs.size() << "]";
     if (runtime->depth_stage() != nullptr) detail << ", depth " << b.depth.camera_width << "x" << b.depth.camera_height;
+    for (const auto& stage : b.stages) {
+      if (stage.weights != policy::engine::WeightPrecision::kFloat32) {
+        detail << ", " << stage.name << " weights " << policy::ToString(stage.weights);
+      }
+    }
     if (b.has_privileged) detail << ", simulation only (privileged terms)";
     const double ratio = config.rates.publish_hz / b.control_hz;
     if (ratio < 1.0 || std::fabs(ratio - std::round(ratio)) > 1e-9) {

@@ -39,6 +39,8 @@ constexpr std::pair<const char*, HistoryLayout> kHistoryLayouts[] = {{"by_frame"
                                                                      {"by_term", HistoryLayout::kByTerm}};
 constexpr std::pair<const char*, HistoryInit> kHistoryInits[] = {{"zeros", HistoryInit::kZeros},
                                                                  {"first_frame", HistoryInit::kFirstFrame}};
+constexpr std::pair<const char*, engine::WeightPrecision> kWeightPrecisions[] = {
+    {"fp32", engine::WeightPrecision::kFloat32}, {"bf16", engine::WeightPrecision::kBfloat16}};
 
 // The joint's type from its name: "<leg>_<hip|thigh|calf>_joint".
 std::string JointType(const std::string& joint) {
@@ -205,6 +207,7 @@ StageSpec ParseStage(const YamlReader& r) {
   const std::string model = r.Get<std::string>("model");
   stage.model_path = r.ResolvePath(model);
   if (!IsRegularFile(stage.model_path)) r.Fail("model", "no such file '" + stage.model_path + "'");
+  stage.weights = r.GetEnum("weights", kWeightPrecisions, stage.weights);
   const YamlReader inputs = r.Child("inputs");
   for (const std::string& input : inputs.Keys()) {
     InputBinding binding;
@@ -377,6 +380,13 @@ void Validate(const YamlReader& root, PolicyBundle* bundle) {
 const char* ToString(TermType type) {
   for (const auto& [name, t] : kTermNames) {
     if (t == type) return name;
+  }
+  return "?";
+}
+
+const char* ToString(engine::WeightPrecision precision) {
+  for (const auto& [name, p] : kWeightPrecisions) {
+    if (p == precision) return name;
   }
   return "?";
 }

@@ -11,6 +11,7 @@
 
 #include "common/robot_model.h"
 #include "policy/depth_spec.h"
+#include "policy/engine/model.h"
 #include "policy/privileged.h"
 
 namespace burrow::policy {
@@ -33,6 +34,8 @@ enum class TermType {
 };
 
 const char* ToString(TermType type);
+// The bundle's name for a weight precision: "fp32" or "bf16".
+const char* ToString(engine::WeightPrecision precision);
 
 // One observation term: value = clip((raw - offset) * scale, -clip, clip), element-wise.
 struct TermSpec {
@@ -90,6 +93,8 @@ struct RecurrentPair {
 struct StageSpec {
   std::string name;
   std::string model_path;  // resolved ONNX file
+  // `weights: fp32 | bf16`: how the engine stores the graph's weight matrices (engine/model.h).
+  engine::WeightPrecision weights = engine::WeightPrecision::kFloat32;
   double rate_hz = 0.0;
   bool on_depth_thread = false;
   std::vector<InputBinding> inputs;

@@ -14,7 +14,8 @@ StageGraph::StageGraph(const PolicyBundle& bundle, std::size_t index)
       spec_(&bundle.stages.at(index)),
       where_("stages[" + std::to_string(index) + "] (" + spec_->name + ")") {
   try {
-    model_ = std::make_unique<engine::Model>(engine::Model::Load(spec_->model_path));
+    model_ = std::make_unique<engine::Model>(
+        engine::Model::Load(spec_->model_path, engine::LoadOptions{spec_->weights}));
   } catch (const engine::LoadError& e) {
     throw ConfigError(bundle.file + ": " + where_ + ": " + spec_->model_path + ": " + e.what());
   }

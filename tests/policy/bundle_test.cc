@@ -178,6 +178,30 @@ TEST(BundleTest, StageRateMustDivideControlRate) {
   EXPECT_NE(error.find("stages[0].rate_hz: must divide the control rate"), std::string::npos) << error;
 }
 
+TEST(BundleTest, StageWeightsDefaultToFp32) {
+  const PolicyBundle b = LoadPolicyBundle(WriteBundle(ValidYaml()), Robot());
+  EXPECT_EQ(b.stages[0].weights, engine::WeightPrecision::kFloat32);
+  const PolicyBundle robot_lab = LoadPolicyBundle(kSource + "/config/policies/go2_robot_lab", Robot());
+  EXPECT_EQ(robot_lab.stages[0].weights, engine::WeightPrecision::kFloat32);
+}
+
+TEST(BundleTest, StageWeightsAreParsedByName) {
+  for (const auto precision : {engine::WeightPrecision::kBfloat16, engine::WeightPrecision::kFloat32}) {
+    const std::string name = ToString(precision);
+    const PolicyBundle b = LoadPolicyBundle(
+        WriteBundle(Replace(ValidYaml(), "model: m.onnx", "model: m.onnx\n    weights: " + name)), Robot());
+    EXPECT_EQ(b.stages[0].weights, precision) << name;
+  }
+}
+
+TEST(BundleTest, UnknownStageWeightsAreNamedWithFileAndKey) {
+  const std::string error =
+      LoadError(Replace(ValidYaml(), "model: m.onnx", "model: m.onnx\n    weights: fp16"));
+  EXPECT_NE(error.find("policy.yaml: stages[0].weights: unknown value 'fp16' (expected one of: fp32, bf16)"),
+            std::string::npos)
+      << error;
+}
+
 TEST(BundleTest, CommandComponentsSelectAndOrder) {
   const PolicyBundle b = LoadPolicyBundle(
       WriteBundle(Replace(ValidYaml(), "{type: joint_pos}", "{type: command, components: [wz, vx]}")),

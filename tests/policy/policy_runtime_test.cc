@@ -1,5 +1,6 @@
 #include "policy/policy_runtime.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -180,45 +181,133 @@ TEST(PolicyRuntimeTest, NonFiniteActionIsReported) {
   EXPECT_DOUBLE_EQ(command.q[0], 42.0);
 }
 
-// The go2_robot_lab bundle against an independent Python implementation of its documented recipe
-// (tests/policy/make_runtime_fixtures.py), step by step over 40 pseudo-random states.
-TEST(PolicyRuntimeTest, RobotLabMatchesPythonRecipe) {
+// One step of make_runtime_fixtures.py's robot_lab sequence: the input and the Python recipe's result.
+struct RobotLabStep {
+  common::RobotState state;
+  common::VelocityCommand command;
+  std::array<float, 45> expected_obs{};
+  common::JointVector expected_target{};
+};
+
+// The 40 pseudo-random steps of robot_lab_sequence.txt; empty (and a test failure) if unreadable.
+std::vector<RobotLabStep> ReadRobotLabSequence() {
   std::ifstream in(kProbeFixtures + "/robot_lab_sequence.txt");
-  ASSERT_TRUE(in) << "fixture missing: " << kProbeFixtures << "/robot_lab_sequence.txt";
   int steps = 0;
   in >> steps;
-  ASSERT_GT(steps, 0);
-  PolicyRuntime runtime(LoadRuntime(kRobotLab));
   const auto read = [&](auto& values) {
     for (auto& v : values) in >> v;
   };
-  for (int k = 0; k < steps; ++k) {
-    common::RobotState state;
+  std::vector<RobotLabStep> sequence(std::max(steps, 0));
+  for (RobotLabStep& step : sequence) {
     std::array<double, 3> cmd{};
-    std::array<float, 45> expected_obs{};
-    common::JointVector expected_target{};
-    read(state.imu_quaternion);
-    read(state.imu_gyroscope);
-    read(state.q);
-    read(state.dq);
+    read(step.state.imu_quaternion);
+    read(step.state.imu_gyroscope);
+    read(step.state.q);
+    read(step.state.dq);
     read(cmd);
-    read(expected_obs);
-    read(expected_target);
-    ASSERT_TRUE(in) << "fixture truncated at step " << k;
+    read(step.expected_obs);
+    read(step.expected_target);
+    step.command = {cmd[0], cmd[1], cmd[2]};
+  }
+  if (!in || sequence.empty()) {
+    ADD_FAILURE() << "fixture missing or truncated: " << kProbeFixtures << "/robot_lab_sequence.txt";
+    return {};
+  }
+  return sequence;
+}
+
+// The go2_robot_lab bundle against an independent Python implementation of its documented recipe
+// (tests/policy/make_runtime_fixtures.py), step by step over 40 pseudo-random states.
+TEST(PolicyRuntimeTest, RobotLabMatchesPythonRecipe) {
+  const std::vector<RobotLabStep> sequence = ReadRobotLabSequence();
+  ASSERT_FALSE(sequence.empty());
+  PolicyRuntime runtime(LoadRuntime(kRobotLab));
+  for (std::size_t k = 0; k < sequence.size(); ++k) {
+    const RobotLabStep& step = sequence[k];
     common::JointCommand command;
-    ASSERT_EQ(runtime.Step(state, {cmd[0], cmd[1], cmd[2]}, &command), StepStatus::kOk);
+    ASSERT_EQ(runtime.Step(step.state, step.command, &command), StepStatus::kOk);
     const std::vector<float>& obs = runtime.observation(0);
     // 1e-5 absolute + 1e-5 relative: the last-action terms are the float32 engine's output against
     // the float64 reference MLP.
     for (int i = 0; i < 45; ++i) {
-      EXPECT_NEAR(obs[i], expected_obs[i], 1e-5 + 1e-5 * std::fabs(expected_obs[i]))
+      EXPECT_NEAR(obs[i], step.expected_obs[i], 1e-5 + 1e-5 * std::fabs(step.expected_obs[i]))
           << "step " << k << " obs " << i;
     }
     for (int i = 0; i < common::kNumJoints; ++i) {
-      EXPECT_NEAR(command.q[i], expected_target[i], 1e-4) << "step " << k << " joint " << i;
+      EXPECT_NEAR(command.q[i], step.expected_target[i], 1e-4) << "step " << k << " joint " << i;
       EXPECT_DOUBLE_EQ(command.kp[i], 20.0);
       EXPECT_DOUBLE_EQ(command.kd[i], 0.5);
     }
+  }
+}
+
+// A copy of go2_robot_lab's policy.yaml whose actor loads the same policy.onnx with `weights: <weights>`.
+std::string WriteRobotLabWithWeights(const std::string& weights) {
+  std::ifstream in(kRobotLab + "/policy.yaml");
+  std::stringstream yaml;
+  yaml << in.rdbuf();
+  std::string text = yaml.str();
+  const std::string model = "model: policy.onnx\n";
+  const auto at = text.find(model);
+  EXPECT_NE(at, std::string::npos) << "test bug: no '" << model << "' in " << kRobotLab << "/policy.yaml";
+  if (at != std::string::npos)
+    text.replace(at, model.size(), "model: " + kRobotLab + "/policy.onnx\n    weights: " + weights + "\n");
+  return testing::WriteBundleYaml("runtime_", text);
+}
+
+// bf16 against fp32 weights, per action, as a fraction of the rms of that step's 12 actions.
+// bfloat16 moves each weight by a relative d, |d| <= 2^-8, d ~ uniform (std 2^-8 / sqrt 3 = 2.3e-3),
+// so a layer's output moves by up to ~2.3e-3 of its size, and robot_lab's four Gemm layers add
+// in quadrature to ~4.5e-3 of the actions' rms; its trained layers amplify (rms activations 0.6,
+// 4.1, 2.9, 1.8 over the four layers), so up to twice that on a step, ~9e-3, and the largest of 12
+// actions within ~3 sigma: 3e-2 asserted. A decoding slip or a misplaced weight moves actions by
+// their own size. Measured on the 40 fixture states: rms 3.3e-3 (7.8e-3 on the worst step),
+// largest 1.9e-2 of the rms, 2.7e-2 absolute on actions up to 7.1 (PD targets 6.7e-3 rad). That
+// is ~40 times the engine's 7.1e-4 on its random-init families (docs/engine.md): trained weights
+// with 3-5 times the init gain, actions ~10 times larger. The float32 engine alone is ~1e-6 off.
+constexpr double kBf16ActionTolerance = 3e-2;
+
+// The same observations through the fp32 and the bf16 robot_lab bundle: the actions stay within
+// bf16's error of each other, and differ (the field reaches the engine). Reset before each step
+// keeps the observations identical (no last action fed back), so only the weights differ.
+TEST(PolicyRuntimeTest, Bf16WeightsStayNearFp32Actions) {
+  const std::vector<RobotLabStep> sequence = ReadRobotLabSequence();
+  ASSERT_FALSE(sequence.empty());
+  PolicyRuntime fp32(LoadRuntime(kRobotLab));
+  PolicyRuntime bf16(LoadRuntime(WriteRobotLabWithWeights("bf16")));
+  ASSERT_EQ(bf16.bundle().stages[0].weights, engine::WeightPrecision::kBfloat16);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < sequence.size(); ++k) {
+    const RobotLabStep& step = sequence[k];
+    fp32.Reset();
+    bf16.Reset();
+    common::JointCommand command_fp32, command_bf16;
+    ASSERT_EQ(fp32.Step(step.state, step.command, &command_fp32), StepStatus::kOk);
+    ASSERT_EQ(bf16.Step(step.state, step.command, &command_bf16), StepStatus::kOk);
+    ASSERT_EQ(fp32.observation(0), bf16.observation(0)) << "step " << k;
+    double sum_squares = 0.0;
+    for (const float a : fp32.last_action()) sum_squares += double{a} * a;
+    const double rms = std::sqrt(sum_squares / common::kNumJoints);
+    for (int i = 0; i < common::kNumJoints; ++i) {
+      const double a = fp32.last_action()[i], b = bf16.last_action()[i];
+      worst = std::max(worst, std::fabs(a - b));
+      EXPECT_NEAR(b, a, kBf16ActionTolerance * rms) << "step " << k << " joint " << i;
+    }
+  }
+  EXPECT_GT(worst, 0.0) << "bf16 weights gave bit-identical actions: the field did not reach the engine";
+}
+
+// The default is the float32 path itself: an explicit `weights: fp32` gives the same action bits.
+TEST(PolicyRuntimeTest, DefaultWeightsAreExplicitFp32BitForBit) {
+  const std::vector<RobotLabStep> sequence = ReadRobotLabSequence();
+  ASSERT_FALSE(sequence.empty());
+  PolicyRuntime by_default(LoadRuntime(kRobotLab));
+  PolicyRuntime fp32(LoadRuntime(WriteRobotLabWithWeights("fp32")));
+  common::JointCommand command;
+  for (std::size_t k = 0; k < sequence.size(); ++k) {
+    ASSERT_EQ(by_default.Step(sequence[k].state, sequence[k].command, &command), StepStatus::kOk);
+    ASSERT_EQ(fp32.Step(sequence[k].state, sequence[k].command, &command), StepStatus::kOk);
+    EXPECT_EQ(by_default.last_action(), fp32.last_action()) << "step " << k;
   }
 }
 
@@ -255,6 +344,7 @@ TEST(PolicyRuntimeTest, StepAndResetDoNotAllocate) {
   PolicyRuntime runtime(
       LoadRuntime(WriteProbeBundle(HistoryObservation("{length: 4, layout: by_term}"), kSliceStage60)));
   PolicyRuntime robot_lab(LoadRuntime(kRobotLab));
+  PolicyRuntime robot_lab_bf16(LoadRuntime(WriteRobotLabWithWeights("bf16")));
   common::JointCommand command;
   common::RobotState state = Standing();
   tools::AllocationCounter counter;
@@ -262,6 +352,7 @@ TEST(PolicyRuntimeTest, StepAndResetDoNotAllocate) {
     state.q[0] = 0.001 * k;
     runtime.Step(state, {0.5, 0.0, 0.1}, &command);
     robot_lab.Step(state, {0.5, 0.0, 0.1}, &command);
+    robot_lab_bf16.Step(state, {0.5, 0.0, 0.1}, &command);
     if (k == 50) runtime.Reset();
   }
   EXPECT_EQ(counter.count(), 0);

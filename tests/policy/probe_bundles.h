@@ -22,22 +22,27 @@ inline const common::RobotModel& Robot() {
   return robot;
 }
 
-// Writes <TempDir>/<prefix><test name>/policy.yaml: the lines every probe bundle shares (name,
-// 50 Hz, the 12 joints in SDK order, default pose, gains) followed by `body` (action, observations,
-// stages, ...). Returns the directory.
-inline std::string WriteProbeBundle(const std::string& prefix, const std::string& body) {
+// Writes `yaml` as <TempDir>/<prefix><test name>/policy.yaml. Returns the directory.
+inline std::string WriteBundleYaml(const std::string& prefix, const std::string& yaml) {
   const std::string dir =
       ::testing::TempDir() + "/" + prefix + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   mkdir(dir.c_str(), 0755);
-  std::ofstream(dir + "/policy.yaml")
-      << "name: probe\ncontrol_hz: 50\n"
-         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
-         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
-         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
-         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
-         "kp: 20\nkd: 0.5\n"
-      << body;
+  std::ofstream(dir + "/policy.yaml") << yaml;
   return dir;
+}
+
+// A probe bundle: the lines every probe bundle shares (name, 50 Hz, the 12 joints in SDK order,
+// default pose, gains) followed by `body` (action, observations, stages, ...), written by
+// WriteBundleYaml. Returns the directory.
+inline std::string WriteProbeBundle(const std::string& prefix, const std::string& body) {
+  return WriteBundleYaml(prefix,
+                         "name: probe\ncontrol_hz: 50\n"
+                         "joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint, FL_hip_joint,\n"
+                         "  FL_thigh_joint, FL_calf_joint, RR_hip_joint, RR_thigh_joint,\n"
+                         "  RR_calf_joint, RL_hip_joint, RL_thigh_joint, RL_calf_joint]\n"
+                         "default_pose: {hip: 0.0, thigh: 0.8, calf: -1.5}\n"
+                         "kp: 20\nkd: 0.5\n" +
+                             body);
 }
 
 // The pieces of a bundle with one depth stage: the depth probe (pixels = the first 12 values of
