@@ -1,10 +1,11 @@
 # burrow_common: what every layer shares — strict YAML config reading, the robot description
 # (RobotModel: joint names, limits, the three joint orders, poses), the robot state value types
-# and real-time primitives (SeqLock).
+# and real-time primitives (SeqLock, thread priority and pinning).
 add_library(burrow_common
   domain_lease.cc
   numbered_nodes.cc
   robot_model.cc
+  thread_priority.cc
   yaml_reader.cc
 )
 burrow_target_defaults(burrow_common)

@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include "common/monotonic_clock.h"
+#include "common/thread_priority.h"
 #include "drivers/dds/crc.h"
 #include "drivers/dds/state_conversion.h"
 
@@ -49,7 +50,7 @@ void DdsRobot::Stop() {
 
 void DdsRobot::PublisherMain() {
   // Without the rights this fails like the loop's own setting, which ApplyRealtimeSettings reports.
-  SetThreadFifoPriority(options_.publisher_fifo_priority);
+  common::SetThreadFifoPriority(options_.publisher_fifo_priority);
   dds::LowCmdBuilder builder;
   Pending pending;
   bool have_command = false;

@@ -4,9 +4,9 @@
 #include <cerrno>
 #include <cstring>
 
-#include <pthread.h>
-#include <sched.h>
 #include <sys/mman.h>
+
+#include "common/thread_priority.h"
 
 namespace burrow::controller {
 
@@ -16,29 +16,11 @@ std::vector<std::string> ApplyRealtimeSettings(const RealtimeConfig& config) {
     warnings.push_back(std::string("mlockall failed (") + std::strerror(errno) +
                        "): memory may be paged out; raise LimitMEMLOCK or run with CAP_IPC_LOCK");
   }
-  if (config.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(config.cpu, &set);
-    const int error = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-    if (error != 0) {
-      warnings.push_back("cannot pin the control loop to CPU " + std::to_string(config.cpu) + " (" +
-                         std::strerror(error) + ")");
-    }
-  }
-  const std::string fifo = SetThreadFifoPriority(config.sched_fifo_priority);
+  const std::string pin = common::PinThreadToCpu(config.cpu, "the control loop");
+  if (!pin.empty()) warnings.push_back(pin);
+  const std::string fifo = common::SetThreadFifoPriority(config.sched_fifo_priority);
   if (!fifo.empty()) warnings.push_back(fifo);
   return warnings;
-}
-
-std::string SetThreadFifoPriority(int priority) {
-  if (priority <= 0) return "";
-  sched_param param{};
-  param.sched_priority = priority;
-  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  if (error == 0) return "";
-  return "cannot set SCHED_FIFO priority " + std::to_string(priority) + " (" + std::strerror(error) +
-         "): running with normal scheduling; raise LimitRTPRIO";
 }
 
 void TimingHistogram::Add(double us) {

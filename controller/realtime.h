@@ -10,12 +10,9 @@
 
 namespace burrow::controller {
 
-// Applies `config` to the calling thread; returns one message per setting that failed.
+// Applies `config` to the calling thread; returns one message per setting that failed. (The loop's
+// helper threads take only the priority: common::SetThreadFifoPriority.)
 std::vector<std::string> ApplyRealtimeSettings(const RealtimeConfig& config);
-
-// Puts the calling thread on SCHED_FIFO at `priority` (nothing for <= 0); "" on success, else why
-// not. Part of ApplyRealtimeSettings, and used alone for the loop's helper threads.
-std::string SetThreadFifoPriority(int priority);
 
 // A fixed-bin histogram of durations for loop timing. Add is real-time safe.
 class TimingHistogram {

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/thread_priority.h"
 #include "common/yaml_reader.h"
 #include "drivers/dds/participant.h"
 #include "sim_bridge/dds_bridge.h"
@@ -46,6 +47,8 @@ int main(int argc, char** argv) {
   std::int64_t seed = -1;
   sim::BridgeOptions options;
   std::string chase_size = "640x360";
+  int fifo_priority = 0;
+  int cpu = -1;
   app.add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/flat.yaml, pipe.yaml)")
       ->required();
   app.add_option("--mode", mode,
@@ -82,6 +85,14 @@ int main(int argc, char** argv) {
                  "chase video antialiasing samples per pixel (default 0: none; 4 costs ~2.5x the render "
                  "time on llvmpipe)")
       ->check(CLI::Range(0, 16));
+  app.add_option("--fifo-priority", fifo_priority,
+                 "run the thread that steps the physics and writes every topic SCHED_FIFO at this priority "
+                 "(1..99; 0: normal scheduling), so real-time mode publishes LowState on time on a busy "
+                 "machine. Needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO; without, a warning and normal "
+                 "scheduling")
+      ->check(CLI::Range(0, 99));
+  app.add_option("--cpu", cpu, "pin that thread to this CPU (-1: no pinning); a warning if it cannot be")
+      ->check(CLI::Range(-1, 1023));
   CLI11_PARSE(app, argc, argv);
   if (!ParseSize(chase_size, &options.chase_view.width, &options.chase_view.height)) {
     std::fprintf(stderr, "burrow-sim: --chase-size '%s' is not WIDTHxHEIGHT (e.g. 640x360)\n",
@@ -104,6 +115,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {  // ConfigError, DdsError, invalid_argument: all one line
     std::fprintf(stderr, "burrow-sim: %s\n", e.what());
     return 1;
+  }
+  // After the bridge exists: Cyclone's own threads keep normal scheduling; only the pacing thread,
+  // which writes LowState itself, is raised.
+  for (const std::string& warning : {burrow::common::PinThreadToCpu(cpu, "the simulation thread"),
+                                     burrow::common::SetThreadFifoPriority(fifo_priority)}) {
+    if (!warning.empty()) std::fprintf(stderr, "burrow-sim: WARNING: %s\n", warning.c_str());
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
