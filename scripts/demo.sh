@@ -31,6 +31,6 @@ echo "[burrow] sim-in-the-loop run: $(basename "${suite}") -> ${out}"
 build/bin/burrow-eval run "${suite}" --out "${out}"
 echo
 # The report's summary table, then where everything is.
-sed -n '/^| Row | World/,/^$/p' "${out}/report.md"
+sed -n '/^| Row |.* World |/,/^$/p' "${out}/report.md"
 echo "[burrow] report:  ${out}/report.md"
 echo "[burrow] results: ${out}/results.json, plots: ${out}/*.png, videos and logs: ${out}/trials/"

@@ -1,12 +1,12 @@
-# The README's first command (scripts/demo.sh): the best policy burrow ships, where it walks and in
-# the widest pipe, three trials each and one video; about a minute on 2 cores.
-# Keys: docs/eval.md. The bundled policy is the blind go2_robot_lab walker, not a pipe policy.
+# The README's first command (scripts/demo.sh): the policies burrow ships, three trials each and a
+# video per pipe row; about two minutes on 2 cores. Keys: docs/eval.md. The robot's default policy
+# is still the blind go2_robot_lab walker; the pipe row runs the simulation-only pipe teacher.
 name: demo
 description: >-
-  Demo: a flat walk to a finish line 5 m ahead (which the bundled blind walker
-  handles with heading hold) and one short wide pipe with a flush entrance and grippy walls (which
-  it crosses with the ground-truth centring law; it is not a pipe policy and fails in narrower,
-  slippery pipes).
+  Demo: the bundled blind walker on flat ground to a finish line 5 m ahead (with heading hold) and
+  through a short, wide, grippy pipe (with the ground-truth centring law: it is not a pipe
+  policy), then burrow's pipe teacher (privileged height scans from the simulator, so simulation
+  only) through the seed paper's pipe: 16 m, 0.1 m entrance step, wall friction 0.2, r 0.5 m.
 deploy: ../deploy/sim.yaml
 mode: lockstep
 defaults:
@@ -31,4 +31,15 @@ rows:
     wall_friction: 0.6
     obstacles: 0
     command: {vx: 0.5, heading_hold: true, centering_gain: 1.0}
+    video: true
+  - name: seed_pipe_r0.5_teacher
+    world: pipe
+    scenario: ../scenarios/pipe.yaml
+    policy: ../policies/go2_pipe_teacher
+    radius: 0.5
+    length: 16.0
+    wall_friction: 0.2
+    obstacles: 0
+    timeout_s: 60
+    stuck_s: 10
     video: true

@@ -91,15 +91,23 @@ class Progress {
   int successes_ = 0;
 };
 
-void ReadPolicyInfo(const std::string& dir, eval::RunInfo* info) {
-  info->policy_dir = fs::path(dir).lexically_normal().string();
+eval::PolicyInfo ReadPolicyInfo(const std::string& dir) {
+  eval::PolicyInfo info;
+  info.dir = dir;
   try {
     const auto bundle = burrow::common::YamlReader::FromFile(dir + "/policy.yaml");
-    info->policy_name = bundle.Get<std::string>("name", "");
-    info->policy_description = bundle.Get<std::string>("description", "");
+    info.name = bundle.Get<std::string>("name", "");
+    info.description = bundle.Get<std::string>("description", "");
   } catch (const burrow::common::ConfigError& e) {
-    info->policy_description = std::string("(cannot read the bundle: ") + e.what() + ")";
+    info.description = std::string("(cannot read the bundle: ") + e.what() + ")";
   }
+  return info;
+}
+
+std::string PolicyNames(const eval::RunInfo& info) {
+  std::string names;
+  for (const eval::PolicyInfo& p : info.policies) names += (names.empty() ? "" : ", ") + p.name;
+  return names;
 }
 
 int Run(const Options& options) {
@@ -113,9 +121,15 @@ int Run(const Options& options) {
   info.suite_file = options.suite_path;
   info.started = Now("%Y-%m-%dT%H:%M:%S%z");
   info.pace = suite.pace == eval::SimPace::kLockstep ? "lockstep" : "realtime";
-  const std::string deploy_policy = burrow::controller::LoadDeployConfig(suite.deploy).policy;
-  // One policy per run is what the report's header names; rows may still differ (see the table).
-  ReadPolicyInfo(suite.rows.front().policy.empty() ? deploy_policy : suite.rows.front().policy, &info);
+  // Every row names its policy, the deploy config's unless the row (or --policy) gives one.
+  const std::string deploy_policy =
+      fs::path(burrow::controller::LoadDeployConfig(suite.deploy).policy).lexically_normal().string();
+  for (eval::Row& row : suite.rows) {
+    if (row.policy.empty()) row.policy = deploy_policy;
+    const bool known = std::any_of(info.policies.begin(), info.policies.end(),
+                                   [&](const eval::PolicyInfo& p) { return p.dir == row.policy; });
+    if (!known) info.policies.push_back(ReadPolicyInfo(row.policy));
+  }
 
   const fs::path out = options.out.empty() ? fs::path("eval-runs") / (suite.name + "-" + Now("%Y%m%d-%H%M%S"))
                                            : fs::path(options.out);
@@ -148,7 +162,7 @@ int Run(const Options& options) {
   info.jobs = jobs;
   std::fprintf(stderr, "burrow-eval: suite %s, %zu trials in %zu rows, %d at a time (%s), policy %s; output %s\n",
                suite.name.c_str(), specs.size(), suite.rows.size(), jobs, info.pace.c_str(),
-               info.policy_name.c_str(), out.string().c_str());
+               PolicyNames(info).c_str(), out.string().c_str());
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);

@@ -130,11 +130,15 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
   out["jobs"] = info.jobs;
   out["wall_time_s"] = info.wall_time_s;
   out["interrupted"] = info.interrupted;
-  out["policy"] = {{"dir", info.policy_dir}, {"name", info.policy_name}, {"description", info.policy_description}};
+  out["policies"] = nlohmann::json::array();
+  for (const PolicyInfo& p : info.policies) {
+    out["policies"].push_back({{"dir", p.dir}, {"name", p.name}, {"description", p.description}});
+  }
   out["rows"] = nlohmann::json::array();
   for (const RowSummary& s : rows) {
     const Row& r = *s.row;
     nlohmann::json row = {{"name", r.name},
+                          {"policy", r.policy},
                           {"world", r.world == WorldKind::kPipe ? "pipe" : "flat"},
                           {"radius_m", r.world == WorldKind::kPipe ? nlohmann::json(r.radius_m) : nlohmann::json()},
                           {"obstacles", r.has_obstacles()},
@@ -212,24 +216,34 @@ std::string ReportMarkdown(const Suite& suite, const RunInfo& info, const std::v
   md << "- Suite: `" << info.suite_file << "`, started " << info.started << ", " << info.pace << ", " << info.jobs
      << " parallel trial(s), " << Fixed(info.wall_time_s, 1) << " s wall time"
      << (info.interrupted ? " — **interrupted: the table covers the finished trials only**" : "") << "\n";
-  md << "- Policy that ran: **" << (info.policy_name.empty() ? "(unknown)" : info.policy_name) << "** (`"
-     << info.policy_dir << "`)";
-  if (!info.policy_description.empty()) md << ": " << info.policy_description;
-  md << "\n\n";
+  // One policy: named in the header. Several: listed there, and a column says which row ran which.
+  const bool several = info.policies.size() > 1;
+  md << (several ? "- Policies that ran (column Policy):\n" : "- Policy that ran: ");
+  for (const PolicyInfo& p : info.policies) {
+    md << (several ? "  - **" : "**") << (p.name.empty() ? "(unknown)" : p.name) << "** (`" << p.dir << "`)";
+    if (!p.description.empty()) md << ": " << p.description;
+    md << "\n";
+  }
+  md << "\n";
 
-  md << "| Row | World | Obstacles | Friction | Command | Trials | Success | Time (s) | Speed (m/s) "
+  md << "| Row | " << (several ? "Policy | " : "")
+     << "World | Obstacles | Friction | Command | Trials | Success | Time (s) | Speed (m/s) "
         "| Centre-line mean / max (m) | Contacts (wall / obst.) | Impulse wall / obst. (N·s) "
         "| fell / stuck / timeout / error | Paper |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "|---|" << (several ? "---|" : "") << "---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RowSummary& s : rows) {
     const Row& r = *s.row;
+    std::string policy;
+    for (const PolicyInfo& p : info.policies) {
+      if (p.dir == r.policy) policy = p.name.empty() ? p.dir : p.name;
+    }
     std::string paper = "—";
     if (s.paper && s.paper->real_robot) {
       paper = "real robot: " + Fixed(s.paper->speed_mps, 3) + " m/s";
     } else if (s.paper) {
       paper = Percent(s.paper->success_rate) + " in " + Fixed(s.paper->time_s, 2) + " s";
     }
-    md << "| " << r.name << " | " << WorldText(r) << " | " << (r.has_obstacles() ? std::to_string(r.obstacles) : "no")
+    md << "| " << r.name << " | " << (several ? policy + " | " : "") << WorldText(r) << " | " << (r.has_obstacles() ? std::to_string(r.obstacles) : "no")
        << " | " << Fixed(r.friction, 2) << " | " << CommandText(r.command) << " | " << s.trials << " | "
        << Percent(s.success_rate) << " | " << OptionalFixed(s.mean_time_s, 2) << " | "
        << Fixed(s.mean_speed_mps, 3) << " | " << OptionalFixed(s.mean_centerline_dist_m, 3) << " / "

@@ -51,13 +51,17 @@ struct RowSummary {
 
 std::vector<RowSummary> Summarize(const Suite& suite, const std::vector<TrialResult>& trials);
 
+struct PolicyInfo {
+  std::string dir;          // as the rows name it (resolved)
+  std::string name;         // from the bundle
+  std::string description;  // from the bundle
+};
+
 // What ran, for the report's header.
 struct RunInfo {
   std::string suite_file;
-  std::string started;            // local time, ISO 8601
-  std::string policy_dir;
-  std::string policy_name;        // from the bundle
-  std::string policy_description; // from the bundle
+  std::string started;              // local time, ISO 8601
+  std::vector<PolicyInfo> policies;  // every row's policy (Row::policy), each once, in row order
   std::string pace;               // "lockstep" / "realtime"
   int jobs = 1;
   double wall_time_s = 0.0;

@@ -210,7 +210,9 @@ TEST_F(EvalSilTest, SmokeSuiteRunsAndWritesItsReport) {
   }
   EXPECT_EQ(results["rows"][0]["name"], "flat_5m");
   EXPECT_EQ(results["rows"][0]["success_rate"], 1.0);
-  EXPECT_EQ(results["policy"]["name"], "go2_robot_lab");
+  ASSERT_EQ(results["policies"].size(), 1u);  // every row runs the deploy config's
+  EXPECT_EQ(results["policies"][0]["name"], "go2_robot_lab");
+  EXPECT_EQ(results["rows"][0]["policy"], results["policies"][0]["dir"]);
   EXPECT_TRUE(fs::exists(out_ / "report.md"));
   EXPECT_TRUE(fs::exists(out_ / "trajectories.png"));
   // smoke.yaml records its pipe row's first trial.

@@ -132,11 +132,11 @@ TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
   const Suite suite = TwoRows();
   const std::vector<TrialResult> trials = Trials();
   RunInfo info;
-  info.policy_name = "go2_robot_lab";
-  info.policy_description = "Not a pipe policy.";
+  info.policies.push_back({"/p/go2_robot_lab", "go2_robot_lab", "Not a pipe policy."});
   const std::string md = ReportMarkdown(suite, info, Summarize(suite, trials), trials);
-  EXPECT_NE(md.find("go2_robot_lab"), std::string::npos);
-  EXPECT_NE(md.find("Not a pipe policy."), std::string::npos);
+  EXPECT_NE(md.find("- Policy that ran: **go2_robot_lab** (`/p/go2_robot_lab`): Not a pipe policy."), std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| Policy |"), std::string::npos) << "one policy: no column";
   const std::size_t pipe_line = md.find("| r0.2_obstacles |");
   ASSERT_NE(pipe_line, std::string::npos);
   const std::string line = md.substr(pipe_line, md.find('\n', pipe_line) - pipe_line);
@@ -160,6 +160,28 @@ TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
   const std::string md_video = ReportMarkdown(suite, info, Summarize(suite, with_video), with_video);
   EXPECT_NE(md_video.find("[depth view](trials/r0.2_obstacles-0/depth.mp4)"), std::string::npos) << md_video;
   EXPECT_NE(md_video.find("[chase view](trials/r0.2_obstacles-0/chase.mp4)"), std::string::npos) << md_video;
+}
+
+// Rows with different policies: the header lists each once, a column names each row's.
+TEST(ReportMarkdownTest, RowsWithDifferentPoliciesSayWhichRanWhere) {
+  Suite suite = TwoRows();
+  suite.rows[0].policy = "/p/walker";
+  suite.rows[1].policy = "/p/teacher";
+  const std::vector<TrialResult> trials = Trials();
+  RunInfo info;
+  info.policies = {{"/p/walker", "walker", "blind"}, {"/p/teacher", "teacher", "privileged"}};
+  const std::string md = ReportMarkdown(suite, info, Summarize(suite, trials), trials);
+  EXPECT_NE(md.find("- Policies that ran (column Policy):\n  - **walker** (`/p/walker`): blind\n"
+                    "  - **teacher** (`/p/teacher`): privileged\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| Row | Policy | World |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| " + suite.rows[0].name + " | walker | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| " + suite.rows[1].name + " | teacher | "), std::string::npos) << md;
+  const nlohmann::json json = ResultsJson(suite, info, Summarize(suite, trials), trials);
+  ASSERT_EQ(json["policies"].size(), 2u);
+  EXPECT_EQ(json["policies"][1]["name"], "teacher");
+  EXPECT_EQ(json["rows"][1]["policy"], "/p/teacher");
 }
 
 }  // namespace

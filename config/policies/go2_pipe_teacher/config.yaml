@@ -1,0 +1,156 @@
+seed: 1
+warm_start: config/policies/go2_robot_lab
+env:
+  scenario: config/scenarios/pipe.yaml
+  scenario_overrides:
+    physics:
+      timestep: 0.005
+      solver: cg
+    world:
+      wall_collision: duct
+    robot:
+      motors:
+        velocity_limit: 30.0
+    pushes:
+      interval_s: 8.0
+      max_velocity: 0.5
+    camera:
+      enabled: false
+  num_worlds: 128
+  threads: 2
+  episode_length_s: 20.0
+  target_speed:
+  - 0.4
+  - 0.8
+  heading: 0.0
+  randomisation:
+    ground_friction:
+    - 0.6
+    - 2.0
+    added_base_mass:
+    - 0.0
+    - 3.0
+    motor_strength:
+    - 0.9
+    - 1.1
+    spawn_yaw:
+    - -0.2
+    - 0.2
+    wall_friction:
+    - 0.2
+    - 0.8
+  scan_x:
+  - -0.45
+  - -0.3
+  - -0.15
+  - 0.0
+  - 0.15
+  - 0.3
+  - 0.45
+  - 0.6
+  - 0.75
+  - 0.9
+  - 1.05
+  - 1.2
+  scan_y:
+  - -0.5
+  - -0.4
+  - -0.3
+  - -0.2
+  - -0.1
+  - 0.0
+  - 0.1
+  - 0.2
+  - 0.3
+  - 0.4
+  - 0.5
+  scan_range: 1.0
+curriculum:
+  levels: 10
+  radius:
+  - 0.5
+  - 0.2
+  obstacles:
+  - 0
+  - 4
+  initial_max_level: 2
+  up: 0.8
+  down: 0.4
+  wall_friction:
+  - 0.8
+  - 0.2
+  - 4
+  wall_friction_band: 0.05
+  entrance_height:
+  - 0.0
+  - 0.1
+  - 3
+rewards:
+  weights:
+    linear_velocity: 1.5
+    yaw_rate: 0.5
+    torque: -1.0e-05
+    torque_change: -1.0e-07
+    joint_acceleration: -2.5e-07
+    collision: -10.0
+    centre_line: -0.3
+    lin_vel_z: -1.0
+    ang_vel_xy: -0.05
+    orientation: -1.0
+    action_rate: -0.01
+    joint_deviation: -0.04
+  scale_by_dt: true
+observation:
+  privileged_scales:
+    base_lin_vel: 2.0
+    added_mass: 0.5
+model:
+  encoder_hidden:
+  - 128
+  - 64
+  latent: 32
+  actor_hidden:
+  - 512
+  - 256
+  - 128
+  critic_hidden:
+  - 512
+  - 256
+  - 128
+  init_std: 0.2
+  warm_start: true
+ppo:
+  steps_per_iteration: 32
+  epochs: 5
+  minibatches: 4
+  clip: 0.2
+  gamma: 0.99
+  lam: 0.95
+  learning_rate: 1.0e-05
+  schedule: adaptive
+  desired_kl: 0.01
+  min_learning_rate: 1.0e-06
+  max_learning_rate: 0.001
+  value_coef: 1.0
+  entropy_coef: 0.0
+  max_grad_norm: 1.0
+  critic_warmup_iterations: 20
+train:
+  iterations: 8000
+  checkpoint_minutes: 5.0
+  keep_checkpoints: 3
+  torch_threads: 1
+eval:
+  radii:
+  - 0.5
+  - 0.4
+  - 0.3
+  - 0.25
+  - 0.2
+  obstacles:
+  - 0
+  - 4
+  trials: 16
+  target_speed: 0.8
+  episode_length_s: 60.0
+  wall_friction: 0.2
