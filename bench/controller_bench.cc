@@ -209,11 +209,14 @@ double LoadAverage() {
 
 static int Run(int argc, char** argv) {
   BenchOptions o;
-  if (!Parse(argc, argv, &o)) {
-    std::fprintf(stderr,
+  const bool help = argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h");
+  if (help || !Parse(argc, argv, &o)) {
+    std::fprintf(help ? stdout : stderr,
                  "usage: controller_bench [--seconds S] [--student] [--fifo P] [--loop-cpu N] [--sim-fifo P] "
-                 "[--sim-cpu N] [--dds-fifo P] [--max-state-wait S] [--clock-paced]\n");
-    return 1;
+                 "[--sim-cpu N] [--dds-fifo P] [--max-state-wait S] [--clock-paced]\n"
+                 "Latency and period jitter of the control loop against burrow-sim in real time (flags: the "
+                 "header of bench/controller_bench.cc; numbers: docs/benchmarks.md).\n");
+    return help ? 0 : 1;
   }
   controller::DeployConfig config = controller::LoadDeployConfig(BURROW_SOURCE_DIR "/config/deploy/sim.yaml");
   if (o.student) config.policy = BURROW_BINARY_DIR "/policies/go2_pipe_student_reference";
