@@ -1,5 +1,5 @@
 # The README's first command (scripts/demo.sh): the policies burrow ships, three trials each and a
-# video per pipe row; about two minutes on 2 cores. Keys: docs/eval.md. The robot's default policy
+# video per pipe row; under a minute on 2 cores. Keys: docs/eval.md. The robot's default policy
 # is still the blind go2_robot_lab walker; the pipe row runs the simulation-only pipe teacher.
 name: demo
 description: >-
