@@ -87,11 +87,13 @@ class Schedule:
     def stopping(self, iteration):
         return self.requested or iteration == self.stop_at
 
-    def due(self, iteration):
-        return time.monotonic() - self.last >= self.interval_s or iteration == self.total or self.stopping(iteration)
-
-    def saved(self):
+    def save_if_due(self, iteration, run_dir, make_state, keep):
+        """Writes the checkpoint make_state() when one is due after `iteration`; its path, else None."""
+        if not (time.monotonic() - self.last >= self.interval_s or iteration == self.total or self.stopping(iteration)):
+            return None
+        path = save(run_dir, make_state(), keep)
         self.last = time.monotonic()
+        return path
 
     def restore(self):
         for s, handler in self.previous.items():

@@ -402,14 +402,13 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
                 raise SystemExit(f"student: iteration {iteration}: the loss is not finite ({losses})")
             training_log.append(run_dir, record)
             if progress:
-                rate = record["success"] / record["episodes"] if record["episodes"] else float("nan")
-                progress.update(iteration, f"loss {record['loss']:.4f} beta {mix:.2f} lvl {record['mean_level']:.2f} "
-                                           f"succ {rate:.2f} {record['env_steps_per_s']:.0f} st/s")
-            if schedule.due(iteration):
-                state = {"iteration": iteration, "env_steps": env_steps, "wall_s": record["wall_s"], "config": cfg,
-                         "state": run.state_dict(), "pending": run.pending}
-                path = checkpoint.save(run_dir, state, cfg["train"]["keep_checkpoints"])
-                schedule.saved()
+                progress.update(iteration, f"loss {record['loss']:.4f} beta {mix:.2f} "
+                                           f"{training_log.progress_tail(record)}")
+            path = schedule.save_if_due(iteration, run_dir,
+                                        lambda: {"iteration": iteration, "env_steps": env_steps,
+                                                 "wall_s": record["wall_s"], "config": cfg,
+                                                 "state": run.state_dict(), "pending": run.pending},
+                                        cfg["train"]["keep_checkpoints"]) or path
             if schedule.stopping(iteration):
                 break
     finally:

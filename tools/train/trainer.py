@@ -147,13 +147,11 @@ def train(cfg, run_dir, resume=False, sim_module=None, stop_at=None, quiet=False
             }
             training_log.append(run_dir, record)
             if progress:
-                rate = record["success"] / record["episodes"] if record["episodes"] else float("nan")
-                progress.update(iteration, f"r {record['reward']:+.4f} lvl {record['mean_level']:.2f} "
-                                           f"succ {rate:.2f} {record['env_steps_per_s']:.0f} st/s")
-            if schedule.due(iteration):
-                path = checkpoint.save(run_dir, _state(iteration, env_steps, record["wall_s"], model, ppo, rng,
-                                                       generator, env, cfg), cfg["train"]["keep_checkpoints"])
-                schedule.saved()
+                progress.update(iteration, f"r {record['reward']:+.4f} {training_log.progress_tail(record)}")
+            path = schedule.save_if_due(iteration, run_dir,
+                                        lambda: _state(iteration, env_steps, record["wall_s"], model, ppo, rng,
+                                                       generator, env, cfg),
+                                        cfg["train"]["keep_checkpoints"]) or path
             if schedule.stopping(iteration):
                 break
     finally:

@@ -42,6 +42,12 @@ def append(run_dir, record):
         f.write(json.dumps(record) + "\n")
 
 
+def progress_tail(record):
+    """The end of a training loop's progress line: curriculum level, episode success, speed."""
+    rate = record["success"] / record["episodes"] if record["episodes"] else float("nan")
+    return f"lvl {record['mean_level']:.2f} succ {rate:.2f} {record['env_steps_per_s']:.0f} st/s"
+
+
 class ProgressBar:
     """One line on stderr, rewritten in place on a terminal, else printed every `every_s` seconds."""
 
