@@ -69,12 +69,9 @@ def onnx_weights(onnx_path):
     return {t.name: onnx.numpy_helper.to_array(t) for t in onnx.load(onnx_path).graph.initializer}
 
 
-def _mlp_from(layers):
+def _mlp_from(layers, onnx_path, what):
     module = mlp([layers[0][0].shape[1]] + [w.shape[0] for w, _ in layers])
-    with torch.no_grad():
-        for (w, b), linear in zip(layers, [m for m in module if isinstance(m, nn.Linear)]):
-            linear.weight.copy_(torch.from_numpy(np.array(w)))
-            linear.bias.copy_(torch.from_numpy(np.array(b)))
+    _copy_mlp(layers, module, onnx_path, what)
     return module
 
 
@@ -128,12 +125,13 @@ class OnnxPolicy(nn.Module):
         super().__init__()
         weights = onnx_weights(onnx_path)
         if read_mlp(weights, "teacher.actor"):
-            self.encoder = nn.Sequential(_mlp_from(read_mlp(weights, "teacher.encoder.0")), nn.Tanh())
-            self.actor = _mlp_from(read_mlp(weights, "teacher.actor"))
+            self.encoder = nn.Sequential(_mlp_from(read_mlp(weights, "teacher.encoder.0"), onnx_path, "encoder"),
+                                         nn.Tanh())
+            self.actor = _mlp_from(read_mlp(weights, "teacher.actor"), onnx_path, "actor")
             self.proprio = self.actor[0].in_features - self.encoder[0][-1].out_features
         elif read_mlp(weights, "actor"):
             self.encoder = None
-            self.actor = _mlp_from(read_mlp(weights, "actor"))
+            self.actor = _mlp_from(read_mlp(weights, "actor"), onnx_path, "actor")
             self.proprio = self.actor[0].in_features
         else:
             raise ValueError(f"{onnx_path}: neither a tools/train teacher nor a plain MLP ('actor.N.weight')")

@@ -35,4 +35,4 @@ ppo: {steps_per_iteration: 32, epochs: 5, minibatches: 4, learning_rate: 1.0e-5,
       max_learning_rate: 1.0e-3,
       critic_warmup_iterations: 20}
 train: {iterations: 2000, checkpoint_minutes: 5.0, torch_threads: 1}
-eval: {radii: [0.5, 0.4, 0.3, 0.25, 0.2], obstacles: [0, 4], trials: 16, target_speed: 0.8, episode_length_s: 60.0}
+eval: {radii: [0.5, 0.4, 0.3, 0.25, 0.2], obstacles: [0, 4], trials: 16, target_speed: 0.5, episode_length_s: 60.0}
