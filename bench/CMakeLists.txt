@@ -27,6 +27,14 @@ if(TARGET burrow_sim)
   target_compile_definitions(sim_lockstep_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(sim_lockstep_bench burrow-sim)
+  # burrow-sim's real-time LowState stream as received, with the camera rendering (plain main).
+  # Run: build/bin/sim_realtime_bench [--seconds S] [--world pipe|flat] [--no-camera] [--sim PATH]
+  add_executable(sim_realtime_bench sim_realtime_bench.cc)
+  burrow_target_defaults(sim_realtime_bench)
+  target_link_libraries(sim_realtime_bench PRIVATE burrow_drivers_dds burrow_common)
+  target_compile_definitions(sim_realtime_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(sim_realtime_bench burrow-sim)
 endif()
 
 # Batch environment throughput (policy steps per second in the pipe world, docs/sim.md "Batch

@@ -12,6 +12,7 @@
 
 #include "common/monotonic_clock.h"
 #include "drivers/dds/state_conversion.h"
+#include "sim_bridge/internal/depth_render_thread.h"
 
 namespace burrow::sim {
 namespace {
@@ -53,6 +54,8 @@ std::string FormatSummaryJson(const RunSummary& s) {
   out << "{\"sim_time_s\":" << s.sim_time_s << ",\"wall_time_s\":" << s.wall_time_s
       << ",\"startup_wait_s\":" << s.startup_wait_s << ",\"realtime_factor\":" << s.realtime_factor
       << ",\"lowstate_published\":" << s.lowstate_published << ",\"depth_frames\":" << s.depth_frames
+      << ",\"depth_frames_dropped\":" << s.depth_frames_dropped
+      << ",\"depth_frames_skipped\":" << s.depth_frames_skipped
       << ",\"recorded_frames\":" << s.recorded_frames << ",\"chase_frames\":" << s.chase_frames
       << ",\"lowcmd_received\":" << s.lowcmd_received << ",\"lowcmd_rejected\":" << s.lowcmd_rejected
       << ",\"lowcmd_crc_failures\":" << s.lowcmd_crc_failures << ",\"lowcmd_invalid\":" << s.lowcmd_invalid
@@ -99,9 +102,18 @@ DdsBridge::DdsBridge(SimRobot* robot, const dds::ParticipantConfig& dds_config, 
     chase_recorder_ = std::make_unique<ChaseRecorder>(options.chase_record_path, *robot, options.chase_view,
                                                       options.chase_rate_hz);
   }
+  // Last, once everything it publishes through exists; here, so it keeps normal scheduling when
+  // burrow-sim raises the pacing thread.
+  if (options.mode == SimMode::kRealtime && robot->camera()) {
+    render_thread_ = std::make_unique<internal::DepthRenderThread>(
+        robot, [this](const DepthCamera& camera, double time) { PublishFrame(camera, time); });
+  }
 }
 
-DdsBridge::~DdsBridge() = default;
+DdsBridge::~DdsBridge() {
+  // Before any member goes: a frame still pending is published through them.
+  if (render_thread_) render_thread_->Stop();
+}
 
 RunSummary DdsBridge::Run(const std::atomic<bool>& stop) {
   RunSummary summary = options_.mode == SimMode::kLockstep ? RunLockstep(stop) : RunRealtime(stop);
@@ -190,11 +202,22 @@ void DdsBridge::PublishPrivileged(const GroundTruth* truth) {
   privileged_writer_.Write(privileged_msg_);
 }
 
-void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
+void DdsBridge::PublishDepthIfDue() {
   frame_is_current_ = false;
   if (!depth_writer_ || !robot_->depth_due()) return;
-  const double time = robot_->data()->time;
-  const DepthCamera& camera = robot_->RenderDepth();
+  if (!robot_->TakeDepthFrame()) {
+    ++depth_frames_dropped_;
+    return;
+  }
+  if (render_thread_) {
+    if (!render_thread_->Offer()) ++depth_frames_skipped_;
+    return;
+  }
+  PublishFrame(robot_->RenderDepth(robot_->data()), robot_->data()->time);
+  frame_is_current_ = true;
+}
+
+void DdsBridge::PublishFrame(const DepthCamera& camera, double time) {
   const DepthIntrinsics& k = camera.intrinsics();
   DepthImageMsg& msg = depth_msg_;
   msg = DepthImageMsg{};
@@ -215,11 +238,10 @@ void DdsBridge::PublishDepthIfDue(RunSummary* summary) {
   msg.data._buffer = const_cast<std::uint16_t*>(depth.data());
   msg.data._length = msg.data._maximum = static_cast<std::uint32_t>(depth.size());
   msg.data._release = false;
-  if (depth_writer_->Write(msg)) ++summary->depth_frames;
-  frame_is_current_ = true;
+  if (depth_writer_->Write(msg)) ++depth_frames_;
   if (recorder_) {
     recorder_->Write(camera);
-    ++summary->recorded_frames;
+    ++recorded_frames_;
   }
 }
 
@@ -256,7 +278,7 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
     // Truth, remote, privileged observation and depth before the LowState, so they are there when
     // the controller wakes on it.
     PublishPeriodic();
-    PublishDepthIfDue(&summary);
+    PublishDepthIfDue();
     PublishState(&summary);
     // After the LowState: the controller computes its answer while the frame renders.
     RecordChaseIfDue(&summary);
@@ -298,7 +320,7 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
   const std::int64_t start = common::MonotonicNs();
   std::int64_t origin = start;
   PublishPeriodic();
-  PublishDepthIfDue(&summary);
+  PublishDepthIfDue();
   PublishState(&summary);
   RecordChaseIfDue(&summary);
   for (std::int64_t step = 1; !stop.load(std::memory_order_relaxed); ++step) {
@@ -306,7 +328,7 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
     TakeCommand(nullptr, &summary);
     if (robot_->Step(1) == StepStatus::kFailed) break;
     if (step % steps_per_period_ == 0) PublishPeriodic();
-    PublishDepthIfDue(&summary);
+    PublishDepthIfDue();
     if (step % steps_per_state_ == 0) PublishState(&summary);
     RecordChaseIfDue(&summary);
     const std::int64_t deadline = origin + step * step_ns;
@@ -319,6 +341,7 @@ RunSummary DdsBridge::RunRealtime(const std::atomic<bool>& stop) {
     }
   }
   summary.wall_time_s = static_cast<double>(common::MonotonicNs() - start) * 1e-9;
+  if (render_thread_) render_thread_->Stop();  // the last frame published: the counts are final
   return summary;
 }
 
@@ -331,6 +354,10 @@ void DdsBridge::Finish(RunSummary* summary) const {
   summary->lowcmd_invalid = counters.invalid;
   summary->lowcmd_out_of_bounds = robot_->commands_rejected();
   summary->lowcmd_rejected = counters.crc_failures + counters.invalid + robot_->commands_rejected();
+  summary->depth_frames = depth_frames_;
+  summary->depth_frames_dropped = depth_frames_dropped_;
+  summary->depth_frames_skipped = depth_frames_skipped_;
+  summary->recorded_frames = recorded_frames_;
   summary->collision_periods = collision_periods_;
   summary->fell = fell_;
   const GroundTruth truth = robot_->ReadTruth();

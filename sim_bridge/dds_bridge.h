@@ -16,9 +16,18 @@
 // In both, a LowCmd with a bad CRC or header, or a non-finite field, never reaches the motors and is
 // counted (drivers/dds/latest_reader.h); SimRobot rejects and counts absurd gains.
 //
+// Depth frames: at each due instant of the camera's rate a frame is dropped with the scenario's
+// camera.frame_drop probability (SimRobot::TakeDepthFrame, seeded). Lockstep renders the others on
+// the pacing thread and publishes each before the LowState of its instant, as the controller's
+// lockstep depth path expects (so lockstep stays bit-for-bit deterministic). Real time hands them
+// to a render thread (internal/depth_render_thread.h) that publishes each when rendered, stamped
+// with its capture instant: the LowState stream never waits for a render, like the robot's never
+// waits for its D435; a frame due while the previous one still renders is skipped and counted.
+//
 // Threads: Run() drives SimRobot and writes every topic on the calling thread, between physics
 // steps: it is the robot's side, and a publisher thread would add a hop to every lockstep period.
-// Cyclone's receive thread fills the LowCmd reader. Everything is created by the constructor
+// The one exception is real time's depth frames (and --record's video), written by the render
+// thread. Cyclone's receive thread fills the LowCmd reader. Everything is created by the constructor
 // (configure: may throw drivers::dds::DdsError or std::invalid_argument); Run() does not allocate
 // per step except inside Cyclone's writes.
 
@@ -38,6 +47,10 @@
 #include "sim_bridge/sim_robot.h"
 
 namespace burrow::sim {
+
+namespace internal {
+class DepthRenderThread;
+}  // namespace internal
 
 enum class SimMode { kLockstep, kRealtime };
 
@@ -63,6 +76,8 @@ struct RunSummary {
   double realtime_factor = 0.0;          // sim_time_s / wall_time_s
   std::uint64_t lowstate_published = 0;  // including lockstep repeats
   std::uint64_t depth_frames = 0;
+  std::uint64_t depth_frames_dropped = 0;  // due, not published: camera.frame_drop
+  std::uint64_t depth_frames_skipped = 0;  // real time: due while the previous frame still rendered
   std::uint64_t recorded_frames = 0;       // written to --record's MP4
   std::uint64_t chase_frames = 0;          // written to --record-chase's MP4
   std::uint64_t lowcmd_received = 0;       // samples taken from rt/lowcmd
@@ -118,7 +133,11 @@ class DdsBridge {
   // The privileged observation of the current instant, if anyone reads it; `truth`: its
   // ReadTruth(), or null to read it.
   void PublishPrivileged(const GroundTruth* truth);
-  void PublishDepthIfDue(RunSummary* summary);
+  // At a due frame instant: drops, renders and publishes (lockstep), or hands over (real time).
+  void PublishDepthIfDue();
+  // Publishes (and records) `camera`'s frame captured at `time` (s, simulated). The pacing thread
+  // in lockstep, the render thread in real time.
+  void PublishFrame(const DepthCamera& camera, double time);
   // The chase video's frames due by now (rendering takes ms: only when one is due).
   void RecordChaseIfDue(RunSummary* summary);
   void Finish(RunSummary* summary) const;
@@ -138,6 +157,7 @@ class DdsBridge {
   std::unique_ptr<drivers::dds::Writer<DepthImageMsg>> depth_writer_;                      // with a camera
   std::unique_ptr<DepthRecorder> recorder_;                                                // with --record
   std::unique_ptr<ChaseRecorder> chase_recorder_;                                          // with --record-chase
+  std::unique_ptr<internal::DepthRenderThread> render_thread_;  // real time, with a camera
 
   // The last message of each topic (a depth frame points into the camera's buffer).
   drivers::dds::LowState low_state_{};
@@ -146,12 +166,19 @@ class DdsBridge {
   bool privileged_is_current_ = false;  // privileged_msg_ is of the current instant
   drivers::dds::WirelessController remote_msg_{};
   RemoteKeyframe remote_now_{};  // the remote of the current control period (script + operator)
+  // Written by whichever thread publishes frames (PublishFrame); read by Finish() after the
+  // render thread has stopped.
   DepthImageMsg depth_msg_{};
-  bool frame_is_current_ = false;  // depth_msg_ was rendered at the current simulated time
+  std::uint32_t depth_sequence_ = 0;
+  std::uint64_t depth_frames_ = 0;
+  std::uint64_t recorded_frames_ = 0;
+  // Pacing thread.
+  bool frame_is_current_ = false;  // lockstep: depth_msg_ was rendered at the current simulated time
+  std::uint64_t depth_frames_dropped_ = 0;
+  std::uint64_t depth_frames_skipped_ = 0;
   common::RobotState state_{};
   MotorCommand command_{};
   std::uint64_t last_command_sequence_ = 0;
-  std::uint32_t depth_sequence_ = 0;
   FallDetector fall_;
   bool fell_ = false;  // latched
   std::uint64_t collision_periods_ = 0;

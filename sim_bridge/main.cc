@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
       "rt/lowstate (CRC) out, rt/lowcmd (CRC checked) in, a scripted remote on rt/wirelesscontroller, plus "
       "burrow/sim/depth (simulated D435) and burrow/sim/truth (ground truth, for evaluation only). On exit "
       "it "
-      "prints one line of JSON (sim_time_s, wall_time_s, realtime_factor, depth_frames, lowcmd_received, "
+      "prints one line of JSON (sim_time_s, wall_time_s, realtime_factor, depth_frames, "
+      "depth_frames_dropped, depth_frames_skipped, lowcmd_received, "
       "lowcmd_rejected, fell, failure, ...). Exit code 0, or 2 if the episode failed; 1 for a start-up "
       "error."};
   std::string scenario_path;
@@ -86,10 +87,11 @@ int main(int argc, char** argv) {
                  "time on llvmpipe)")
       ->check(CLI::Range(0, 16));
   app.add_option("--fifo-priority", fifo_priority,
-                 "run the thread that steps the physics and writes every topic SCHED_FIFO at this priority "
-                 "(1..99; 0: normal scheduling), so real-time mode publishes LowState on time on a busy "
-                 "machine. Needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO; without, a warning and normal "
-                 "scheduling")
+                 "run the thread that steps the physics and writes LowState (and every topic but real time's "
+                 "depth frames, which a render thread of normal scheduling ray casts and publishes) "
+                 "SCHED_FIFO at this priority (1..99; 0: normal scheduling), so real-time mode publishes "
+                 "LowState on time on a busy machine. Needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO; without, "
+                 "a warning and normal scheduling")
       ->check(CLI::Range(0, 99));
   app.add_option("--cpu", cpu, "pin that thread to this CPU (-1: no pinning); a warning if it cannot be")
       ->check(CLI::Range(-1, 1023));
@@ -116,8 +118,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "burrow-sim: %s\n", e.what());
     return 1;
   }
-  // After the bridge exists: Cyclone's own threads keep normal scheduling; only the pacing thread,
-  // which writes LowState itself, is raised.
+  // After the bridge exists: Cyclone's own threads and the real-time depth render thread keep
+  // normal scheduling; only the pacing thread, which writes LowState itself, is raised.
   for (const std::string& warning : {burrow::common::PinThreadToCpu(cpu, "the simulation thread"),
                                      burrow::common::SetThreadFifoPriority(fifo_priority)}) {
     if (!warning.empty()) std::fprintf(stderr, "burrow-sim: WARNING: %s\n", warning.c_str());

@@ -124,6 +124,7 @@ CameraOptions ReadCamera(const YamlReader& yaml) {
   }
   camera.noise_per_m2 = yaml.GetInRange("noise_per_m2", 0.0, 1.0, camera.noise_per_m2);
   camera.fail_after_s = yaml.GetInRange("fail_after_s", 0.0, 1e6, camera.fail_after_s);
+  camera.frame_drop = yaml.GetInRange("frame_drop", 0.0, 1.0, camera.frame_drop);
   yaml.RejectUnknownKeys();
   return camera;
 }

@@ -102,6 +102,10 @@ struct CameraOptions {
   // so burrow-sim publishes and the batch env renders none, as if the camera died (the controller
   // must slow to a stop and stand). 0: never.
   double fail_after_s = 0.0;
+  // Fault injection: the probability, 0..1, that a due depth frame is not published (a frame lost
+  // on the USB link or by the driver), drawn per due frame from the seed's stream kFrameDrop, so
+  // a lockstep run drops the same frames every time. 0: none.
+  double frame_drop = 0.0;
 };
 
 // One step of the simulated Go2 remote's script: from `time` until the next keyframe the sticks

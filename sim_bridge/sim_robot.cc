@@ -75,7 +75,8 @@ SimRobot::SimRobot(const Scenario& scenario)
       scene_(GenerateSceneMjcf(scenario, robot_)),
       model_(internal::CompileMjcf(scene_.xml, scenario.source)),
       compiled_model_(mj_copyModel(nullptr, model_.get())),
-      push_random_(scenario.seed, internal::RandomStream::kPushes) {
+      push_random_(scenario.seed, internal::RandomStream::kPushes),
+      frame_drop_random_(scenario.seed, internal::RandomStream::kFrameDrop) {
   static std::once_flag install_warning_handler;
   std::call_once(install_warning_handler, [] { mju_user_warning = IgnoreMujocoWarning; });
   const mjModel* m = model_.get();
@@ -265,6 +266,7 @@ void SimRobot::Reset(const EpisodeVariation& variation) {
   commands_rejected_ = 0;
   next_depth_time_ = 0.0;
   if (camera_) camera_->RestartNoise(variation.seed, variation.camera_noise_per_m2);
+  frame_drop_random_ = internal::SeededRandom(variation.seed, internal::RandomStream::kFrameDrop);
   push_random_ = internal::SeededRandom(variation.seed, internal::RandomStream::kPushes);
   next_push_time_ = scenario_.pushes.interval_s;
   pushes_applied_ = 0;
@@ -456,11 +458,38 @@ bool SimRobot::depth_due() const {
 }
 
 const DepthCamera& SimRobot::RenderDepth() {
-  camera_->Render(data_.get());
+  RenderDepth(data_.get());
+  ScheduleNextDepthFrame();
+  return *camera_;
+}
+
+bool SimRobot::TakeDepthFrame() {
+  ScheduleNextDepthFrame();
+  // Uniform in [0, 1): frame_drop 0 never drops, 1 always does.
+  return frame_drop_random_.Uniform(0.0, 1.0) >= scenario_.camera.frame_drop;
+}
+
+void SimRobot::ScheduleNextDepthFrame() {
   // The next instant of the camera's grid (k / rate_hz), so frames do not drift later by a
   // control period whenever rounding puts a render just after its instant.
   const double period = 1.0 / scenario_.camera.rate_hz;
   next_depth_time_ = (std::floor(data_->time / period + 0.5) + 1.0) * period;
+}
+
+internal::DataPtr SimRobot::MakeDepthView() const { return internal::DataPtr(mj_makeData(model_.get())); }
+
+void SimRobot::CaptureDepthView(mjData* view) const {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  view->time = d->time;
+  std::memcpy(view->geom_xpos, d->geom_xpos, sizeof(mjtNum) * 3 * m->ngeom);
+  std::memcpy(view->geom_xmat, d->geom_xmat, sizeof(mjtNum) * 9 * m->ngeom);
+  std::memcpy(view->site_xpos, d->site_xpos, sizeof(mjtNum) * 3 * m->nsite);
+  std::memcpy(view->site_xmat, d->site_xmat, sizeof(mjtNum) * 9 * m->nsite);
+}
+
+const DepthCamera& SimRobot::RenderDepth(const mjData* view) {
+  camera_->Render(view);
   return *camera_;
 }
 

@@ -29,7 +29,9 @@
 // the previous one's changes; Reset() is the scenario's own episode.
 //
 // Memory model: everything is allocated in the constructor. Reset, SetCommand, Step, ReadState,
-// ReadTruth and RenderDepth do not allocate, lock or do I/O; one thread drives one SimRobot.
+// ReadTruth, TakeDepthFrame, CaptureDepthView and RenderDepth do not allocate, lock or do I/O; one
+// thread drives one SimRobot. The one exception: RenderDepth(view) of a captured view may run on a
+// second thread while the first steps (burrow-sim's real-time render thread), see there.
 
 #include <array>
 #include <cstdint>
@@ -163,6 +165,22 @@ class SimRobot {
   // Renders the head camera at the current state (the camera must be enabled) and schedules the
   // next frame at the next instant k / rate_hz. Real-time safe.
   const DepthCamera& RenderDepth();
+  // Takes the due frame off the schedule without rendering it (the next is due at the next instant
+  // k / rate_hz) and draws whether the camera delivers it: false with probability
+  // scenario.camera.frame_drop, from the episode seed's stream kFrameDrop (one draw per call), so
+  // a seed drops the same frames. Real-time safe.
+  bool TakeDepthFrame();
+  // A data buffer for CaptureDepthView. Load time only.
+  internal::DataPtr MakeDepthView() const;
+  // Copies what the camera's rays read of the current instant — geom and site poses, and the time
+  // — into `view` (from MakeDepthView), so the frame of this instant can be rendered elsewhere.
+  // Real-time safe (a few kB of copying).
+  void CaptureDepthView(mjData* view) const;
+  // Renders the head camera from `view` (data(), or a CaptureDepthView copy) without scheduling.
+  // It touches only the camera and reads the model's geometry, which Step() does not change, so it
+  // may run on another thread while Step() runs; not during Reset() or another RenderDepth().
+  // Real-time safe.
+  const DepthCamera& RenderDepth(const mjData* view);
   // Whether simulated time has reached the next frame of the camera's rate and not yet the
   // scenario's camera.fail_after_s (fault injection), both within half a physics step, so a frame
   // due at 0.1 s is due at the step that lands on 0.1 s and none is due at fail_after_s itself.
@@ -198,6 +216,7 @@ class SimRobot {
 
  private:
   void ApplyMotorLaw();
+  void ScheduleNextDepthFrame();
   void PushIfDue();
   void CheckWarnings();
   // Counts the current non-foot contacts by what they touch and adds their normal force times
@@ -248,6 +267,7 @@ class SimRobot {
   std::unique_ptr<RayCaster> surfaces_;
   std::unique_ptr<DepthCamera> camera_;
   double next_depth_time_ = 0.0;
+  internal::SeededRandom frame_drop_random_;
 };
 
 }  // namespace burrow::sim

@@ -1,9 +1,11 @@
 // burrow-sim as a process, over real Cyclone DDS on loopback: the test plays the controller.
 #include "sim_bridge/dds_bridge.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -567,6 +569,145 @@ TEST(BurrowSim, DepthFramesOverDdsAreTheCameraFramesWithIntrinsics) {
   EXPECT_EQ(JsonNumber(LastLine(output), "depth_frames"), 4.0);
 }
 
+// camera.frame_drop in lockstep: the frames published are exactly those SimRobot delivers for the
+// seed (TakeDepthFrame), about half of them, and the summary counts the rest.
+TEST(BurrowSim, FrameDropPublishesTheSeedsShareOfDueFramesAndCountsTheRest) {
+  const std::string path =
+      WriteScenario("frame_drop_scenario",
+                    "seed: 11\nworld:\n  type: flat\ncamera:\n  width: 64\n  height: 36\n"
+                    "  rate_hz: 50\n  frame_drop: 0.5\n");
+  std::vector<std::uint64_t> expected_stamps;
+  int due = 0;
+  {
+    SimRobot robot(Scenario::FromFile(path));
+    for (int period = 0; period <= 100; ++period) {  // t = 0, 0.02, ..., 2 s: one frame each
+      ASSERT_TRUE(robot.depth_due());
+      ++due;
+      const double time = robot.data()->time;
+      if (robot.TakeDepthFrame())
+        expected_stamps.push_back(static_cast<std::uint64_t>(std::llround(time * 1e9)));
+      robot.Step(10);
+    }
+  }
+  const auto delivered = static_cast<int>(expected_stamps.size());
+  EXPECT_GT(delivered, 35);  // Binomial(101, 0.5): mean 50.5, sigma 5
+  EXPECT_LT(delivered, 66);
+
+  std::vector<std::uint64_t> stamps;
+  std::uint32_t last_seq = 0;
+  const auto collect = [&](const DepthImageMsg& frame) {
+    if (frame.seq <= last_seq) return;  // lockstep repeats an unanswered instant
+    last_seq = frame.seq;
+    stamps.push_back(frame.stamp_ns);
+  };
+  bool first = true;
+  const LockstepRun run = RunLockstep(
+      path, UniqueDomain(18), 2.0, {}, [](std::uint32_t) { return StandCommand(); },
+      [&](TestController& controller, const dds::LowState&) {
+        if (first) {
+          // The t = 0 frame may have gone out before discovery; it is repeated until tick 0 is answered.
+          controller.AwaitSimTopics();
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));
+          first = false;
+        }
+        controller.depth().Take(collect);
+      });
+  ASSERT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames"), delivered);
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames_dropped"), due - delivered);
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames_skipped"), 0.0);
+  std::remove(path.c_str());
+  // The frames of the last ticks arrive while the test stops answering; those before are all here.
+  ASSERT_GE(stamps.size(), expected_stamps.size() - 2);
+  ASSERT_LE(stamps.size(), expected_stamps.size());
+  EXPECT_TRUE(std::equal(stamps.begin(), stamps.end(), expected_stamps.begin()));
+}
+
+TEST(BurrowSim, FrameDropOneMeansNoFrameAndFrameDropAboveOneIsAStartupError) {
+  const std::string all = WriteScenario("frame_drop_all", "world:\n  type: flat\ncamera:\n  frame_drop: 1\n");
+  const LockstepRun run =
+      RunLockstep(all, UniqueDomain(19), 0.3, {}, [](std::uint32_t) { return StandCommand(); });
+  EXPECT_EQ(run.exit_code, 0) << run.json;
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames"), 0.0);
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames_dropped"), 4.0);  // 10 Hz: t = 0, 0.1, 0.2, 0.3 s
+  std::remove(all.c_str());
+
+  const std::string bad =
+      WriteScenario("frame_drop_bad", "world:\n  type: flat\ncamera:\n  frame_drop: 1.5\n");
+  PeerProcess sim(kSimPath, {"--scenario", bad, "--domain", std::to_string(UniqueDomain(19))}, {},
+                  /*with_stderr=*/true);
+  std::string output;
+  EXPECT_EQ(sim.Wait(&output), 1);
+  EXPECT_NE(output.find(bad), std::string::npos) << output;
+  EXPECT_NE(output.find("camera.frame_drop"), std::string::npos) << output;
+  std::remove(bad.c_str());
+}
+
+// Real time renders depth on a thread of its own: the frames arrive in order, stamped with their
+// capture instants on the camera's grid, while LowState goes on being published — newer LowStates
+// arrive before a frame (424x240 from the platform into the pipe takes 11-18 ms to ray cast on an
+// idle machine). With the render on the pacing thread, the LowState of a frame's instant was
+// published after the frame, and no later one before it.
+TEST(BurrowSim, RealtimeDepthRendersOffThePacingThreadWhileLowStateGoesOn) {
+  const std::string path = WriteScenario("realtime_depth_scenario",
+                                         "  spawn_x: -0.5\nworld:\n  type: pipe\n  radius: 0.4\ncamera:\n"
+                                         "  rate_hz: 2\n");
+  const std::uint32_t domain = UniqueDomain(20);
+  TestController controller(domain);
+  PeerProcess sim(kSimPath, {"--scenario", path, "--mode", "realtime", "--domain", std::to_string(domain),
+                             "--duration", "3"});
+  struct Arrival {
+    std::uint32_t seq;
+    std::uint64_t stamp_ns;
+    std::uint32_t newest_tick_before;  // of the LowStates read before the frame was seen
+  };
+  std::vector<Arrival> arrivals;
+  std::uint32_t newest_tick = 0;
+  const auto collect = [&](const DepthImageMsg& frame) {
+    arrivals.push_back({frame.seq, frame.stamp_ns, newest_tick});
+  };
+  dds::LowState state{};
+  ASSERT_TRUE(controller.NextState(&state));
+  newest_tick = state.tick;
+  controller.AwaitSimTopics();
+  while (newest_tick < 3000 && controller.NextState(&state, 5.0)) {
+    controller.depth().Take(collect);  // before this LowState is counted: it may be newer than the frame
+    newest_tick = state.tick;
+  }
+  ASSERT_GT(newest_tick, 2500u) << "the LowState stream stopped early";
+  std::string output;
+  ASSERT_EQ(sim.Wait(&output), 0) << output;
+  controller.depth().Take(collect);
+  const std::string json = LastLine(output);
+  std::remove(path.c_str());
+
+  // 2 Hz over 3 s: t = 0, 0.5, ..., 3 s are due; each is published or skipped (still rendering).
+  const double published = JsonNumber(json, "depth_frames");
+  EXPECT_EQ(published + JsonNumber(json, "depth_frames_skipped"), 7.0) << json;
+  EXPECT_EQ(JsonNumber(json, "depth_frames_dropped"), 0.0);
+  EXPECT_EQ(JsonNumber(json, "lowstate_published"), 1501.0) << "every 2 ms LowState, renders or not";
+  ASSERT_GE(arrivals.size(), 2u) << json;
+  EXPECT_LE(static_cast<double>(arrivals.size()), published);
+  int rendered_while_lowstate_went_on = 0;
+  for (std::size_t i = 0; i < arrivals.size(); ++i) {
+    const Arrival& a = arrivals[i];
+    const std::uint64_t period_ns = 500000000;
+    const std::uint64_t nearest = (a.stamp_ns + period_ns / 2) / period_ns * period_ns;
+    EXPECT_LT(std::llabs(static_cast<long long>(a.stamp_ns) - static_cast<long long>(nearest)), 1000000LL)
+        << "frame " << a.seq << " stamped off the camera's grid: " << a.stamp_ns;
+    EXPECT_LE(a.stamp_ns, 3000000000ull);
+    if (i > 0) {
+      EXPECT_GT(a.seq, arrivals[i - 1].seq);
+      EXPECT_GT(a.stamp_ns, arrivals[i - 1].stamp_ns);
+    }
+    // Two or more LowStates after the frame's instant arrived before it.
+    if (a.newest_tick_before >= a.stamp_ns / 1000000 + 4) ++rendered_while_lowstate_went_on;
+  }
+  EXPECT_GE(2 * rendered_while_lowstate_went_on, static_cast<int>(arrivals.size())) << json;
+  std::printf("realtime depth: %zu frames received, %d after later LowStates; %s\n", arrivals.size(),
+              rendered_while_lowstate_went_on, json.c_str());
+}
+
 TEST(BurrowSim, RecordWritesAnMp4OfTheColourisedDepthViewAtTheCameraRate) {
   const std::string path =
       std::string(BURROW_BINARY_DIR) + "/tests/record_" + std::to_string(getpid()) + ".mp4";
@@ -575,7 +716,13 @@ TEST(BurrowSim, RecordWritesAnMp4OfTheColourisedDepthViewAtTheCameraRate) {
                    std::to_string(UniqueDomain(14)), "--duration", "0.55", "--record", path});
   std::string output;
   ASSERT_EQ(sim.Wait(&output), 0) << output;
-  EXPECT_EQ(JsonNumber(LastLine(output), "recorded_frames"), 6.0);  // t = 0, 0.1, ..., 0.5 s
+  // t = 0, 0.1, ..., 0.5 s are due; in real time a frame due while the previous one still renders
+  // (and encodes: slow at first, and on a loaded machine) is skipped, so it is in neither stream.
+  const std::string json = LastLine(output);
+  const double recorded = JsonNumber(json, "recorded_frames");
+  EXPECT_EQ(recorded + JsonNumber(json, "depth_frames_skipped"), 6.0) << json;
+  EXPECT_EQ(recorded, JsonNumber(json, "depth_frames")) << json;
+  EXPECT_GE(recorded, 1.0) << json;
   cv::VideoCapture video(path);
   ASSERT_TRUE(video.isOpened()) << path;
   EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_WIDTH), 424.0);
@@ -591,7 +738,7 @@ TEST(BurrowSim, RecordWritesAnMp4OfTheColourisedDepthViewAtTheCameraRate) {
     EXPECT_LT(sky[0] + sky[1] + sky[2], 30) << frames;
     ++frames;
   }
-  EXPECT_EQ(frames, 6);
+  EXPECT_EQ(frames, recorded);
   std::remove(path.c_str());
 }
 

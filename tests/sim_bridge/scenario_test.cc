@@ -131,5 +131,27 @@ TEST(Scenario, CameraMaxRangeMustExceedMinRange) {
   EXPECT_NE(message.find("camera.max_range"), std::string::npos) << message;
 }
 
+TEST(Scenario, CameraFrameDropIsReadAndDefaultsToNone) {
+  EXPECT_EQ(testing::PipeScenario().camera.frame_drop, 0.0);
+  const Scenario scenario = Scenario::FromString(
+      "robot: {description: ../robots/go2/robot.yaml}\nworld: {type: flat}\ncamera: {frame_drop: 0.25}\n",
+      kInlineName);
+  EXPECT_DOUBLE_EQ(scenario.camera.frame_drop, 0.25);
+}
+
+TEST(Scenario, CameraFrameDropOutsideZeroToOneIsAnErrorNamingFileAndKey) {
+  for (const char* value : {"1.5", "-0.1"}) {
+    const std::string message = ErrorOf([value] {
+      Scenario::FromString(std::string("robot: {description: x.yaml}\nworld: {type: flat}\n"
+                                       "camera: {frame_drop: ") +
+                               value + "}\n",
+                           kInlineName);
+    });
+    EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
+    EXPECT_NE(message.find("camera.frame_drop"), std::string::npos) << message;
+    EXPECT_NE(message.find(value), std::string::npos) << message;
+  }
+}
+
 }  // namespace
 }  // namespace burrow::sim

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -495,6 +496,87 @@ TEST(SimRobot, DepthIsDueAtTheCameraRate) {
     robot.Step(1);
   }
   EXPECT_EQ(frames, 10);  // 10 Hz over 1 s
+}
+
+// Which of `frames` due frames the camera delivers (TakeDepthFrame), one due at every physics step
+// (nothing is rendered: only the schedule and the draws matter).
+std::vector<bool> DeliveredFrames(double frame_drop, std::uint64_t seed, int frames) {
+  Scenario scenario = testing::FlatScenario();
+  scenario.seed = seed;
+  scenario.camera.frame_drop = frame_drop;
+  scenario.camera.rate_hz = 500.0;
+  SimRobot robot(scenario);
+  std::vector<bool> delivered;
+  while (static_cast<int>(delivered.size()) < frames) {
+    if (robot.depth_due()) {
+      delivered.push_back(robot.TakeDepthFrame());
+      EXPECT_FALSE(robot.depth_due()) << "a taken frame is off the schedule";
+    }
+    robot.Step(1);
+  }
+  return delivered;
+}
+
+TEST(SimRobot, FrameDropDropsThatShareOfDueFramesTheSameOnesForASeed) {
+  constexpr int kFrames = 400;
+  const std::vector<bool> half = DeliveredFrames(0.5, 7, kFrames);
+  const auto delivered = std::count(half.begin(), half.end(), true);
+  // Binomial(400, 0.5): mean 200, sigma 10; the bounds are 5 sigma.
+  EXPECT_GT(delivered, 150);
+  EXPECT_LT(delivered, 250);
+  EXPECT_EQ(DeliveredFrames(0.5, 7, kFrames), half);  // seeded: the same frames again
+  EXPECT_NE(DeliveredFrames(0.5, 8, kFrames), half);  // another seed, other frames
+  const std::vector<bool> none = DeliveredFrames(1.0, 7, 50);
+  const std::vector<bool> all = DeliveredFrames(0.0, 7, 50);
+  EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
+  EXPECT_EQ(std::count(all.begin(), all.end(), true), 50);
+}
+
+TEST(SimRobot, FrameDropLeavesTheDeliveredFramesAsTheyWere) {
+  // The draws come from a stream of their own: the noise of the frames that are delivered, and
+  // the episode, do not change.
+  Scenario noisy = NoisyPipe();
+  SimRobot plain(noisy);
+  noisy.camera.frame_drop = 0.5;
+  SimRobot dropping(noisy);
+  plain.SetCommand(StandCommand(plain));
+  dropping.SetCommand(StandCommand(dropping));
+  int compared = 0;
+  for (int step = 0; step < StepsFor(plain, 1.0); ++step) {
+    ASSERT_EQ(plain.depth_due(), dropping.depth_due());
+    if (plain.depth_due() && dropping.TakeDepthFrame()) {
+      ASSERT_TRUE(plain.TakeDepthFrame());
+      EXPECT_EQ(dropping.RenderDepth(dropping.data()).depth_mm(), plain.RenderDepth(plain.data()).depth_mm())
+          << "t = " << plain.data()->time;
+      ++compared;
+    } else if (plain.depth_due()) {
+      plain.TakeDepthFrame();
+    }
+    plain.Step(1);
+    dropping.Step(1);
+  }
+  EXPECT_GT(compared, 0);
+}
+
+TEST(SimRobot, ACapturedDepthViewRendersTheFrameOfItsInstant) {
+  Scenario scenario = NoisyPipe();
+  scenario.camera.noise_per_m2 = 0.0;  // two renders of one instant must agree
+  scenario.robot.spawn_x = -0.5;       // the pipe and its entrance in view
+  SimRobot robot(scenario);
+  internal::DataPtr view = robot.MakeDepthView();
+  robot.Step(StepsFor(robot, 0.3));  // no torque: the robot collapses, and its view changes
+  ASSERT_TRUE(tools::AllocationCounter::Works());
+  {
+    tools::AllocationCounter counter;
+    robot.CaptureDepthView(view.get());
+    EXPECT_EQ(counter.count(), 0);
+  }
+  EXPECT_EQ(view->time, robot.data()->time);
+  const std::vector<std::uint16_t> now = robot.RenderDepth(robot.data()).depth_mm();
+  robot.Step(StepsFor(robot, 0.5));  // the robot moves on: the view keeps its instant
+  const std::vector<std::uint16_t> later = robot.RenderDepth(robot.data()).depth_mm();
+  EXPECT_EQ(robot.RenderDepth(view.get()).depth_mm(), now);
+  EXPECT_NE(later, now);
 }
 
 // The fall rule: a crouch (0.13 m, climbing the pipe's entrance step) is no fall, a robot that only
