@@ -193,6 +193,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {
       status.cycles = summary.cycles;
       status.safety_flags = record.cycle.safety_flags;
       if (record.cycle.safety_flags & ~static_cast<std::uint32_t>(kJoystickLost)) ++status.interventions;
+      status.intervention_counts = cycle_.counters();
       status.state_age_s = in.state_age_s;
       status.depth_age_s = in.depth_age_s;  // infinite without a depth worker
       status.velocity = record.cycle.velocity;

@@ -15,7 +15,6 @@
 #include <unistd.h>
 
 #include "common/monotonic_clock.h"
-#include "controller/control_cycle.h"
 
 namespace burrow::controller {
 namespace {
@@ -83,7 +82,14 @@ std::string ControlSocket::Handle(const std::string& line) {
     std::ostringstream out;
     out << "{\"running\": true, \"time_s\": " << s.time_s << ", \"mode\": \"" << ToString(s.mode)
         << "\", \"cycles\": " << s.cycles << ", \"safety_flags\": " << s.safety_flags
-        << ", \"interventions\": " << s.interventions << ", \"state_age_s\": " << s.state_age_s
+        << ", \"interventions\": " << s.interventions << ", \"intervention_counts\": {";
+    const char* separator = "";
+    for (int bit = 0; bit < kSafetyFlagCount; ++bit) {
+      if (s.intervention_counts[bit] == 0) continue;
+      out << separator << "\"" << SafetyFlagName(bit) << "\": " << s.intervention_counts[bit];
+      separator = ", ";
+    }
+    out << "}, \"state_age_s\": " << s.state_age_s
         << ", \"velocity\": [" << s.velocity.vx << ", " << s.velocity.vy << ", " << s.velocity.wz
         << "], \"compute_us_max\": " << s.compute_us_max << ", \"overruns\": " << s.overruns
         << ", \"depth_age_s\": ";

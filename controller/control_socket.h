@@ -6,6 +6,11 @@
 //   velocity <vx> <vy> <wz>                                  velocity command (m/s, m/s, rad/s)
 //   status                                                   replies with one line of JSON
 //
+// The status JSON: running, time_s, mode, cycles, safety_flags (bit mask of the latest cycle),
+// interventions, intervention_counts ({flag name: cycles it was raised in}, only the flags raised
+// at least once; names as SafetyFlagName), state_age_s, velocity, compute_us_max, overruns,
+// depth_age_s (null without depth). docs/deploy-go2.md, section 6, shows one.
+//
 // Commands other than status are answered "ok" or "error: <why>". Velocity commands act like a
 // joystick: they are fresh for joystick_timeout_s after each datagram, so a script that stops
 // sending brings the robot to a zero command.
@@ -14,6 +19,7 @@
 // velocities through a SeqLock, and the loop publishes a status snapshot the socket thread reads.
 // The loop side (PopRequest, ReadVelocity, PublishStatus) is real-time safe.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -23,6 +29,7 @@
 #include "common/robot_state.h"
 #include "common/seqlock.h"
 #include "common/spsc_ring.h"
+#include "controller/control_cycle.h"
 #include "controller/state_machine.h"
 
 namespace burrow::controller {
@@ -34,6 +41,9 @@ struct StatusSnapshot {
   std::uint64_t cycles = 0;
   std::uint32_t safety_flags = 0;   // of the latest cycle
   std::uint64_t interventions = 0;  // cycles with any safety flag raised but joystick_lost
+  // Cycles each SafetyFlag was raised in since the loop started, indexed by bit number
+  // (ControlCycle::counters()).
+  std::array<std::uint64_t, kSafetyFlagCount> intervention_counts{};
   double state_age_s = 0.0;
   common::VelocityCommand velocity;  // given to the policy in the latest cycle
   double compute_us_max = 0.0;

@@ -1,10 +1,13 @@
 #include "controller/control_socket.h"
 
 #include <chrono>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "controller/control_cycle.h"
@@ -59,6 +62,43 @@ TEST(ControlSocketTest, StatusRepliesWithTheLatestSnapshot) {
   const std::string reply = SendControlCommand(socket.path(), "status");
   EXPECT_NE(reply.find("\"mode\": \"Stand\""), std::string::npos) << reply;
   EXPECT_NE(reply.find("\"cycles\": 42"), std::string::npos) << reply;
+}
+
+// The bit number of a flag, for indexing StatusSnapshot::intervention_counts.
+int Bit(SafetyFlag flag) { return __builtin_ctz(flag); }
+
+TEST(ControlSocketTest, StatusCountsEachRaisedFlagByName) {
+  ControlSocket socket(SocketPath());
+  StatusSnapshot s;
+  s.interventions = 722;
+  s.intervention_counts[Bit(kJointClamped)] = 720;
+  s.intervention_counts[Bit(kStateStale)] = 2;
+  s.intervention_counts[Bit(kPrivilegedStale)] = 1;  // the last flag
+  socket.PublishStatus(s);
+  const std::string reply = SendControlCommand(socket.path(), "status");
+  const nlohmann::json status = nlohmann::json::parse(reply, nullptr, false);
+  ASSERT_TRUE(status.is_object()) << reply;
+  EXPECT_EQ(status["interventions"], 722) << reply;
+  const nlohmann::json expected = {{"joint_clamped", 720}, {"state_stale", 2}, {"privileged_stale", 1}};
+  EXPECT_EQ(status["intervention_counts"], expected) << reply;  // flags never raised are left out
+
+  socket.PublishStatus(StatusSnapshot{});
+  const nlohmann::json none =
+      nlohmann::json::parse(SendControlCommand(socket.path(), "status"), nullptr, false);
+  ASSERT_TRUE(none.is_object());
+  EXPECT_EQ(none["intervention_counts"], nlohmann::json::object());
+}
+
+TEST(ControlSocketTest, StatusWithEveryFlagCountedFitsTheReply) {
+  ControlSocket socket(SocketPath());
+  StatusSnapshot s;
+  s.intervention_counts.fill(std::numeric_limits<std::uint64_t>::max());
+  socket.PublishStatus(s);
+  const std::string reply = SendControlCommand(socket.path(), "status");
+  const nlohmann::json status = nlohmann::json::parse(reply, nullptr, false);
+  ASSERT_TRUE(status.is_object()) << "truncated? " << reply;
+  EXPECT_EQ(status["intervention_counts"].size(), static_cast<std::size_t>(kSafetyFlagCount));
+  EXPECT_EQ(status["intervention_counts"]["estop"], std::numeric_limits<std::uint64_t>::max());
 }
 
 TEST(ControlSocketTest, NobodyListeningIsAClearError) {

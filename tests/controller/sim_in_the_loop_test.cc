@@ -401,8 +401,11 @@ TEST(SimInTheLoopTest, RogueLowCmdWriterKeepsTheControllerPassive) {
 
 // The loop itself, in this process against a real burrow-sim: nothing allocates once it runs —
 // in lockstep the depth worker runs inside the loop's cycles, so it is counted too.
+// With the control socket, so the status the loop publishes every cycle is inside the count;
+// `status` gets the last one.
 LoopSummary RunLoopCountingAllocations(const std::string& policy_dir, const std::string& scenario_base,
-                                       long* allocations, std::uint64_t* depth_frames) {
+                                       long* allocations, std::uint64_t* depth_frames,
+                                       StatusSnapshot* status) {
   common::DomainLease lease;
   const std::string domain = std::to_string(lease.id());
   PeerProcess sim(kBin + "/burrow-sim", {"--scenario", WriteScenario(WalkScript(0.5, 6.0), scenario_base),
@@ -428,7 +431,8 @@ LoopSummary RunLoopCountingAllocations(const std::string& policy_dir, const std:
   options.lockstep = true;
   options.duration_s = 6.5;
   options.shutdown_damping_s = 0.2;
-  ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, nullptr, nullptr, depth.get(),
+  ControlSocket socket(::testing::TempDir() + "/sil_" + TestName() + ".sock");
+  ControlLoop loop(config, robot, &policy, &robot_io, &operator_input, &socket, nullptr, depth.get(),
                    nullptr, options);
   std::atomic<bool> stop{false};
   LoopSummary summary;
@@ -438,24 +442,31 @@ LoopSummary RunLoopCountingAllocations(const std::string& policy_dir, const std:
     *allocations = counter.count();
   }
   *depth_frames = depth ? depth->counters().processed.load() : 0;
+  EXPECT_TRUE(socket.ReadStatus(status));
   return summary;
 }
 
 TEST(SimInTheLoopTest, ControlLoopDoesNotAllocate) {
   long allocations = -1;
   std::uint64_t depth_frames = 0;
-  const LoopSummary summary = RunLoopCountingAllocations("", "flat", &allocations, &depth_frames);
+  StatusSnapshot status;
+  const LoopSummary summary = RunLoopCountingAllocations("", "flat", &allocations, &depth_frames, &status);
   EXPECT_GT(summary.cycles, 300u);
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(summary.final_mode, Mode::kDamping);  // the duration ended it through Damping
+  // The last status counts each flag as the exit summary does (the walker clamps some targets).
+  EXPECT_EQ(status.cycles, summary.cycles);
+  EXPECT_EQ(status.intervention_counts, summary.safety_counters);
+  EXPECT_GT(status.intervention_counts[__builtin_ctz(kJointClamped)], 0u);
 }
 
 TEST(SimInTheLoopTest, ControlLoopWithTheDepthStudentDoesNotAllocate) {
   long allocations = -1;
   std::uint64_t depth_frames = 0;
+  StatusSnapshot status;
   const LoopSummary summary =
       RunLoopCountingAllocations(std::string(BURROW_BINARY_DIR) + "/policies/go2_pipe_student_reference",
-                                 "pipe", &allocations, &depth_frames);
+                                 "pipe", &allocations, &depth_frames, &status);
   EXPECT_GT(summary.cycles, 300u);
   EXPECT_GE(depth_frames, 60u) << "the depth stage ran inside the counted cycles";
   EXPECT_EQ(allocations, 0);

@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "common/yaml_reader.h"
-#include "controller/deploy_config.h"
 #include "tools/burrow_eval/report.h"
 #include "tools/burrow_eval/suite.h"
 #include "tools/burrow_eval/trial.h"
@@ -111,21 +110,12 @@ std::string PolicyNames(const eval::RunInfo& info) {
 }
 
 int Run(const Options& options) {
-  eval::Suite suite = eval::Suite::FromFile(options.suite_path);
-  std::string policy = options.policy.empty() ? "" : fs::absolute(options.policy).lexically_normal().string();
-  for (eval::Row& row : suite.rows) {
-    if (options.trials > 0) row.trials = options.trials;
-    if (!policy.empty()) row.policy = policy;
-  }
+  const eval::Suite suite = eval::Suite::FromFile(options.suite_path, {options.policy, options.trials});
   eval::RunInfo info;
   info.suite_file = options.suite_path;
   info.started = Now("%Y-%m-%dT%H:%M:%S%z");
   info.pace = suite.pace == eval::SimPace::kLockstep ? "lockstep" : "realtime";
-  // Every row names its policy, the deploy config's unless the row (or --policy) gives one.
-  const std::string deploy_policy =
-      fs::path(burrow::controller::LoadDeployConfig(suite.deploy).policy).lexically_normal().string();
-  for (eval::Row& row : suite.rows) {
-    if (row.policy.empty()) row.policy = deploy_policy;
+  for (const eval::Row& row : suite.rows) {
     const bool known = std::any_of(info.policies.begin(), info.policies.end(),
                                    [&](const eval::PolicyInfo& p) { return p.dir == row.policy; });
     if (!known) info.policies.push_back(ReadPolicyInfo(row.policy));
@@ -149,7 +139,6 @@ int Run(const Options& options) {
       spec.index = i;
       spec.seed = row.seed + static_cast<std::uint64_t>(i);
       spec.deploy = suite.deploy;
-      spec.policy = row.policy;
       spec.pace = suite.pace;
       spec.directory = (out / "trials" / (row.name + "-" + std::to_string(i))).string();
       spec.record_video = row.video && i == 0;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "controller/control_cycle.h"
+
 namespace burrow::eval {
 
 namespace {
@@ -39,8 +41,35 @@ nlohmann::json CentreLine(const TrialMetrics& m, double value) {
 std::string OptionalFixed(const std::optional<double>& v, int decimals) { return v ? Fixed(*v, decimals) : "—"; }
 
 std::string WorldText(const Row& row) {
-  if (row.world == WorldKind::kFlat) return "flat, finish " + Fixed(row.finish_x_m, 1) + " m";
-  return "pipe r " + Fixed(row.radius_m, 3) + " m, " + Fixed(row.length_m, 1) + " m";
+  std::string text = row.world == WorldKind::kFlat
+                         ? "flat, finish " + Fixed(row.finish_x_m, 1) + " m"
+                         : "pipe r " + Fixed(row.radius_m, 3) + " m, " + Fixed(row.length_m, 1) + " m";
+  if (row.camera_noise_per_m2 >= 0.0) text += ", depth noise " + Fixed(row.camera_noise_per_m2, 3) + "·z²";
+  if (row.frame_drop >= 0.0) text += ", " + Fixed(100.0 * row.frame_drop, 1) + " % depth frames dropped";
+  return text;
+}
+
+// A row's camera override, or null where the base scenario's applies.
+nlohmann::json Override(double value) { return value >= 0.0 ? nlohmann::json(value) : nlohmann::json(); }
+
+// {flag: cycles} of the flags the controller raised during the trial.
+nlohmann::json InterventionCounts(const ControllerStats& c) {
+  nlohmann::json counts = nlohmann::json::object();
+  for (int bit = 0; bit < controller::kSafetyFlagCount; ++bit) {
+    if (c.intervention_counts[bit] > 0) counts[controller::SafetyFlagName(bit)] = c.intervention_counts[bit];
+  }
+  return counts;
+}
+
+// "722 (joint_clamped 720, state_stale 2)": the intervention cycles, then each flag's cycles.
+std::string InterventionText(const ControllerStats& c) {
+  std::string flags;
+  for (int bit = 0; bit < controller::kSafetyFlagCount; ++bit) {
+    if (c.intervention_counts[bit] == 0) continue;
+    flags += (flags.empty() ? "" : ", ") + std::string(controller::SafetyFlagName(bit)) + " " +
+             std::to_string(c.intervention_counts[bit]);
+  }
+  return std::to_string(c.interventions) + (flags.empty() ? "" : " (" + flags + ")");
 }
 
 std::string CommandText(const CommandProfile& c) {
@@ -145,6 +174,8 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                           {"obstacle_count", r.obstacles},
                           {"length_m", r.world == WorldKind::kPipe ? r.length_m : r.finish_x_m},
                           {"friction", r.friction},
+                          {"camera_noise_per_m2", Override(r.camera_noise_per_m2)},
+                          {"frame_drop", Override(r.frame_drop)},
                           {"command", CommandText(r.command)},
                           {"trials", s.trials},
                           {"success_rate", s.success_rate},
@@ -189,7 +220,7 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                              {"wall_impulse_Ns", m.wall_impulse},
                              {"obstacle_impulse_Ns", m.obstacle_impulse},
                              {"safety_interventions", t.controller.interventions},
-                             {"safety_summary", t.controller.safety_summary},
+                             {"intervention_counts", InterventionCounts(t.controller)},
                              {"controller_final_mode", t.controller.final_mode},
                              {"compute_median_us", t.controller.compute_median_us},
                              {"compute_p99_us", t.controller.compute_p99_us},
@@ -200,6 +231,7 @@ nlohmann::json ResultsJson(const Suite& suite, const RunInfo& info, const std::v
                              {"wall_time_s", t.wall_time_s},
                              {"realtime_factor", t.realtime_factor},
                              {"depth_frames", t.depth_frames},
+                             {"depth_frames_dropped", t.depth_frames_dropped},
                              {"trajectory", t.trajectory_file},
                              {"video", t.video_file.empty() ? nlohmann::json() : nlohmann::json(t.video_file)},
                              {"chase_video", t.chase_video_file.empty() ? nlohmann::json()
@@ -270,7 +302,12 @@ std::string ReportMarkdown(const Suite& suite, const RunInfo& info, const std::v
        << (t.metrics.centerline_samples > 0 ? Fixed(t.metrics.max_centerline_dist_m, 3) : "—") << " | "
        << t.metrics.collisions << " (" << t.metrics.wall_collisions << " / " << t.metrics.obstacle_collisions
        << ") | " << Fixed(t.metrics.wall_impulse, 1) << " / " << Fixed(t.metrics.obstacle_impulse, 1) << " | "
-       << t.controller.interventions << " | " << Fixed(t.realtime_factor, 1) << " | " << t.detail << " |\n";
+       << InterventionText(t.controller) << " | " << Fixed(t.realtime_factor, 1) << " | " << t.detail << " |\n";
+  }
+  if (!trials.empty()) {
+    md << "\nInterventions: the controller's cycles with a safety flag other than joystick_lost, then the cycles "
+          "each flag was raised in (docs/safety.md, \"Flags\"), up to the judged end of the trial (the "
+          "controller's shutdown afterwards is not counted).\n";
   }
   bool any_video = false;
   for (const TrialResult& t : trials) {

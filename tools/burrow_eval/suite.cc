@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "common/yaml_reader.h"
+#include "controller/deploy_config.h"
 #include "sim_bridge/scenario.h"
 #include "sim_bridge/dds_bridge.h"
 #include "sim_bridge/sim_robot.h"
@@ -18,6 +19,10 @@ namespace {
 
 using common::ConfigError;
 using common::YamlReader;
+
+std::string AbsolutePath(const std::string& path) {
+  return std::filesystem::absolute(path).lexically_normal().string();
+}
 
 // A row's value of a key: the row's own, else the suite's `defaults`, else the built-in one.
 class RowFields {
@@ -44,7 +49,7 @@ class RowFields {
     const YamlReader* source = Source(key);
     if (source == nullptr) return fallback;
     // Absolute, so trial files written elsewhere still point at the right place.
-    return std::filesystem::absolute(source->ResolvePath(source->Get<std::string>(key))).lexically_normal().string();
+    return AbsolutePath(source->ResolvePath(source->Get<std::string>(key)));
   }
   const YamlReader& row() const { return row_; }
 
@@ -54,6 +59,28 @@ class RowFields {
 };
 
 constexpr double kHuge = 1e6;
+
+// The policy a row runs: --policy, else its own (or the defaults') `policy`, else the deploy
+// config's; a directory without a policy.yaml fails here, naming the row and where the path came from.
+std::string RowPolicy(const RowFields& fields, const std::string& row_name, const SuiteOverrides& overrides,
+                      const std::string& deploy_file, const std::string& deploy_policy) {
+  const std::string own = fields.Path("policy", "");  // read even when overridden: a known key
+  std::string policy = deploy_policy;
+  std::string origin = "the policy of the deploy config " + deploy_file;
+  if (!overrides.policy.empty()) {
+    policy = AbsolutePath(overrides.policy);
+    origin = "--policy";
+  } else if (!own.empty()) {
+    policy = own;
+    origin = fields.Source("policy") == &fields.row() ? "the row's policy" : "defaults.policy";
+  }
+  if (!std::filesystem::is_regular_file(std::filesystem::path(policy) / "policy.yaml")) {
+    const char* why = std::filesystem::is_directory(policy) ? "it has no policy.yaml" : "no such directory";
+    fields.row().Fail("policy",
+                      "row '" + row_name + "': no policy bundle at " + policy + " (" + origin + "): " + why);
+  }
+  return policy;
+}
 
 CommandProfile ReadCommand(const YamlReader& yaml) {
   CommandProfile command;
@@ -93,7 +120,8 @@ CommandProfile ReadCommand(const YamlReader& yaml) {
   return command;
 }
 
-Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
+Row ReadRow(const YamlReader& yaml, const YamlReader* defaults, const SuiteOverrides& overrides,
+            const std::string& deploy_file, const std::string& deploy_policy) {
   const RowFields fields(yaml, defaults);
   Row row;
   row.name = yaml.Get<std::string>("name");
@@ -105,7 +133,7 @@ Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
   row.world = world == "flat" ? WorldKind::kFlat : WorldKind::kPipe;
   row.scenario = fields.Path("scenario", "");
   if (row.scenario.empty()) yaml.Fail("scenario", "required (in the row or in defaults): the base scenario YAML");
-  row.policy = fields.Path("policy", "");
+  row.policy = RowPolicy(fields, row.name, overrides, deploy_file, deploy_policy);
   if (row.world == WorldKind::kPipe) {
     row.radius_m = fields.Required("radius", 0.05, 5.0);
     row.length_m = fields.InRange("length", 0.5, 100.0, row.length_m);
@@ -128,7 +156,10 @@ Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
     row.spawn_jitter_y_m = jitter.GetInRange("y", 0.0, 0.2, 0.0);
     jitter.RejectUnknownKeys();
   }
+  row.camera_noise_per_m2 = fields.InRange("camera_noise", 0.0, 1.0, row.camera_noise_per_m2);
+  row.frame_drop = fields.InRange("frame_drop", 0.0, 1.0, row.frame_drop);
   row.trials = fields.InRange("trials", 1, 10000, row.trials);
+  if (overrides.trials > 0) row.trials = overrides.trials;
   row.seed = static_cast<std::uint64_t>(
       fields.InRange<std::int64_t>("seed", 0, std::numeric_limits<std::int32_t>::max(), 1));
   row.timeout_s = fields.InRange("timeout_s", 1.0, kHuge, row.timeout_s);
@@ -146,12 +177,13 @@ Row ReadRow(const YamlReader& yaml, const YamlReader* defaults) {
   return row;
 }
 
-Suite Read(const YamlReader& yaml) {
+Suite Read(const YamlReader& yaml, const SuiteOverrides& overrides) {
   Suite suite;
   suite.source = yaml.file();
   suite.name = yaml.Get<std::string>("name");
   suite.description = yaml.Get<std::string>("description", "");
-  suite.deploy = std::filesystem::absolute(yaml.ResolvePath(yaml.Get<std::string>("deploy"))).lexically_normal().string();
+  suite.deploy = AbsolutePath(yaml.ResolvePath(yaml.Get<std::string>("deploy")));
+  const std::string deploy_policy = AbsolutePath(controller::LoadDeployConfig(suite.deploy).policy);
   const std::string mode = yaml.Get<std::string>("mode", "lockstep");
   if (mode != "lockstep" && mode != "realtime") {
     yaml.Fail("mode", "expected 'lockstep' or 'realtime', got '" + mode + "'");
@@ -162,7 +194,7 @@ Suite Read(const YamlReader& yaml) {
   const std::vector<YamlReader> rows = yaml.ChildList("rows");
   if (rows.empty()) yaml.Fail("rows", "needs at least one row");
   for (const YamlReader& entry : rows) {
-    Row row = ReadRow(entry, defaults.get());
+    Row row = ReadRow(entry, defaults.get(), overrides, suite.deploy, deploy_policy);
     for (const Row& other : suite.rows) {
       if (other.name == row.name) entry.Fail("name", "'" + row.name + "' names two rows");
     }
@@ -196,10 +228,12 @@ CommandKeyframe CommandProfile::At(double t) const {
   return current;
 }
 
-Suite Suite::FromFile(const std::string& path) { return Read(YamlReader::FromFile(path)); }
+Suite Suite::FromFile(const std::string& path, const SuiteOverrides& overrides) {
+  return Read(YamlReader::FromFile(path), overrides);
+}
 
-Suite Suite::FromString(const std::string& text, const std::string& name) {
-  return Read(YamlReader::FromString(text, name));
+Suite Suite::FromString(const std::string& text, const std::string& name, const SuiteOverrides& overrides) {
+  return Read(YamlReader::FromString(text, name), overrides);
 }
 
 std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const OperatorPlan& plan) {
@@ -237,6 +271,8 @@ std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const Operator
     scenario["robot"]["spawn_jitter"]["x"] = row.spawn_jitter_x_m;
     scenario["robot"]["spawn_jitter"]["y"] = row.spawn_jitter_y_m;
   }
+  if (row.camera_noise_per_m2 >= 0.0) scenario["camera"]["noise_per_m2"] = row.camera_noise_per_m2;
+  if (row.frame_drop >= 0.0) scenario["camera"]["frame_drop"] = row.frame_drop;
   if (row.push_interval_s > 0.0) {
     scenario["pushes"]["interval_s"] = row.push_interval_s;
     scenario["pushes"]["max_velocity"] = row.push_max_velocity;

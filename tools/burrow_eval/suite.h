@@ -45,7 +45,9 @@ struct Row {
   std::string name;
   WorldKind world = WorldKind::kPipe;
   std::string scenario;    // base scenario YAML (resolved), the row's fields override it
-  std::string policy;      // policy bundle directory (resolved); empty: the deploy config's
+  // Policy bundle directory, absolute, resolved at load: --policy, else the row's (or the
+  // defaults') `policy`, else the deploy config's. Holds a policy.yaml.
+  std::string policy;
   double radius_m = 0.0;   // pipe inner radius
   double length_m = 16.0;  // pipe length (the paper's 18 m sub-terrain less its 2 m platform)
   int obstacles = 0;       // 0..4 obstacles on the inner wall
@@ -58,6 +60,10 @@ struct Row {
   // so that a row's trials differ even without obstacles, noise or pushes. Negative: the base's.
   double spawn_jitter_x_m = -1.0;
   double spawn_jitter_y_m = -1.0;
+  // Depth camera robustness: the scenario's camera.noise_per_m2 (noise stddev = k·z², m) and
+  // camera.frame_drop (probability that a depth frame is not published). Negative: the base's.
+  double camera_noise_per_m2 = -1.0;
+  double frame_drop = -1.0;
   int trials = 1;
   std::uint64_t seed = 1;       // trial i runs seed + i
   double timeout_s = 60.0;      // simulated s of walking before `timeout`
@@ -78,6 +84,12 @@ struct Row {
 
 enum class SimPace { kLockstep, kRealtime };
 
+// What the command line sets for every row, over the suite (burrow-eval run --policy, --trials).
+struct SuiteOverrides {
+  std::string policy;  // policy bundle directory; empty: the suite's
+  int trials = 0;      // trials per row; 0: the suite's
+};
+
 struct Suite {
   std::string source;       // file read
   std::string name;
@@ -87,9 +99,10 @@ struct Suite {
   std::vector<Row> rows;
 
   // Reads and validates a suite file; relative paths in it are resolved against its directory.
-  static Suite FromFile(const std::string& path);
+  static Suite FromFile(const std::string& path, const SuiteOverrides& overrides = {});
   // The same from text; `name` stands in for the file path in messages and for resolving paths.
-  static Suite FromString(const std::string& text, const std::string& name);
+  static Suite FromString(const std::string& text, const std::string& name,
+                          const SuiteOverrides& overrides = {});
 };
 
 // How burrow-sim's remote operator drives a trial (docs/eval.md, "Driving a trial"): L2+A (stand
@@ -107,9 +120,9 @@ struct OperatorPlan {
 };
 
 // The scenario YAML text for one trial of `row`: its base scenario with the row's world, friction,
-// obstacles, pushes, `seed` and the remote that drives it (`plan`) written in, and relative paths
-// made absolute so the text can live anywhere. Throws common::ConfigError if the base scenario
-// cannot be read.
+// obstacles, pushes, camera overrides, `seed` and the remote that drives it (`plan`) written in,
+// and relative paths made absolute so the text can live anywhere. Throws common::ConfigError if
+// the base scenario cannot be read.
 std::string TrialScenarioYaml(const Row& row, std::uint64_t seed, const OperatorPlan& plan);
 
 }  // namespace burrow::eval

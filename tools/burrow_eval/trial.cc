@@ -65,7 +65,8 @@ std::string ExitReason(const char* who, const ChildProcess& child, const std::st
   return reason;
 }
 
-// Parses the controller's exit summary (controller::FormatSummary) and start-up line from its stderr.
+// Parses the timing of the controller's exit summary (controller::FormatSummary) and its start-up
+// line from its stderr: what the status does not carry.
 void ParseControllerStderr(const std::string& text, ControllerStats* stats) {
   std::istringstream in(text);
   std::string line;
@@ -79,9 +80,6 @@ void ParseControllerStderr(const std::string& text, ControllerStats* stats) {
     } else if (line.find("jitter") != std::string::npos && colon != std::string::npos &&
                std::sscanf(line.c_str() + colon, ": median %lf us, p99 %lf us", &median, &p99) == 2) {
       stats->jitter_p99_us = p99;
-    } else if (line.find("safety interventions:") != std::string::npos) {
-      stats->safety_summary = line.substr(line.find(':') + 1);
-      stats->safety_summary.erase(0, stats->safety_summary.find_first_not_of(' '));
     }
     const std::size_t policy = line.find(", policy ");
     if (policy != std::string::npos) {
@@ -115,8 +113,7 @@ nlohmann::json Status(const std::string& socket_path) {
 OperatorPlan PlanFor(const TrialSpec& spec) {
   const controller::DeployConfig config = controller::LoadDeployConfig(spec.deploy);
   const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
-  const policy::PolicyBundle bundle =
-      policy::LoadPolicyBundle(spec.policy.empty() ? config.policy : spec.policy, robot);
+  const policy::PolicyBundle bundle = policy::LoadPolicyBundle(spec.row->policy, robot);
   OperatorPlan plan;
   plan.walk_at_s = 0.8 + config.posture.stand_up_s + kSettleS;
   plan.vx_range = bundle.command_ranges.vx;
@@ -184,12 +181,9 @@ std::vector<std::string> Trial::ControllerArgs(std::uint32_t domain) const {
                                 "--control-socket", socket_path_,
                                 "--log-dir", spec_.directory + "/logs",
                                 "--wait-state", "30",
-                                "--duration", std::to_string(row_.timeout_s + kChildDurationMarginS)};
+                                "--duration", std::to_string(row_.timeout_s + kChildDurationMarginS),
+                                "--policy", row_.policy};
   if (spec_.pace == SimPace::kLockstep) args.push_back("--lockstep");
-  if (!spec_.policy.empty()) {
-    args.push_back("--policy");
-    args.push_back(spec_.policy);
-  }
   return args;
 }
 
@@ -301,12 +295,19 @@ void Trial::Drive(ChildProcess* sim, ChildProcess* controller, TruthRecorder* tr
 }
 
 void Trial::Collect(ChildProcess* sim, ChildProcess* controller) {
+  // The judged end of the trial: what the controller did from here on (its shutdown damping) is
+  // not part of it.
   const nlohmann::json status = Status(socket_path_);
   if (!status.is_null()) {
     result_.controller.final_mode = status.value("mode", result_.controller.final_mode);
     result_.controller.interventions = status.value("interventions", std::uint64_t{0});
     result_.controller.overruns = status.value("overruns", std::uint64_t{0});
     result_.controller.cycles = status.value("cycles", std::uint64_t{0});
+    const nlohmann::json counts = status.value("intervention_counts", nlohmann::json::object());
+    for (int bit = 0; bit < controller::kSafetyFlagCount; ++bit) {
+      result_.controller.intervention_counts[bit] =
+          counts.value(controller::SafetyFlagName(bit), std::uint64_t{0});
+    }
   }
   // The controller first: it damps for a second of loop time, which in lockstep needs the simulator.
   controller->Stop(kStopGraceS);
@@ -319,6 +320,7 @@ void Trial::Collect(ChildProcess* sim, ChildProcess* controller) {
       result_.sim_time_s = sim_json.value("sim_time_s", 0.0);
       result_.realtime_factor = sim_json.value("realtime_factor", 0.0);
       result_.depth_frames = sim_json.value("depth_frames", std::uint64_t{0});
+      result_.depth_frames_dropped = sim_json.value("depth_frames_dropped", std::uint64_t{0});
     }
   }
 }

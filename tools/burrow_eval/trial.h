@@ -12,10 +12,12 @@
 // sim.stderr, controller.stderr, logs/ (the controller's binary log), trajectory.jsonl, and
 // depth.mp4 (the robot's depth view) and chase.mp4 (the chase camera) when asked for.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <string>
 
+#include "controller/control_cycle.h"
 #include "tools/burrow_eval/judge.h"
 #include "tools/burrow_eval/suite.h"
 
@@ -30,8 +32,7 @@ struct TrialSpec {
   const Row* row = nullptr;
   int index = 0;            // within the row
   std::uint64_t seed = 0;
-  std::string deploy;       // controller deploy config
-  std::string policy;       // policy bundle directory; empty: the deploy config's
+  std::string deploy;       // controller deploy config; the policy is the row's
   SimPace pace = SimPace::kLockstep;
   std::string directory;    // created; the trial's files go here
   bool record_video = false;  // burrow-sim writes directory/depth.mp4 and directory/chase.mp4
@@ -47,7 +48,9 @@ struct ControllerStats {
   double compute_median_us = 0.0;
   double compute_p99_us = 0.0;
   double jitter_p99_us = 0.0;
-  std::string safety_summary;      // its "safety interventions:" line
+  // Cycles each safety flag was raised in (index: SafetyFlag bit, names: SafetyFlagName), from
+  // the status taken when the trial was judged, so the controller's shutdown is not counted.
+  std::array<std::uint64_t, controller::kSafetyFlagCount> intervention_counts{};
   std::string final_mode;          // the last status before it was stopped
 };
 
@@ -64,6 +67,7 @@ struct TrialResult {
   double wall_time_s = 0.0;        // whole trial including start and stop
   double realtime_factor = 0.0;    // burrow-sim's own figure
   std::uint64_t depth_frames = 0;
+  std::uint64_t depth_frames_dropped = 0;  // due but not published: the scenario's camera.frame_drop
   std::string directory;
   std::string trajectory_file;     // relative to the output folder
   std::string video_file;          // depth view, relative to the output folder; empty: none recorded

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "controller/control_cycle.h"
+#include "sim_bridge/scenario.h"
 #include "tools/burrow_eval/suite.h"
 #include "tools/burrow_eval/trial.h"
 
@@ -53,6 +56,11 @@ std::vector<int> OwnChildren() {
   }
   closedir(proc);
   return children;
+}
+
+// Cycles the trial's controller raised `flag` in.
+std::uint64_t Count(const TrialResult& r, controller::SafetyFlag flag) {
+  return r.controller.intervention_counts[__builtin_ctz(flag)];
 }
 
 Row RowFrom(const std::string& row_yaml) {
@@ -108,6 +116,20 @@ TEST_F(EvalSilTest, FlatWalkToAFinishLineIsSuccessWithAPlausibleTime) {
   EXPECT_LT(r.metrics.mean_speed_mps, 1.0);
   EXPECT_EQ(r.controller.policy_name, "go2_robot_lab");
   EXPECT_TRUE(fs::exists(out_ / "flat" / "trajectory.jsonl"));
+  // Safety figures from the status at the judged end: the walk's, not the shutdown's (signalled,
+  // the lockstep controller stops waiting for LowStates, so its damping cycles flag state_stale).
+  EXPECT_EQ(Count(r, controller::kStateStale), 0u);
+  EXPECT_EQ(Count(r, controller::kEstop), 0u);
+  // interventions counts cycles with any flag but joystick_lost: at least each flag's count, at
+  // most their sum.
+  std::uint64_t largest = 0, sum = 0;
+  for (int bit = 0; bit < controller::kSafetyFlagCount; ++bit) {
+    if ((1u << bit) == controller::kJoystickLost) continue;
+    largest = std::max(largest, r.controller.intervention_counts[bit]);
+    sum += r.controller.intervention_counts[bit];
+  }
+  EXPECT_GE(r.controller.interventions, largest);
+  EXPECT_LE(r.controller.interventions, sum);
 }
 
 // burrow-sim's operator drives the trial in simulated time, so a lockstep trial is a function of
@@ -152,6 +174,22 @@ TEST_F(EvalSilTest, ImpossiblyLowPipeIsAFailure) {
   EXPECT_TRUE(r.outcome == Outcome::kFell || r.outcome == Outcome::kStuck || r.outcome == Outcome::kTimeout)
       << ToString(r.outcome) << ": " << r.detail;
   EXPECT_LT(r.metrics.distance_m + 1.0, 3.0);  // nowhere near the exit
+}
+
+// The row's camera keys reach burrow-sim: the trial's scenario carries them, and the simulator
+// withholds about the asked share of the depth frames that were due.
+TEST_F(EvalSilTest, CameraOverridesReachTheSimulator) {
+  const Row row = RowFrom(
+      "{name: stand, world: flat, scenario: ../scenarios/flat.yaml, finish_x: 5.0, timeout_s: 40, stuck_s: 3, "
+      "command: {mode: stand}, camera_noise: 0.02, frame_drop: 0.5}");
+  const TrialResult r = RunTrial(Spec(row, "camera"), stop_);
+  EXPECT_EQ(r.outcome, Outcome::kStuck) << r.detail;
+  const sim::Scenario scenario = sim::Scenario::FromFile((out_ / "camera" / "scenario.yaml").string());
+  EXPECT_DOUBLE_EQ(scenario.camera.noise_per_m2, 0.02);
+  EXPECT_DOUBLE_EQ(scenario.camera.frame_drop, 0.5);
+  const double due = static_cast<double>(r.depth_frames + r.depth_frames_dropped);
+  ASSERT_GT(due, 30.0) << "10 Hz for several simulated seconds";
+  EXPECT_NEAR(r.depth_frames_dropped / due, 0.5, 0.2);
 }
 
 TEST_F(EvalSilTest, ASimulatorThatCannotStartIsAnErrorNamingIt) {
@@ -207,7 +245,13 @@ TEST_F(EvalSilTest, SmokeSuiteRunsAndWritesItsReport) {
   for (const nlohmann::json& trial : results["trials"]) {
     const std::string outcome = trial["outcome"];
     EXPECT_NE(outcome, "error") << trial["detail"];
+    EXPECT_TRUE(trial["intervention_counts"].is_object()) << trial.dump();
+    EXPECT_FALSE(trial.contains("safety_summary"));
   }
+  // The flat trial's counts end where it was judged: none of the shutdown's state_stale.
+  const nlohmann::json& flat = results["trials"][0];
+  EXPECT_EQ(flat["row"], "flat_5m");
+  EXPECT_EQ(flat["intervention_counts"].value("state_stale", 0), 0) << flat.dump();
   EXPECT_EQ(results["rows"][0]["name"], "flat_5m");
   EXPECT_EQ(results["rows"][0]["success_rate"], 1.0);
   ASSERT_EQ(results["policies"].size(), 1u);  // every row runs the deploy config's

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "controller/control_cycle.h"
 
 namespace burrow::eval {
 namespace {
@@ -49,8 +52,16 @@ TrialResult Collided(TrialResult trial, std::uint32_t wall, std::uint32_t obstac
   return trial;
 }
 
+// `trial` whose controller clamped joint targets in `clamped` cycles and lost the joystick in one.
+TrialResult Intervened(TrialResult trial, std::uint64_t clamped) {
+  trial.controller.interventions = clamped;  // joystick_lost is not an intervention
+  trial.controller.intervention_counts[__builtin_ctz(controller::kJointClamped)] = clamped;
+  trial.controller.intervention_counts[__builtin_ctz(controller::kJoystickLost)] = 1;
+  return trial;
+}
+
 std::vector<TrialResult> Trials() {
-  return {Collided(Trial("r0.2_obstacles", Outcome::kSuccess, 20.0, 0.8), 2, 1, 3.0, 1.5),
+  return {Intervened(Collided(Trial("r0.2_obstacles", Outcome::kSuccess, 20.0, 0.8), 2, 1, 3.0, 1.5), 720),
           Trial("r0.2_obstacles", Outcome::kSuccess, 30.0, 0.6),
           Collided(Trial("r0.2_obstacles", Outcome::kStuck, 12.0, 0.1), 1, 2, 6.0, 4.5),
           Collided(Trial("r0.2_obstacles", Outcome::kError, 0.0, 9.0), 9, 9, 90.0, 90.0),
@@ -126,6 +137,29 @@ TEST(ResultsJsonTest, HasEveryFieldTheIssueNames) {
   EXPECT_DOUBLE_EQ(json["rows"][0]["mean_obstacle_collisions"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(json["rows"][0]["mean_wall_impulse_Ns"].get<double>(), 3.0);
   EXPECT_DOUBLE_EQ(json["rows"][0]["mean_obstacle_impulse_Ns"].get<double>(), 2.0);
+  // Per-flag cycle counts, only the flags raised.
+  EXPECT_EQ(json["trials"][0]["safety_interventions"], 720);
+  const nlohmann::json counts = {{"joint_clamped", 720}, {"joystick_lost", 1}};
+  EXPECT_EQ(json["trials"][0]["intervention_counts"], counts);
+  EXPECT_EQ(json["trials"][1]["intervention_counts"], nlohmann::json::object());
+  EXPECT_FALSE(json["trials"][0].contains("safety_summary"));
+  // Camera overrides: null where the base scenario's apply.
+  EXPECT_TRUE(json["rows"][0]["camera_noise_per_m2"].is_null());
+  EXPECT_TRUE(json["rows"][0]["frame_drop"].is_null());
+}
+
+TEST(ResultsJsonTest, RowsCarryTheirCameraOverrides) {
+  Suite suite = TwoRows();
+  suite.rows[0].camera_noise_per_m2 = 0.02;
+  suite.rows[0].frame_drop = 0.25;
+  const std::vector<TrialResult> trials = Trials();
+  const nlohmann::json json = ResultsJson(suite, RunInfo{}, Summarize(suite, trials), trials);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["camera_noise_per_m2"].get<double>(), 0.02);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["frame_drop"].get<double>(), 0.25);
+  const std::string md = ReportMarkdown(suite, RunInfo{}, Summarize(suite, trials), trials);
+  EXPECT_NE(md.find("| pipe r 0.200 m, 16.0 m, depth noise 0.020·z², 25.0 % depth frames dropped |"),
+            std::string::npos)
+      << md;
 }
 
 TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
@@ -153,6 +187,12 @@ TEST(ReportMarkdownTest, NamesThePolicyAndPutsPaperNumbersBesideMatchingRows) {
   ASSERT_NE(flat_line, std::string::npos);
   EXPECT_NE(md.substr(flat_line, md.find('\n', flat_line) - flat_line).find("| — |"), std::string::npos);
   EXPECT_EQ(md.find("## Videos"), std::string::npos);  // none recorded
+  const std::size_t first_trial = md.find("| r0.2_obstacles | 0 | success |");
+  ASSERT_NE(first_trial, std::string::npos) << md;
+  EXPECT_NE(md.substr(first_trial, md.find('\n', first_trial) - first_trial)
+                .find("| 720 (joint_clamped 720, joystick_lost 1) |"),
+            std::string::npos)
+      << md;
 
   std::vector<TrialResult> with_video = trials;
   with_video[0].video_file = "trials/r0.2_obstacles-0/depth.mp4";

@@ -171,6 +171,79 @@ TEST(SuiteTest, TrialScenarioCarriesTheRowIntoTheBaseScenario) {
   EXPECT_DOUBLE_EQ(flat.flat.friction, 0.8);
 }
 
+TEST(SuiteTest, RowsRunTheDeployConfigsPolicyUnlessTheyNameTheirOwn) {
+  std::string text = kSuite;
+  text.replace(text.find("    world: flat\n"), 0, "    policy: ../policies/go2_pipe_teacher\n");
+  const Suite suite = Suite::FromString(text, kName);
+  // config/deploy/sim.yaml's policy, made absolute at load: Trial never has to guess.
+  EXPECT_EQ(suite.rows[0].policy, BURROW_SOURCE_DIR "/config/policies/go2_robot_lab");
+  EXPECT_EQ(suite.rows[1].policy, BURROW_SOURCE_DIR "/config/policies/go2_pipe_teacher");
+}
+
+TEST(SuiteTest, CommandLineOverridesWinOverEveryRow) {
+  std::string text = kSuite;
+  text.replace(text.find("    world: flat\n"), 0, "    policy: ../policies/go2_pipe_teacher\n");
+  const Suite suite =
+      Suite::FromString(text, kName, {BURROW_SOURCE_DIR "/config/deploy/../policies/go2_robot_lab", 2});
+  for (const Row& row : suite.rows) {
+    EXPECT_EQ(row.policy, BURROW_SOURCE_DIR "/config/policies/go2_robot_lab") << row.name;
+    EXPECT_EQ(row.trials, 2) << row.name;
+  }
+}
+
+TEST(SuiteTest, MissingPolicyNamesFileRowAndWhereItCameFrom) {
+  std::string own = kSuite;
+  own.replace(own.find("seed: 10"), 8, "seed: 10, policy: ../policies/nope");
+  std::string error = ErrorOf(own);
+  EXPECT_NE(error.find("test_suite.yaml: rows[0].policy: row 'narrow'"), std::string::npos) << error;
+  EXPECT_NE(error.find("config/policies/nope (the row's policy): no such directory"), std::string::npos)
+      << error;
+
+  std::string from_defaults = kSuite;
+  from_defaults.replace(from_defaults.find("  trials: 3"), 0, "  policy: ../eval\n");  // a folder, no bundle
+  error = ErrorOf(from_defaults);
+  EXPECT_NE(error.find("rows[0].policy: row 'narrow'"), std::string::npos) << error;
+  EXPECT_NE(error.find("config/eval (defaults.policy): it has no policy.yaml"), std::string::npos) << error;
+
+  try {
+    Suite::FromString(kSuite, kName, {BURROW_SOURCE_DIR "/config/eval", 0});
+    ADD_FAILURE() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("(--policy): it has no policy.yaml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SuiteTest, CameraOverridesGoIntoTheTrialScenario) {
+  std::string text = kSuite;
+  text.replace(text.find("seed: 10"), 8, "seed: 10, camera_noise: 0.02, frame_drop: 0.25");
+  const Suite suite = Suite::FromString(text, kName);
+  EXPECT_DOUBLE_EQ(suite.rows[0].camera_noise_per_m2, 0.02);
+  EXPECT_DOUBLE_EQ(suite.rows[0].frame_drop, 0.25);
+  EXPECT_LT(suite.rows[1].camera_noise_per_m2, 0.0);  // the base's
+  EXPECT_LT(suite.rows[1].frame_drop, 0.0);
+  const sim::Scenario robust =
+      sim::Scenario::FromString(TrialScenarioYaml(suite.rows[0], 1, {}), "trial.yaml");
+  EXPECT_DOUBLE_EQ(robust.camera.noise_per_m2, 0.02);
+  EXPECT_DOUBLE_EQ(robust.camera.frame_drop, 0.25);
+  EXPECT_EQ(robust.camera.width, 424);  // the rest of the base's camera block stays
+  const sim::Scenario base = sim::Scenario::FromString(TrialScenarioYaml(suite.rows[1], 1, {}), "trial.yaml");
+  EXPECT_DOUBLE_EQ(base.camera.noise_per_m2, 0.0);
+  EXPECT_DOUBLE_EQ(base.camera.frame_drop, 0.0);
+}
+
+TEST(SuiteTest, CameraOverridesOutOfRangeNameFileRowAndKey) {
+  for (const char* bad :
+       {"camera_noise: 1.5", "camera_noise: -0.1", "frame_drop: 1.01", "frame_drop: -0.5"}) {
+    SCOPED_TRACE(bad);
+    std::string text = kSuite;
+    text.replace(text.find("seed: 10"), 8, std::string("seed: 10, ") + bad);
+    const std::string error = ErrorOf(text);
+    const std::string key = std::string(bad).substr(0, std::string(bad).find(':'));
+    EXPECT_NE(error.find("test_suite.yaml: rows[0]." + key + ": "), std::string::npos) << error;
+    EXPECT_NE(error.find("out of range [0, 1]"), std::string::npos) << error;
+  }
+}
+
 TEST(SuiteTest, ShippedSuitesLoad) {
   for (const char* name : {"demo", "smoke", "paper_table3", "wide_pipes", "real_pipes"}) {
     SCOPED_TRACE(name);
