@@ -1,5 +1,5 @@
 // Engine latency per network family, single thread, batch 1: burrow (float32 weights, and the
-// opt-in bf16 weights) next to OpenCV dnn and libtorch on the same machine in the same run
+// opt-in bf16 and int8 weights) next to OpenCV dnn and libtorch on the same machine in the same run
 // (interleaved rounds, per-run wall time), then a table with medians, minima and ratios; for the
 // depth encoder the roofline (MACs at the measured FMA peak vs weight bytes as stored at the
 // measured single-core bandwidth) per weight precision, for the others their weights at the
@@ -56,12 +56,15 @@ const Family kFamilies[] = {
     {"e_history_actor", "family_e_history_actor"},
 };
 
-// burrow's two weight storages, each a runtime of its own in the tables ("burrow", "burrow_bf16").
+// burrow's weight storages, each a runtime of its own in the tables ("burrow", "burrow_bf16",
+// "burrow_int8").
 struct Precision {
   const char* runtime;
   WeightPrecision weights;
 };
-const Precision kPrecisions[] = {{"burrow", WeightPrecision::kFloat32}, {"burrow_bf16", WeightPrecision::kBfloat16}};
+const Precision kPrecisions[] = {{"burrow", WeightPrecision::kFloat32},
+                                 {"burrow_bf16", WeightPrecision::kBfloat16},
+                                 {"burrow_int8", WeightPrecision::kInt8}};
 
 LoadOptions OptionsFor(const Precision& precision) {
   LoadOptions options;
@@ -412,16 +415,18 @@ int main(int argc, char** argv) {
   // Wall time of each single run: the median is what a control loop sees (a rare preemption by
   // another job moves it little), the minimum what the code does on an undisturbed core.
   std::printf("\nper-run wall time, single thread, batch 1, median (minimum) over all rounds (us)\n");
-  std::printf("%-18s %17s %17s %17s %17s %8s %8s %8s\n", "family", "burrow", "burrow bf16", "opencv", "libtorch",
-              "fp32/bf16", "cv/bur", "lt/bur");
+  std::printf("%-18s %17s %17s %17s %17s %17s %9s %9s %8s %8s\n", "family", "burrow", "burrow bf16",
+              "burrow int8", "opencv", "libtorch", "fp32/bf16", "bf16/int8", "cv/bur", "lt/bur");
   for (const Family& f : kFamilies) {
     const Summary burrow = Summarize(std::string("burrow/") + f.label);
     const Summary bf16 = Summarize(std::string("burrow_bf16/") + f.label);
+    const Summary int8 = Summarize(std::string("burrow_int8/") + f.label);
     const Summary opencv = Summarize(std::string("opencv_dnn/") + f.label);
     const Summary torch = Summarize(std::string("libtorch/") + f.label);
     auto cell = [](const Summary& x) { return Cell(x.median) + " (" + Cell(x.minimum) + ")"; };
-    std::printf("%-18s %s %s %s %s %8s %8s %8s\n", f.label, cell(burrow).c_str(), cell(bf16).c_str(),
-                cell(opencv).c_str(), cell(torch).c_str(), Ratio(burrow.median, bf16.median).c_str(),
+    std::printf("%-18s %s %s %s %s %s %9s %9s %8s %8s\n", f.label, cell(burrow).c_str(), cell(bf16).c_str(),
+                cell(int8).c_str(), cell(opencv).c_str(), cell(torch).c_str(),
+                Ratio(burrow.median, bf16.median).c_str(), Ratio(bf16.median, int8.median).c_str(),
                 Ratio(opencv.median, burrow.median).c_str(), Ratio(torch.median, burrow.median).c_str());
   }
   // The depth encoder's roofline: the slower of compute at FMA peak and weights at bandwidth.

@@ -28,8 +28,9 @@ set(burrow_engine_kernel_flags ${BURROW_ENGINE_ARCH_FLAGS} -ffp-contract=fast)
 set_source_files_properties(internal/kernels.cc internal/vector_kernels.cc PROPERTIES
   COMPILE_OPTIONS "${burrow_engine_kernel_flags}")
 
-# On x86-64 the vector kernels are compiled once more for AVX-512 (namespace avx512); kernels.cc
-# calls them only on CPUs that have AVX-512F, so nothing here requires it.
+# On x86-64 the vector kernels are compiled once more for AVX-512 (namespace avx512), and the int8
+# products for AVX-512 VNNI; kernels.cc calls each only on CPUs that have it, so nothing here
+# requires either.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_library(burrow_engine_avx512 OBJECT internal/vector_kernels.cc)
   burrow_target_defaults(burrow_engine_avx512)
@@ -37,4 +38,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_compile_definitions(burrow_engine_avx512 PRIVATE BURROW_VECTOR_AVX512)
   target_compile_options(burrow_engine_avx512 PRIVATE -mavx512f -mfma -ffp-contract=fast)
   target_sources(burrow_engine PRIVATE $<TARGET_OBJECTS:burrow_engine_avx512>)
+  # The int8 products with AVX-512 VNNI (vpdpbusd), run only on CPUs that have it.
+  add_library(burrow_engine_avx512vnni OBJECT internal/vector_kernels_vnni.cc)
+  burrow_target_defaults(burrow_engine_avx512vnni)
+  target_include_directories(burrow_engine_avx512vnni PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(burrow_engine_avx512vnni PRIVATE -mavx512f -mavx512vnni)
+  target_sources(burrow_engine PRIVATE $<TARGET_OBJECTS:burrow_engine_avx512vnni>)
 endif()

@@ -35,7 +35,16 @@ enum class WeightPrecision {
   // Opt-in: rounded to bfloat16 at load (8 significant bits: relative error <= 2^-8 per weight),
   // half the bytes to stream per run; accuracy in docs/engine.md, "Reduced-precision weights".
   kBfloat16,
+  // Opt-in: int8 with one float32 scale per output row (symmetric, max |w| -> 127), a quarter of the
+  // bytes. Each product's input vector is quantised to int8 per call (one scale, max |x| -> 127),
+  // the product accumulated exactly in int32 and scaled back to float32; biases, activations and
+  // gates stay float32. A step whose products have more than kInt8MaxColumns inputs could overflow
+  // int32 and stays float32. Accuracy in docs/engine.md, "Reduced-precision weights".
+  kInt8,
 };
+
+// Widest int8 product: 127 * 127 * kInt8MaxColumns < 2^31, so its int32 sums are exact.
+constexpr int64_t kInt8MaxColumns = 133144;
 
 struct LoadOptions {
   WeightPrecision weights = WeightPrecision::kFloat32;

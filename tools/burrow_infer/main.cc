@@ -1,8 +1,8 @@
 // burrow-infer: inspect, run and time ONNX models on burrow's built-in engine.
 //
-//   burrow-infer inspect MODEL.onnx [--weights fp32|bf16] [--json]
-//   burrow-infer run --model MODEL.onnx [--weights fp32|bf16] --inputs IN.json --outputs OUT.json
-//   burrow-infer bench --model MODEL.onnx [--weights fp32|bf16] [--iterations N] [--json]
+//   burrow-infer inspect MODEL.onnx [--weights fp32|bf16|int8] [--json]
+//   burrow-infer run --model MODEL.onnx [--weights fp32|bf16|int8] --inputs IN.json --outputs OUT.json
+//   burrow-infer bench --model MODEL.onnx [--weights fp32|bf16|int8] [--iterations N] [--json]
 //
 // IN.json is {"inputs": {"<name>": {"shape": [..], "data": [row-major floats]}}} or
 // {"cases": [{"inputs": {...}}, ...]}; OUT.json mirrors it with "outputs".
@@ -42,7 +42,8 @@ Json TensorsJson(const std::vector<TensorInfo>& tensors) {
 }
 
 const std::map<std::string, WeightPrecision> kWeightPrecisions = {{"fp32", WeightPrecision::kFloat32},
-                                                                 {"bf16", WeightPrecision::kBfloat16}};
+                                                                  {"bf16", WeightPrecision::kBfloat16},
+                                                                  {"int8", WeightPrecision::kInt8}};
 
 std::string PrecisionName(WeightPrecision precision) {
   for (const auto& [name, value] : kWeightPrecisions) {
@@ -246,10 +247,11 @@ int main(int argc, char** argv) {
   auto add_load_options = [&](CLI::App* command) {
     command
         ->add_option("--weights", weights,
-                     "Storage of the Gemm/MatMul/GRU/LSTM weight matrices: fp32 (exact) or bf16 (rounded "
+                     "Storage of the Gemm/MatMul/GRU/LSTM weight matrices: fp32 (exact), bf16 (rounded "
                      "to bfloat16 at load: half the bytes, float32 arithmetic, relative error <= 2^-8 per "
-                     "weight; docs/engine.md)")
-        ->check(CLI::IsMember({"fp32", "bf16"}))
+                     "weight) or int8 (a quarter of the bytes, one scale per row, inputs quantised per "
+                     "run, exact int32 sums; docs/engine.md)")
+        ->check(CLI::IsMember({"fp32", "bf16", "int8"}))
         ->capture_default_str();
   };
 

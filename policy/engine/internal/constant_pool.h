@@ -11,7 +11,8 @@
 
 namespace burrow::policy::engine::internal {
 
-// A constant's bytes as 4-byte units: floats, or bf16 weight pairs (kernels.h, PackPanelsBf16).
+// A constant's bytes as 4-byte units: floats, or packed weight words (bf16 pairs, int8 quads with
+// their row scales: kernels.h, PackPanelsBf16 and PackPanelsInt8).
 struct ConstantBlock {
   const void* data = nullptr;
   int64_t units = 0;
@@ -24,7 +25,7 @@ class ConstantPool {
   // real-time.
   std::vector<int64_t> Fill(const std::vector<ConstantBlock>& blocks);
 
-  // The pool as floats; a bf16 block's words are read through memcpy-based loads.
+  // The pool as floats; a block of packed words is read through memcpy-based loads.
   const float* data() const { return data_.get(); }
   int64_t units() const { return units_; }
 

@@ -182,19 +182,71 @@ const GemvKernel<float> kGemv = PickGemv<float>(nullptr, &VectorGemv, &PortableG
 const GemvKernel<uint32_t> kGemvBf16 = PickGemv<uint32_t>(nullptr, &VectorGemvBf16, &PortableGemvBf16);
 #endif
 
-// A step's packed matrix (Step::weight, Step::recurrence) in the storage the step says.
+using Int8Products = void (*)(const uint32_t*, int64_t, int64_t, const int8_t*, float*);
+using Int8Quantize = float (*)(const float*, int64_t, int8_t*);
+
+// The int8 products of the fastest kernel this CPU runs: VNNI, else the widest vector
+// compilation, else the portable one (chosen once). All give the same integers.
+Int8Products PickInt8Products() {
+#if defined(__x86_64__)
+  if (kVectorKernels && CpuHasAvx512Vnni()) return &avx512vnni::Int8Products;
+  if (kAvx512) return &avx512::VectorInt8Products;
+#endif
+  return kVectorKernels ? &VectorInt8Products : &PortableInt8Products;
+}
+
+const Int8Products kInt8Products = PickInt8Products();
+
+// Quantises x into scratch, has `products` write the sums to y, then y = act(s_r s_x y + bias +
+// addend) (kernels.h, PackPanelsInt8): the float32 part of an int8 GEMV, the same code whichever
+// kernels ran.
+void Int8Gemv(Int8Quantize quantize, Int8Products products, const uint32_t* w, int64_t n, int64_t k,
+              const float* x, const float* bias, const float* addend, const Activation& act, float* y,
+              float* scratch) {
+  int8_t* xq = reinterpret_cast<int8_t*>(scratch);
+  const float x_scale = quantize(x, k, xq);
+  products(w, n, k, xq, y);
+  const ConstArrayView row_scales(reinterpret_cast<const float*>(w + PackedQuads(n, k)), n);
+  ArrayView out(y, n);
+  out *= row_scales * x_scale;
+  if (bias != nullptr) out += ConstArrayView(bias, n);
+  if (addend != nullptr) out += ConstArrayView(addend, n);
+  ApplyActivation(act, y, n);
+}
+
+// A step's packed matrix (Step::weight, Step::recurrence) in the storage the step says; int8
+// weights need Int8ScratchFloats of scratch.
 void StepGemv(const Step& s, const float* w, int64_t n, int64_t k, const float* x, const float* bias,
-              const float* addend, const Activation& act, float* y) {
-  if (s.bf16_weights) {
-    GemvBf16(reinterpret_cast<const uint32_t*>(w), n, k, x, bias, addend, act, y);
-  } else {
-    Gemv(w, n, k, x, bias, addend, act, y);
+              const float* addend, const Activation& act, float* y, float* scratch) {
+  switch (s.weights) {
+    case WeightPrecision::kBfloat16:
+      GemvBf16(reinterpret_cast<const uint32_t*>(w), n, k, x, bias, addend, act, y);
+      break;
+    case WeightPrecision::kInt8:
+      GemvInt8(reinterpret_cast<const uint32_t*>(w), n, k, x, bias, addend, act, y, scratch);
+      break;
+    default:
+      Gemv(w, n, k, x, bias, addend, act, y);
+      break;
   }
 }
 
-// Where the matrix after a packed n x k one starts, in 4-byte units (a float or a bf16 pair).
+// Where the matrix after a packed n x k one starts, in 4-byte units (a float or a packed word).
 int64_t StepPackedUnits(const Step& s, int64_t n, int64_t k) {
-  return s.bf16_weights ? PackedPairs(n, k) : PackedFloats(n, k);
+  switch (s.weights) {
+    case WeightPrecision::kBfloat16:
+      return PackedPairs(n, k);
+    case WeightPrecision::kInt8:
+      return PackedInt8Units(n, k);
+    default:
+      return PackedFloats(n, k);
+  }
+}
+
+// Scratch a recurrent step needs after its gate buffers for int8 products: its inputs x and h are
+// quantised one at a time into the same place.
+int64_t RnnInt8Scratch(const Step& s) {
+  return s.weights == WeightPrecision::kInt8 ? Int8ScratchFloats(std::max(s.input_size, s.hidden)) : 0;
 }
 
 void AddRowBias(const float* bias, float* y, int64_t rows, int64_t cols) {
@@ -208,8 +260,9 @@ void GemmStep(const Step& s, float* const* v) {
   const float* a = v[s.inputs[0]];
   const float* bias = s.bias >= 0 ? v[s.bias] : nullptr;
   float* y = v[s.outputs[0]];
+  float* scratch = s.scratch >= 0 ? v[s.scratch] : nullptr;
   for (int64_t r = 0; r < s.m; ++r)
-    StepGemv(s, v[s.weight], s.n, s.k, a + r * s.k, bias, nullptr, s.act, y + r * s.n);
+    StepGemv(s, v[s.weight], s.n, s.k, a + r * s.k, bias, nullptr, s.act, y + r * s.n, scratch);
 }
 
 void MatMulStep(const Step& s, float* const* v) {
@@ -546,14 +599,15 @@ constexpr Activation kTanh{UnaryFn::kTanh, 0.0f, 0.0f};
 // ONNX GRU, gates z, r, h (PyTorch's update, reset, new). W is packed as one [3H, I] matrix. R is
 // one [3H, H] matrix with linear_before_reset (every gate multiplies h), else a [2H, H] matrix
 // (z, r) followed by an [H, H] one (the candidate multiplies r * h). bias is [Wb(3H), Rb(3H)].
-// Scratch: gx [3H] = W x + Wb, gh [3H] = z, r, candidate, h [H], rh [H] = r * h; batch rows run
-// one after another.
+// Scratch: gx [3H] = W x + Wb, gh [3H] = z, r, candidate, h [H], rh [H] = r * h, then the int8
+// products' (RnnInt8Scratch); batch rows run one after another.
 void GruStep(const Step& s, float* const* v) {
   const int64_t hidden = s.hidden, gates = 3 * hidden;
   float* gx = v[s.scratch];
   float* gh = gx + gates;
   float* h = gh + gates;
   float* rh = h + hidden;
+  float* products = rh + hidden;
   const float* w = v[s.weight];
   const float* r = v[s.recurrence];
   const float* wb = v[s.bias];
@@ -569,20 +623,20 @@ void GruStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      StepGemv(s, w, gates, s.input_size, xt, wb, nullptr, kIdentity, gx);
+      StepGemv(s, w, gates, s.input_size, xt, wb, nullptr, kIdentity, gx, products);
       if (s.linear_before_reset) {
         // candidate = tanh(Wn x + Wbn + r * (Rn h + Rbn))
-        StepGemv(s, r, gates, hidden, h, rb, nullptr, kIdentity, gh);
+        StepGemv(s, r, gates, hidden, h, rb, nullptr, kIdentity, gh, products);
         ArrayView(gh, 2 * hidden) += ConstArrayView(gx, 2 * hidden);
         ApplyActivation(kSigmoid, gh, 2 * hidden);
         candidate = ConstArrayView(gx + 2 * hidden, hidden) + reset * candidate;
         ApplyActivation(kTanh, gh + 2 * hidden, hidden);
       } else {
         // candidate = tanh(Wn x + Wbn + Rn (r * h) + Rbn)
-        StepGemv(s, r, 2 * hidden, hidden, h, rb, gx, kSigmoid, gh);
+        StepGemv(s, r, 2 * hidden, hidden, h, rb, gx, kSigmoid, gh, products);
         ArrayView(rh, hidden) = reset * state;
         StepGemv(s, r + StepPackedUnits(s, 2 * hidden, hidden), hidden, hidden, rh, rb + 2 * hidden,
-                 gx + 2 * hidden, kTanh, gh + 2 * hidden);
+                 gx + 2 * hidden, kTanh, gh + 2 * hidden, products);
       }
       state = (1.0f - z) * candidate + z * state;
       if (y != nullptr) std::memcpy(y + (t * s.batch + b) * hidden, h, sizeof(float) * hidden);
@@ -592,13 +646,15 @@ void GruStep(const Step& s, float* const* v) {
 }
 
 // ONNX LSTM, gates i, o, f, c; W packed as one [4H, I] matrix, R as one [4H, H]; bias
-// [Wb(4H), Rb(4H)]. Scratch: gx [4H] = W x + Wb, gates [4H], h [H], c [H].
+// [Wb(4H), Rb(4H)]. Scratch: gx [4H] = W x + Wb, gates [4H], h [H], c [H], then the int8
+// products' (RnnInt8Scratch).
 void LstmStep(const Step& s, float* const* v) {
   const int64_t hidden = s.hidden, gate_rows = 4 * hidden;
   float* gx = v[s.scratch];
   float* gates = gx + gate_rows;
   float* h = gates + gate_rows;
   float* c = h + hidden;
+  float* products = c + hidden;
   const float* wb = v[s.bias];
   float* y = s.outputs[0] >= 0 ? v[s.outputs[0]] : nullptr;
   ArrayView in_gate(gates, hidden), out_gate(gates + hidden, hidden), forget_gate(gates + 2 * hidden, hidden);
@@ -615,8 +671,8 @@ void LstmStep(const Step& s, float* const* v) {
     }
     for (int64_t t = 0; t < s.seq; ++t) {
       const float* xt = v[s.inputs[0]] + (t * s.batch + b) * s.input_size;
-      StepGemv(s, v[s.weight], gate_rows, s.input_size, xt, wb, nullptr, kIdentity, gx);
-      StepGemv(s, v[s.recurrence], gate_rows, hidden, h, wb + gate_rows, gx, kIdentity, gates);
+      StepGemv(s, v[s.weight], gate_rows, s.input_size, xt, wb, nullptr, kIdentity, gx, products);
+      StepGemv(s, v[s.recurrence], gate_rows, hidden, h, wb + gate_rows, gx, kIdentity, gates, products);
       ApplyActivation(kSigmoid, gates, 3 * hidden);
       ApplyActivation(kTanh, gates + 3 * hidden, hidden);
       cs = forget_gate * cs + in_gate * cell;
@@ -686,7 +742,9 @@ std::vector<int64_t> ConvWindowOffsets(const Window& w) {
   return offsets;
 }
 
-int64_t PackedFloats(int64_t n, int64_t k) { return (n + kPanelRows - 1) / kPanelRows * kPanelRows * k; }
+int64_t PaddedRows(int64_t n) { return (n + kPanelRows - 1) / kPanelRows * kPanelRows; }
+
+int64_t PackedFloats(int64_t n, int64_t k) { return PaddedRows(n) * k; }
 
 std::vector<float> PackPanels(const float* w, int64_t n, int64_t k) { return PackPanelGroups(w, n, k); }
 
@@ -740,6 +798,110 @@ void GemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const flo
 void PortableGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
                       const float* addend, const Activation& act, float* y) {
   PortablePanelGemv(w, n, k, x, bias, addend, act, y);
+}
+
+int64_t PackedQuads(int64_t n, int64_t k) { return PackedFloats(n, (k + 3) / 4); }
+
+int64_t PackedInt8Units(int64_t n, int64_t k) { return PackedQuads(n, k) + 2 * PaddedRows(n); }
+
+std::vector<uint32_t> PackPanelsInt8(const float* w, int64_t n, int64_t k) {
+  const int64_t quads = (k + 3) / 4, rows = PaddedRows(n);
+  std::vector<uint32_t> words(static_cast<size_t>(n * quads), 0u);
+  std::vector<float> scales(static_cast<size_t>(rows), 0.0f);
+  std::vector<uint32_t> sums(static_cast<size_t>(rows), 0u);
+  for (int64_t r = 0; r < n; ++r) {
+    const float* row = w + r * k;
+    float peak = 0.0f;
+    bool finite = true;
+    for (int64_t q = 0; q < k; ++q) {
+      finite = finite && std::isfinite(row[q]);
+      peak = std::max(peak, std::fabs(row[q]));
+    }
+    if (!finite) {  // its outputs become NaN, as they would in float32 (weights stay zero)
+      scales[r] = std::numeric_limits<float>::quiet_NaN();
+      continue;
+    }
+    const float scale = peak / 127.0f;
+    if (!(scale > 0.0f)) continue;  // a zero row (or one too small to scale) stays zero
+    scales[r] = scale;
+    uint32_t sum = 0;
+    for (int64_t q = 0; q < k; ++q) {
+      const float rounded = std::max(-127.0f, std::min(127.0f, std::nearbyint(row[q] / scale)));
+      const uint32_t value = static_cast<uint32_t>(static_cast<int32_t>(rounded));
+      words[r * quads + q / 4] |= (value & 0xFFu) << (8 * (q % 4));
+      sum += value;
+    }
+    // Modulo 2^32 (it can exceed int32 near kInt8MaxColumns): the kernels subtract it that way.
+    sums[r] = 128u * sum;
+  }
+  std::vector<uint32_t> packed = PackPanelGroups(words.data(), n, quads);
+  packed.resize(static_cast<size_t>(PackedInt8Units(n, k)));
+  std::memcpy(packed.data() + PackedQuads(n, k), scales.data(), sizeof(float) * scales.size());
+  std::memcpy(packed.data() + PackedQuads(n, k) + rows, sums.data(), sizeof(uint32_t) * sums.size());
+  return packed;
+}
+
+float QuantizeInput(const float* x, int64_t k, int8_t* xq) {
+#if defined(__x86_64__)
+  if (kAvx512) return avx512::VectorQuantizeInput(x, k, xq);
+#endif
+  return kVectorKernels ? VectorQuantizeInput(x, k, xq) : PortableQuantizeInput(x, k, xq);
+}
+
+float PortableQuantizeInput(const float* x, int64_t k, int8_t* xq) {
+  std::fill(xq, xq + (k + 3) / 4 * 4, int8_t{0});
+  float peak = 0.0f;
+  bool finite = true;
+  for (int64_t q = 0; q < k; ++q) {
+    const float magnitude = std::fabs(x[q]);
+    finite = finite && magnitude <= std::numeric_limits<float>::max();  // false for NaN too
+    peak = std::max(peak, magnitude);
+  }
+  if (!finite) return std::numeric_limits<float>::quiet_NaN();
+  if (peak < kInt8InputFloor) return 0.0f;
+  const float inverse = 127.0f / peak;
+  for (int64_t q = 0; q < k; ++q) {
+    // kInt8Rounding rounds to an integer (nearest, ties to even) by addition: after the clamp, so
+    // that no multiply-add can fuse the scaling into it.
+    const float scaled = std::max(-127.0f, std::min(127.0f, x[q] * inverse));
+    xq[q] = static_cast<int8_t>((scaled + kInt8Rounding) - kInt8Rounding);
+  }
+  return peak / 127.0f;
+}
+
+void PortableInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums) {
+  const int64_t quads = (k + 3) / 4;
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  for (int64_t p = 0; p < panels; p += kPanelGroup) {
+    // A group of up to kPanelGroup panels: per word column, each row's four weights times the
+    // column's four inputs (PackPanelsInt8's layout).
+    const int64_t group_rows = std::min(kPanelGroup, panels - p) * kPanelRows;
+    const uint32_t* group = w + p * kPanelRows * quads;
+    int32_t acc[kPanelGroup * kPanelRows] = {};
+    for (int64_t j = 0; j < quads; ++j) {
+      const int32_t x0 = xq[4 * j], x1 = xq[4 * j + 1], x2 = xq[4 * j + 2], x3 = xq[4 * j + 3];
+      const uint32_t* column = group + j * group_rows;
+      for (int64_t r = 0; r < group_rows; ++r) {
+        const uint32_t word = column[r];
+        acc[r] += static_cast<int8_t>(word & 0xFFu) * x0 + static_cast<int8_t>((word >> 8) & 0xFFu) * x1 +
+                  static_cast<int8_t>((word >> 16) & 0xFFu) * x2 + static_cast<int8_t>(word >> 24) * x3;
+      }
+    }
+    const int64_t row = p * kPanelRows;
+    for (int64_t r = 0; r < std::min(group_rows, n - row); ++r) sums[row + r] = static_cast<float>(acc[r]);
+  }
+}
+
+int64_t Int8ScratchFloats(int64_t k) { return (k + 3) / 4; }
+
+void GemvInt8(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
+              const Activation& act, float* y, float* scratch) {
+  Int8Gemv(&QuantizeInput, kInt8Products, w, n, k, x, bias, addend, act, y, scratch);
+}
+
+void PortableGemvInt8(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                      const float* addend, const Activation& act, float* y, float* scratch) {
+  Int8Gemv(&PortableQuantizeInput, &PortableInt8Products, w, n, k, x, bias, addend, act, y, scratch);
 }
 
 void ApplyActivation(const Activation& act, float* data, int64_t n) {
@@ -850,10 +1012,12 @@ int64_t ScratchFloats(const Step& s) {
              s.window.out_height * s.window.out_width;
     case Op::kMaxPool:
       return kVectorKernels && PoolWindowsInside(s.window) ? 2 * s.window.width : 0;
+    case Op::kGemm:
+      return s.weights == WeightPrecision::kInt8 ? Int8ScratchFloats(s.k) : 0;
     case Op::kGru:
-      return 8 * s.hidden;
+      return 8 * s.hidden + RnnInt8Scratch(s);
     case Op::kLstm:
-      return 10 * s.hidden;
+      return 10 * s.hidden + RnnInt8Scratch(s);
     default:
       return 0;
   }

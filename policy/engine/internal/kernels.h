@@ -113,6 +113,49 @@ void GemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const flo
 void PortableGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
                       const float* addend, const Activation& act, float* y);
 
+// int8 weights (WeightPrecision::kInt8, model.h). Row r is stored as w[r,q] = round(W[r,q] / s_r) in
+// [-127, 127] with s_r = max_q |W[r,q]| / 127 (0 for a zero row, NaN for a row that is not
+// finite). Four columns share a 32-bit word, column 4j + t in bits 8t..8t+7 (zero past k), and the
+// words are packed like PackPanels packs an n x ceil(k / 4) matrix; after them follow
+// PaddedRows(n) row scales s_r (float) and PaddedRows(n) row sums 128 * sum_q w[r,q] (modulo 2^32,
+// for kernels that multiply x_q + 128 as unsigned bytes).
+// A product's input is quantised per call the same way (QuantizeInput): s_x = max |x| / 127,
+// x_q = round(x / s_x). Then y_r = s_r s_x sum_q w[r,q] x_q[q], and the sum is exact in int32 while
+// k <= kInt8MaxColumns (model.h), so every kernel computing it gets the same integers and the
+// same output bits.
+// Rows of an n-row matrix once padded to whole panels.
+int64_t PaddedRows(int64_t n);
+// Words of the quads of an n x k matrix (where its row scales start).
+int64_t PackedQuads(int64_t n, int64_t k);
+// Words of a whole PackPanelsInt8 block: quads, row scales and row sums.
+int64_t PackedInt8Units(int64_t n, int64_t k);
+// Packs a row-major n x k float matrix as above (k <= kInt8MaxColumns).
+std::vector<uint32_t> PackPanelsInt8(const float* w, int64_t n, int64_t k);
+// Quantises x[k] into xq (x_q = round(x / s_x), nearest with ties to even, zero-padded to a
+// multiple of 4) and returns s_x = max |x| / 127: 0 when x is all zero (or its largest magnitude
+// is below kInt8InputFloor), NaN when x holds a NaN or an infinity (xq then all zero, so that every
+// output becomes NaN). QuantizeInput runs VectorQuantizeInput where kVectorKernels, else
+// PortableQuantizeInput; both give the same bits.
+constexpr float kInt8InputFloor = 1e-30f;  // 127 / peak must stay finite
+// 1.5 * 2^23: adding and subtracting it rounds a float below 2^22 in magnitude to an integer.
+constexpr float kInt8Rounding = 12582912.0f;
+float QuantizeInput(const float* x, int64_t k, int8_t* xq);
+float PortableQuantizeInput(const float* x, int64_t k, int8_t* xq);
+// sums[r] = float(sum_q w[r,q] x_q[q]) for W packed by PackPanelsInt8 and xq from QuantizeInput
+// (ceil(k/4) words): the int32 sum is exact and its conversion to float rounds to nearest, so the
+// vector kernels (vector_kernels.h) write the same bits.
+void PortableInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums);
+// Scratch GemvInt8 needs for an input of k values: their quantised bytes.
+int64_t Int8ScratchFloats(int64_t k);
+// As Gemv for W packed by PackPanelsInt8: x quantised, the products by the fastest kernel this CPU
+// runs (VNNI, vector, or PortableInt8Products) written to y, then y = act(s_r s_x y + bias +
+// addend) by one float32 epilogue shared by all. PortableGemvInt8 is the same with the portable
+// quantisation and products; both give the same bits. scratch holds Int8ScratchFloats(k) floats.
+void GemvInt8(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
+              const Activation& act, float* y, float* scratch);
+void PortableGemvInt8(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
+                      const float* addend, const Activation& act, float* y, float* scratch);
+
 // Applies an activation in place over n floats: VectorActivation where kVectorKernels supports
 // the function, else PortableActivation (Eigen, every function).
 void ApplyActivation(const Activation& act, float* data, int64_t n);

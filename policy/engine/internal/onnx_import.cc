@@ -37,8 +37,9 @@ constexpr int64_t kMaxOpset = 18;
 // Largest tensor accepted (256 MiB of floats); bounds what a corrupt file can make us allocate.
 constexpr int64_t kMaxElements = int64_t{1} << 26;
 
-// kBf16Pairs: weights packed by PackPanelsBf16 (kernels.h), read only by the GEMV.
-enum class DType { kFloat, kInt64, kBf16Pairs };
+// kPackedWords: weights packed by PackPanelsBf16 or PackPanelsInt8 (kernels.h), read only by the
+// GEMV.
+enum class DType { kFloat, kInt64, kPackedWords };
 
 // A tensor while importing: a constant with its data, or a runtime float buffer (`root` is the
 // value that owns the storage; reshape-like ops make aliases of it).
@@ -49,7 +50,7 @@ struct Value {
   bool is_const = false;
   std::vector<float> f;
   std::vector<int64_t> i;
-  std::vector<uint32_t> pairs;  // kBf16Pairs
+  std::vector<uint32_t> words;  // kPackedWords
   int root = -1;
   int input_index = -1;  // graph input number when root is a graph input
 };
@@ -147,6 +148,7 @@ class Importer {
   int NewConst(const std::string& name, Dims dims, std::vector<float> data);
   int NewConstInts(const std::string& name, Dims dims, std::vector<int64_t> data);
   int NewPackedWeights(const std::string& name, std::initializer_list<MatrixRef> matrices, Step* step);
+  WeightPrecision WeightsFor(int64_t columns) const;
   int NewRuntime(const std::string& name, Dims dims);
   int NewAlias(const std::string& name, Dims dims, int source);
   int64_t CheckedCount(const Dims& dims) const;
@@ -284,25 +286,41 @@ int Importer::NewConstInts(const std::string& name, Dims dims, std::vector<int64
   return CheckedAdd(std::move(v));
 }
 
-// The matrices packed for the GEMV one after another, as float panels or, when the load options
-// ask for bf16, as bf16 pairs (then the step runs the bf16 GEMV).
+// The matrices packed for the GEMV one after another in the storage step->weights names (set by
+// WeightsFor): float panels, bf16 pairs or int8 quads with their row scales.
 int Importer::NewPackedWeights(const std::string& name, std::initializer_list<MatrixRef> matrices, Step* step) {
-  step->bf16_weights = options_.weights == WeightPrecision::kBfloat16;
   Value v;
   v.name = name;
   v.is_const = true;
   for (const MatrixRef& m : matrices) {
-    if (step->bf16_weights) {
-      const std::vector<uint32_t> packed = PackPanelsBf16(m.data, m.n, m.k);
-      v.pairs.insert(v.pairs.end(), packed.begin(), packed.end());
-    } else {
-      const std::vector<float> packed = PackPanels(m.data, m.n, m.k);
-      v.f.insert(v.f.end(), packed.begin(), packed.end());
+    std::vector<uint32_t> words;
+    switch (step->weights) {
+      case WeightPrecision::kBfloat16:
+        words = PackPanelsBf16(m.data, m.n, m.k);
+        break;
+      case WeightPrecision::kInt8:
+        words = PackPanelsInt8(m.data, m.n, m.k);
+        break;
+      default: {
+        const std::vector<float> packed = PackPanels(m.data, m.n, m.k);
+        v.f.insert(v.f.end(), packed.begin(), packed.end());
+        break;
+      }
     }
+    v.words.insert(v.words.end(), words.begin(), words.end());
   }
-  v.dtype = step->bf16_weights ? DType::kBf16Pairs : DType::kFloat;
-  v.dims = {static_cast<int64_t>(step->bf16_weights ? v.pairs.size() : v.f.size())};
+  v.dtype = step->weights == WeightPrecision::kFloat32 ? DType::kFloat : DType::kPackedWords;
+  v.dims = {static_cast<int64_t>(v.dtype == DType::kFloat ? v.f.size() : v.words.size())};
   return CheckedAdd(std::move(v));
+}
+
+// The storage of a step's packed matrices whose widest has `columns` inputs: what the load options
+// ask, except that int8 sums over more than kInt8MaxColumns inputs could overflow int32, so such a
+// step stays float32.
+WeightPrecision Importer::WeightsFor(int64_t columns) const {
+  if (options_.weights == WeightPrecision::kInt8 && columns > kInt8MaxColumns)
+    return WeightPrecision::kFloat32;
+  return options_.weights;
 }
 
 int Importer::NewRuntime(const std::string& name, Dims dims) {
@@ -1238,7 +1256,10 @@ void Importer::Gemm() {
   step.n = n;
   step.k = k;
   step.inputs = {a};
+  step.weights = WeightsFor(k);
   step.weight = NewPackedWeights(V(b).name + ":packed", {{w.data(), n, k}}, &step);
+  const int64_t scratch = ScratchFloats(step);
+  if (scratch > 0) step.scratch = NewRuntime(OutName(0) + ":quantised", {scratch});
   if (c >= 0) {
     const std::vector<float>& cd = ConstFloats(c, "C");
     const Dims& cdims = V(c).dims;
@@ -1286,7 +1307,10 @@ void Importer::MatMul() {
     }
     step.op = Op::kGemm;
     step.m = NumElements(a_batch) * m;
+    step.weights = WeightsFor(k);
     step.weight = NewPackedWeights(V(b).name + ":packed", {{w.data(), n, k}}, &step);
+    const int64_t scratch = ScratchFloats(step);
+    if (scratch > 0) step.scratch = NewRuntime(OutName(0) + ":quantised", {scratch});
     step.inputs = {a};
   } else {
     step.op = Op::kMatMul;
@@ -1665,6 +1689,7 @@ void Importer::Recurrent() {
   step.linear_before_reset = lbr;
   // All gates in one matrix-vector product each for W and R (kernels.cc GruStep, LstmStep), except
   // GRU's candidate rows of R without linear_before_reset, which multiply r * h: a block of their own.
+  step.weights = WeightsFor(std::max(input, hidden));
   step.weight =
       NewPackedWeights(V(w).name + ":packed", {{ConstFloats(w, "W").data(), gates * hidden, input}}, &step);
   const float* rd = ConstFloats(r, "R").data();
@@ -1770,8 +1795,8 @@ void Importer::Finish(Program* program) {
     if (v.is_const) {
       if (v.dtype == DType::kInt64) throw LoadError("integer constant '" + v.name + "' is used at run time");
       slot.storage = Storage::kConstant;
-      if (v.dtype == DType::kBf16Pairs) {
-        constant_blocks.push_back({v.pairs.data(), static_cast<int64_t>(v.pairs.size())});
+      if (v.dtype == DType::kPackedWords) {
+        constant_blocks.push_back({v.words.data(), static_cast<int64_t>(v.words.size())});
       } else {
         constant_blocks.push_back({v.f.data(), static_cast<int64_t>(v.f.size())});
       }

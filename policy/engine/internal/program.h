@@ -119,9 +119,9 @@ struct Step {
   int weight = -1;      // constant value id of pre-packed weights (Gemm, Conv, Rnn W)
   int recurrence = -1;  // constant value id of Rnn R, [gates*hidden, hidden]
   int bias = -1;        // constant value id of a bias, or -1
-  // kGemm, kGru, kLstm: weight and recurrence hold bf16 pairs (PackPanelsBf16, kernels.h) instead
-  // of float panels (LoadOptions::weights, model.h).
-  bool bf16_weights = false;
+  // kGemm, kGru, kLstm: how weight and recurrence are stored (LoadOptions::weights, model.h): float
+  // panels (PackPanels), bf16 pairs (PackPanelsBf16) or int8 quads (PackPanelsInt8, kernels.h).
+  WeightPrecision weights = WeightPrecision::kFloat32;
 
   // kGemm: m x k times (n x k)^T. kMatMul: per batch item, a_offsets/b_offsets index A/B.
   // kUnary, kBinary, kReduce: m is the output element count; kSoftmax: n is the softmax length.
@@ -158,14 +158,14 @@ struct ValueSlot {
   std::string name;
   Dims dims;
   Storage storage = Storage::kNone;
-  // Offset in floats into the arena, in 4-byte units (a float or a bf16 pair) into the constant
+  // Offset in floats into the arena, in 4-byte units (a float or a packed word) into the constant
   // pool, or the graph input number.
   int64_t index = 0;
 };
 
 struct Program {
   std::vector<ValueSlot> values;
-  ConstantPool constants;  // pre-packed weights (float or bf16 pairs) and other float constants
+  ConstantPool constants;  // pre-packed weights (floats or packed words) and other float constants
   std::vector<Step> steps;
   std::vector<int> inputs;               // value id per graph input
   std::vector<int> outputs;              // value id per graph output

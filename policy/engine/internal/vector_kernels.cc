@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "policy/engine/internal/kernels.h"
 
@@ -30,6 +31,8 @@ constexpr int kRegisters = 16;
 #endif
 typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
 typedef uint32_t Bits __attribute__((vector_size(kLanes * sizeof(float))));
+typedef int32_t Ints __attribute__((vector_size(kLanes * sizeof(float))));
+typedef int8_t Bytes __attribute__((vector_size(kLanes)));
 static_assert(kPanelRows % kLanes == 0, "a panel is a whole number of vectors");
 constexpr int kPanelVecs = static_cast<int>(kPanelRows / kLanes);
 
@@ -41,6 +44,11 @@ constexpr int kPanelVecs = static_cast<int>(kPanelRows / kLanes);
 [[gnu::always_inline]] inline Vec Splat(float f) {
   Vec v;
   for (int i = 0; i < kLanes; ++i) v[i] = f;
+  return v;
+}
+[[gnu::always_inline]] inline Ints SplatInt(int32_t i) {
+  Ints v;
+  for (int l = 0; l < kLanes; ++l) v[l] = i;
   return v;
 }
 [[gnu::always_inline]] inline Vec Load(const float* p) {
@@ -213,7 +221,7 @@ inline void GroupProduct(const float* w, int64_t k, const float* x, Vec (&acc)[k
 // once its lower half is cleared, the lower half one once shifted up.
 [[gnu::always_inline]] inline Vec UpperBf16(const Bits& pair) { return (Vec)(pair & 0xFFFF0000u); }
 [[gnu::always_inline]] inline Vec LowerBf16(const Bits& pair) { return (Vec)(pair << 16); }
-[[gnu::always_inline]] inline Bits LoadPairs(const uint32_t* p) {
+[[gnu::always_inline]] inline Bits LoadWords(const uint32_t* p) {
   Bits v;
   std::memcpy(&v, p, sizeof(v));
   return v;
@@ -244,7 +252,7 @@ inline void GroupProduct(const uint32_t* w, int64_t k, const float* x, Vec (&acc
       const int even = kChains == 1 ? 0 : 2 * j;
 #pragma GCC unroll 16
       for (int i = 0; i < kVecs; ++i) {
-        const Bits pair = LoadPairs(wp + i * kLanes);
+        const Bits pair = LoadWords(wp + i * kLanes);
         part[even][i] += UpperBf16(pair) * x0;
         part[even + kOdd][i] += LowerBf16(pair) * x1;
       }
@@ -255,7 +263,7 @@ inline void GroupProduct(const uint32_t* w, int64_t k, const float* x, Vec (&acc
     const uint32_t* wp = w + p * kVecs * kLanes;
 #pragma GCC unroll 16
     for (int i = 0; i < kVecs; ++i) {
-      const Bits pair = LoadPairs(wp + i * kLanes);
+      const Bits pair = LoadWords(wp + i * kLanes);
       part[0][i] += UpperBf16(pair) * x0;
       part[kOdd][i] += LowerBf16(pair) * x1;
     }
@@ -264,7 +272,7 @@ inline void GroupProduct(const uint32_t* w, int64_t k, const float* x, Vec (&acc
     const float x0 = x[k - 1];
     const uint32_t* wp = w + pairs * kVecs * kLanes;
 #pragma GCC unroll 16
-    for (int i = 0; i < kVecs; ++i) part[0][i] += UpperBf16(LoadPairs(wp + i * kLanes)) * x0;
+    for (int i = 0; i < kVecs; ++i) part[0][i] += UpperBf16(LoadWords(wp + i * kLanes)) * x0;
   }
 #pragma GCC unroll 16
   for (int i = 0; i < kVecs; ++i) {
@@ -272,6 +280,32 @@ inline void GroupProduct(const uint32_t* w, int64_t k, const float* x, Vec (&acc
 #pragma GCC unroll 16
     for (int c = 1; c < kChains; ++c) acc[i] += part[c][i];
   }
+}
+
+// One group of kVecs vectors of rows of the int8 products (PackPanelsInt8, kernels.h): per word
+// column each lane's four weights are sign-extended by shifts (byte t: left by 24 - 8t, then
+// arithmetically right by 24) and multiplied by that column's four inputs, in int32: exact. Stores
+// the group's `rows` sums as floats.
+template <int kVecs>
+inline void Int8GroupProducts(const uint32_t* w, int64_t quads, const int8_t* xq, int64_t rows, float* sums) {
+  Ints acc[kVecs];
+#pragma GCC unroll 16
+  for (int i = 0; i < kVecs; ++i) acc[i] = SplatInt(0);
+  for (int64_t j = 0; j < quads; ++j) {
+    const Ints x0 = SplatInt(xq[4 * j]), x1 = SplatInt(xq[4 * j + 1]);
+    const Ints x2 = SplatInt(xq[4 * j + 2]), x3 = SplatInt(xq[4 * j + 3]);
+    const uint32_t* wj = w + j * kVecs * kLanes;
+#pragma GCC unroll 16
+    for (int i = 0; i < kVecs; ++i) {
+      const Bits word = LoadWords(wj + i * kLanes);
+      acc[i] += ((Ints)(word << 24) >> 24) * x0 + ((Ints)(word << 16) >> 24) * x1 +
+                ((Ints)(word << 8) >> 24) * x2 + ((Ints)word >> 24) * x3;
+    }
+  }
+  Vec out[kVecs];
+#pragma GCC unroll 16
+  for (int i = 0; i < kVecs; ++i) out[i] = __builtin_convertvector(acc[i], Vec);
+  std::memcpy(sums, out, sizeof(float) * static_cast<size_t>(rows));
 }
 
 // Adds bias and addend, applies the activation and stores the group's `rows` outputs.
@@ -390,6 +424,14 @@ bool CpuHasAvx512() {
 #endif
 }
 
+bool CpuHasAvx512Vnni() {
+#if defined(__x86_64__)
+  return CpuHasAvx512() && __builtin_cpu_supports("avx512vnni");
+#else
+  return false;
+#endif
+}
+
 bool VectorSupports(UnaryFn fn) {
   switch (fn) {
     case UnaryFn::kIdentity:
@@ -498,6 +540,77 @@ void VectorMaxPool(const Window& w, const float* in, float* rows, float* y) {
 }
 
 void VectorActivation(const Activation& act, float* data, int64_t n) { ActivateArray(act, data, n); }
+
+float VectorQuantizeInput(const float* x, int64_t k, int8_t* xq) {
+  std::memset(xq, 0, static_cast<size_t>((k + 3) / 4 * 4));
+  const int64_t whole = k / kLanes * kLanes;
+  // The vector of x from q on, zero past k.
+  auto load = [x, k, whole](int64_t q) {
+    if (q < whole) return Load(x + q);
+    Vec v = Splat(0.0f);
+    std::memcpy(&v, x + q, sizeof(float) * static_cast<size_t>(k - q));
+    return v;
+  };
+  // The largest magnitude, and whether every value is finite (a NaN fails the comparison too), in
+  // four independent chains so that the comparisons do not wait on each other.
+  const Vec largest_finite = Splat(std::numeric_limits<float>::max());
+  Vec peak[4] = {Splat(0.0f), Splat(0.0f), Splat(0.0f), Splat(0.0f)};
+  Ints finite = SplatInt(-1);
+  for (int64_t q = 0; q < k; q += kLanes) {
+    const Vec magnitude = (Vec)((Bits)load(q) & 0x7FFFFFFFu);
+    finite &= (Ints)(magnitude <= largest_finite);
+    Vec& chain = peak[q / kLanes % 4];
+    chain = magnitude > chain ? magnitude : chain;
+  }
+  float largest = 0.0f;
+  for (int l = 0; l < kLanes; ++l) {
+    if (finite[l] == 0) return std::numeric_limits<float>::quiet_NaN();
+    for (const Vec& chain : peak) largest = std::max(largest, chain[l]);
+  }
+  if (largest < kInt8InputFloor) return 0.0f;
+  // PortableQuantizeInput's operations in the same order: scale, clamp, round by addition.
+  const Vec inverse = Splat(127.0f / largest), low = Splat(-127.0f), high = Splat(127.0f);
+  const Vec rounding = Splat(kInt8Rounding);
+  for (int64_t q = 0; q < k; q += kLanes) {
+    Vec scaled = load(q) * inverse;
+    scaled = scaled > high ? high : scaled;
+    scaled = scaled < low ? low : scaled;
+    const Ints rounded = __builtin_convertvector((scaled + rounding) - rounding, Ints);
+    const Bytes bytes = __builtin_convertvector(rounded, Bytes);
+    if (q < whole) {
+      std::memcpy(xq + q, &bytes, sizeof(bytes));
+    } else {
+      std::memcpy(xq + q, &bytes, static_cast<size_t>(k - q));
+    }
+  }
+  return largest / 127.0f;
+}
+
+void VectorInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums) {
+  const int64_t quads = (k + 3) / 4;
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
+  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
+  int64_t p = 0;
+  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
+    const int64_t row = p * kPanelRows;
+    Int8GroupProducts<kGroupVecs>(w + row * quads, quads, xq, std::min(kGroupRows, n - row), sums + row);
+  }
+  const int64_t row = p * kPanelRows;
+  switch (panels - p) {
+    case 3:
+      Int8GroupProducts<3 * kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
+      break;
+    case 2:
+      Int8GroupProducts<2 * kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
+      break;
+    case 1:
+      Int8GroupProducts<kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
+      break;
+    default:
+      break;
+  }
+}
 
 void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,
                 const Activation& act, float* y) {

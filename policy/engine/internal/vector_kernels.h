@@ -4,8 +4,10 @@
 // polynomial exp, the direct convolution and max pooling. Written once with GCC vector extensions,
 // a vector being one machine register (8 floats for AVX2, 16 for AVX-512, 4 for NEON), so there is
 // no intrinsic and no per-ISA copy of the source; each has a portable Eigen twin in kernels.cc
-// (PortableGemv, PortableGemvBf16, PortableActivation, the unfolded convolution, MaxPoolInside)
-// that the tests compare it with (tests/policy/engine/vector_kernels_test.cc).
+// (PortableGemv, PortableGemvBf16, PortableInt8Products, PortableActivation, the unfolded
+// convolution, MaxPoolInside) that the tests compare it with
+// (tests/policy/engine/vector_kernels_test.cc). The one exception is the int8 product with AVX-512
+// VNNI, whose instruction has no vector-extension form (avx512vnni below).
 //
 // kVectorKernels says which of the two Execute() uses: these where the lanes map onto real vector
 // registers with fused multiply-add (x86-64 built with AVX2 and FMA, or aarch64), the portable
@@ -32,6 +34,13 @@ void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const floa
 // decoded in registers, accumulated in float32. Portable twin: PortableGemvBf16.
 void VectorGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
                     const float* addend, const Activation& act, float* y);
+
+// The products of an int8 GEMV, sums[r] = float(sum_q w[r,q] x_q[q]), for W packed by
+// PackPanelsInt8 (kernels.h): each word's four weights sign-extended in int32 lanes and multiplied
+// by the four inputs, exact, so the result equals PortableInt8Products' bit for bit.
+void VectorInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums);
+// QuantizeInput (kernels.h) with the portable twin's operations lane by lane: the same bits.
+float VectorQuantizeInput(const float* x, int64_t k, int8_t* xq);
 
 // Whether VectorActivation (and VectorGemv's epilogue) computes fn itself; other functions are
 // handed to the portable kernel.
@@ -71,13 +80,26 @@ void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const floa
                 const Activation& act, float* y);
 void VectorGemvBf16(const uint32_t* w, int64_t n, int64_t k, const float* x, const float* bias,
                     const float* addend, const Activation& act, float* y);
+void VectorInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums);
+float VectorQuantizeInput(const float* x, int64_t k, int8_t* xq);
 void VectorActivation(const Activation& act, float* data, int64_t n);
 void VectorDirectConv(const Window& w, const float* in, const float* packed, const int64_t* offsets,
                       const float* bias, const Activation& act, float* pitched, float* y);
 void VectorMaxPool(const Window& w, const float* in, float* rows, float* y);
 }  // namespace avx512
 
+// x86-64 only: the int8 products with AVX-512 VNNI (vector_kernels_vnni.cc, compiled with
+// -mavx512vnni): vpdpbusd multiplies 64 unsigned by signed bytes and adds them in fours into 16
+// int32 lanes, so the input goes in as x_q + 128 and the row sums PackPanelsInt8 stores take the
+// 128 back out, modulo 2^32 like the sums themselves: the same sums as every other kernel.
+// kernels.cc runs it where CpuHasAvx512Vnni().
+namespace avx512vnni {
+void Int8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums);
+}  // namespace avx512vnni
+
 // Whether this CPU (and its OS) runs AVX-512F code; false off x86-64.
 bool CpuHasAvx512();
+// Whether it also runs AVX-512 VNNI (vpdpbusd); false off x86-64.
+bool CpuHasAvx512Vnni();
 
 }  // namespace burrow::policy::engine::internal

@@ -151,7 +151,39 @@ TEST_F(BurrowInfer, WeightsOptionSelectsBf16Storage) {
 
   const Result wrong = Invoke("inspect " + model_ + " --weights fp16");
   EXPECT_NE(wrong.exit_code, 0);
-  EXPECT_NE(wrong.output.find("fp16 not in {fp32,bf16}"), std::string::npos) << wrong.output;
+  EXPECT_NE(wrong.output.find("fp16 not in {fp32,bf16,int8}"), std::string::npos) << wrong.output;
+}
+
+// --weights int8: inspect says so (text and JSON) with a quarter of the weight bytes plus the row
+// scales; run and bench load that way. The tiny model's outputs move by the quantisation only.
+TEST_F(BurrowInfer, WeightsOptionSelectsInt8Storage) {
+  const Result fp32 = Invoke("inspect " + model_ + " --json");
+  const Result int8 = Invoke("inspect " + model_ + " --weights int8 --json");
+  ASSERT_EQ(fp32.exit_code, 0) << fp32.output;
+  ASSERT_EQ(int8.exit_code, 0) << int8.output;
+  const nlohmann::json f = nlohmann::json::parse(fp32.output), q = nlohmann::json::parse(int8.output);
+  EXPECT_EQ(q.at("weights"), "int8");
+  EXPECT_LT(q.at("weight_bytes").get<int64_t>(), f.at("weight_bytes").get<int64_t>());
+  const Result text = Invoke("inspect " + model_ + " --weights int8");
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("weights:    int8, " + std::to_string(q.at("weight_bytes").get<int64_t>()) +
+                             " bytes stored"),
+            std::string::npos)
+      << text.output;
+
+  WriteInputs({{"inputs", {{"x", Tensor({1, 4}, {1, 2, 3, 4})}}}});
+  const Result run = Invoke(RunArgs() + " --weights int8");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<double> y = ReadOutputs().at("outputs").at("y").at("data").get<std::vector<double>>();
+  ASSERT_EQ(y.size(), 3u);
+  const double want[3] = {1.5, 4.5, 0.0};
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(y[i], want[i], 0.05) << "element " << i;
+
+  const Result bench = Invoke("bench --model " + model_ + " --weights int8 --iterations 50 --json");
+  ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  const nlohmann::json b = nlohmann::json::parse(bench.output);
+  EXPECT_EQ(b.at("weights"), "int8");
+  EXPECT_EQ(b.at("allocations_per_run"), 0.0);
 }
 
 TEST_F(BurrowInfer, CorruptModelIsAnErrorNotACrash) {

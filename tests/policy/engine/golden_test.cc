@@ -4,7 +4,9 @@
 // model is also run repeatedly to check bit-identical results and zero heap allocation. The same
 // cases loaded with bf16 weights (WeightPrecision::kBfloat16) are checked against references with
 // the weights rounded alike, and the network families against the float32 references within the
-// bf16 tolerance derived below.
+// bf16 tolerance derived below; loaded with int8 weights (WeightPrecision::kInt8), every case
+// against the float32 references within the int8 tolerance derived below, and the recurrent head
+// over a 50-step rollout against the float32 engine.
 
 #include <cmath>
 #include <fstream>
@@ -239,6 +241,74 @@ TEST_P(GoldenBf16FamilyTest, StaysWithinBf16ToleranceOfFloat32Model) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Engine, GoldenBf16FamilyTest, ::testing::ValuesIn(kFamilies), CaseName);
+
+// int8 weights (WeightPrecision::kInt8) against the exact float32 model, every case (the network
+// families (a)-(e) included): each weight moves by up to half its row's step max |w_r| / 127, and
+// each product's input by up to half of max |x| / 127, quantised per call. With PyTorch's default
+// init (w uniform in +-1/sqrt(fan_in)) a layer's output then moves by rms(x) / (127 sqrt 12)
+// = 2.3e-3 rms(x) (weights) and max |x| / (127 sqrt 36) = 1.3e-3 max |x| (inputs), about
+// 5e-3 rms(x) per layer with max |x| ~ 3.5 rms(x). Over up to five layers in quadrature, with
+// rms(x) <= 0.5, that is ~5e-3 standard deviation at most, and the largest of up to 546 outputs
+// lies within ~3.5 of those: 2e-2 absolute asserted (plus 2e-2 relative for outputs above 1).
+// Measured: the families at most 3.5e-3 off (rms 0.6-1.3e-3; bf16: 7.1e-4), the per-op cases at
+// most 4.9e-3; float32 weights: ~1e-6. A layout or scaling slip moves outputs by ~0.1 or more.
+constexpr double kInt8Tolerance = 2e-2;
+
+class GoldenInt8Test : public ::testing::TestWithParam<GoldenCase> {};
+
+TEST_P(GoldenInt8Test, StaysWithinInt8ToleranceOfFloat32Model) {
+  CheckGoldenCase(GetParam().name, WithWeights(WeightPrecision::kInt8),
+                  {{"outputs", kInt8Tolerance, kInt8Tolerance}});
+}
+
+INSTANTIATE_TEST_SUITE_P(Engine, GoldenInt8Test, ::testing::ValuesIn(kCases), CaseName);
+
+// The recurrent head (d) rolled out for 50 steps, its state fed back, with int8 and with float32
+// weights side by side on the same fresh observations each step (uniform in [-1, 1], like the
+// golden inputs), starting from a zero state: the int8 errors must not build up through the
+// recurrence (each step's GRU input carries the previous step's error). Measured: the state's error
+// levels off at 1.2-1.5e-3 after five steps (the state itself at ~0.5), the actions' at 1.5-2.9e-3.
+// Asserted: the single-step tolerance on every step, and a state that really moves (else a
+// rollout that ignored the recurrence would pass trivially).
+TEST(GoldenInt8Rollout, RecurrentHeadStaysNearFloat32Over50Steps) {
+  const std::string path = kGoldenDir + "family_d_recurrent_head.onnx";
+  const Model fp32_model = Model::Load(path);
+  const Model int8_model = Model::Load(path, WithWeights(WeightPrecision::kInt8));
+  Session fp32(fp32_model), int8(int8_model);
+  std::vector<float> latent(32), proprio(53);
+  std::vector<float> h_fp32(512, 0.0f), h_int8(512, 0.0f), hn_fp32(512), hn_int8(512);
+  std::vector<float> actions_fp32(34), actions_int8(34);
+  for (Session* s : {&fp32, &int8}) {
+    s->BindInput("latent", {latent.data(), latent.size()});
+    s->BindInput("proprio", {proprio.data(), proprio.size()});
+  }
+  fp32.BindInput("h0", {h_fp32.data(), h_fp32.size()});
+  int8.BindInput("h0", {h_int8.data(), h_int8.size()});
+  fp32.BindOutput("actions", {actions_fp32.data(), actions_fp32.size()});
+  int8.BindOutput("actions", {actions_int8.data(), actions_int8.size()});
+  fp32.BindOutput("hn", {hn_fp32.data(), hn_fp32.size()});
+  int8.BindOutput("hn", {hn_int8.data(), hn_int8.size()});
+  std::mt19937 rng(50);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  double worst_actions = 0.0, worst_state = 0.0, state_travel = 0.0;
+  for (int step = 0; step < 50; ++step) {
+    for (float& f : latent) f = uniform(rng);
+    for (float& f : proprio) f = uniform(rng);
+    ASSERT_EQ(fp32.Run(), RunStatus::kOk);
+    ASSERT_EQ(int8.Run(), RunStatus::kOk);
+    for (size_t i = 0; i < actions_fp32.size(); ++i)
+      worst_actions = std::max(worst_actions, static_cast<double>(std::fabs(actions_int8[i] - actions_fp32[i])));
+    for (size_t i = 0; i < hn_fp32.size(); ++i) {
+      worst_state = std::max(worst_state, static_cast<double>(std::fabs(hn_int8[i] - hn_fp32[i])));
+      state_travel = std::max(state_travel, static_cast<double>(std::fabs(hn_fp32[i] - h_fp32[i])));
+    }
+    ASSERT_LE(worst_actions, kInt8Tolerance) << "step " << step;
+    ASSERT_LE(worst_state, kInt8Tolerance) << "step " << step;
+    h_fp32 = hn_fp32;
+    h_int8 = hn_int8;
+  }
+  EXPECT_GT(state_travel, 0.1);
+}
 
 // The loader fuzz test's mutations, on graphs as torch exports them (shape arithmetic to fold,
 // GRU, Pad, Expand): every mutant is a LoadError or a model that runs.

@@ -1,5 +1,5 @@
 // Running: binding by name, results, determinism, and no heap allocation per run, with float32
-// and with the opt-in bf16 weights.
+// and with the opt-in bf16 and int8 weights.
 
 #include "policy/engine/session.h"
 
@@ -147,14 +147,14 @@ TEST(Session, DefaultLoadStoresFloat32Weights) {
   EXPECT_EQ(RunOnce(by_default), RunOnce(explicit_fp32));
 }
 
-// bf16 weights on the model with every kernel family (Gemm at batch 1 and 3, GRU, LSTM, the rest
-// float32): fewer bytes, results near the float32 ones but not equal (the option took effect),
-// bit-identical run to run and session to session, no allocation.
-TEST(Session, Bf16WeightsRunDeterministicallyWithoutAllocating) {
+// Reduced-precision weights on the model with every kernel family (Gemm at batch 1 and 3, GRU,
+// LSTM, the rest float32): fewer bytes, results near the float32 ones but not equal (the option took
+// effect), bit-identical run to run and session to session, no allocation.
+void CheckReducedPrecisionWeights(WeightPrecision weights, double tolerance) {
   const std::string bytes = test_models::KitchenSinkModel();
   const Model fp32_model = Model::FromBytes(bytes);
-  const Model model = Model::FromBytes(bytes, WithWeights(WeightPrecision::kBfloat16));
-  EXPECT_EQ(model.weight_precision(), WeightPrecision::kBfloat16);
+  const Model model = Model::FromBytes(bytes, WithWeights(weights));
+  EXPECT_EQ(model.weight_precision(), weights);
   EXPECT_LT(model.weight_bytes(), fp32_model.weight_bytes());
   const auto exact = RunOnce(fp32_model);
   const auto reference = RunOnce(model);
@@ -162,9 +162,7 @@ TEST(Session, Bf16WeightsRunDeterministicallyWithoutAllocating) {
   bool any_differs = false;
   for (size_t i = 0; i < reference.size(); ++i) {
     for (size_t j = 0; j < reference[i].size(); ++j) {
-      // Weights of up to 0.5 in magnitude rounded by up to 2^-8 relative: a few layers deep, well
-      // under 2^-5.
-      EXPECT_NEAR(reference[i][j], exact[i][j], 1.0 / 32) << "output " << i << " element " << j;
+      EXPECT_NEAR(reference[i][j], exact[i][j], tolerance) << "output " << i << " element " << j;
       any_differs |= reference[i][j] != exact[i][j];
     }
   }
@@ -180,6 +178,47 @@ TEST(Session, Bf16WeightsRunDeterministicallyWithoutAllocating) {
   tools::AllocationCounter counter;
   for (int i = 0; i < 100; ++i) session.Run();
   EXPECT_EQ(counter.count(), 0);
+}
+
+// Weights of up to 0.5 in magnitude rounded by up to 2^-8 relative: a few layers deep, well under
+// 2^-5.
+TEST(Session, Bf16WeightsRunDeterministicallyWithoutAllocating) {
+  CheckReducedPrecisionWeights(WeightPrecision::kBfloat16, 1.0 / 32);
+}
+
+// int8: each weight moves by up to half its row's step (max |w_r| / 254), each product's input by
+// up to max |x| / 254, a few layers deep: 2^-4 (measured: at most 1.1e-2; bf16 6.2e-3).
+TEST(Session, Int8WeightsRunDeterministicallyWithoutAllocating) {
+  CheckReducedPrecisionWeights(WeightPrecision::kInt8, 1.0 / 16);
+}
+
+// x [1, k] -> Gemm(W [1, k], transB) -> y [1, 1] with seeded weights.
+std::string WideGemmModel(int64_t k) {
+  test_models::GraphBuilder g;
+  g.Input("x", {1, k});
+  g.RandomInitializer("W", {1, k});
+  test_models::SetInt(g.Node("Gemm", {"x", "W"}, {"y"}, "wide"), "transB", 1);
+  g.Output("y");
+  return g.Bytes();
+}
+
+// int8 sums over more than kInt8MaxColumns inputs could overflow int32: such a product keeps its
+// float32 weights (the same bytes and the same result as a float32 load); at the limit it is int8.
+TEST(Session, Int8KeepsFloat32ForProductsTooWideForInt32Sums) {
+  for (const int64_t k : {kInt8MaxColumns, kInt8MaxColumns + 1}) {
+    const std::string bytes = WideGemmModel(k);
+    const Model fp32_model = Model::FromBytes(bytes);
+    const Model model = Model::FromBytes(bytes, WithWeights(WeightPrecision::kInt8));
+    EXPECT_EQ(model.weight_precision(), WeightPrecision::kInt8);
+    const auto exact = RunOnce(fp32_model), got = RunOnce(model);
+    if (k > kInt8MaxColumns) {
+      EXPECT_EQ(model.weight_bytes(), fp32_model.weight_bytes());
+      EXPECT_EQ(got, exact);
+    } else {
+      EXPECT_LT(model.weight_bytes(), fp32_model.weight_bytes() / 3);
+      EXPECT_NE(got, exact);
+    }
+  }
 }
 
 }  // namespace

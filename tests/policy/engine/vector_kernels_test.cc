@@ -3,7 +3,9 @@
 // twins and a float64 reference: packed matrix-vector products (float32 and bf16 weights) with
 // fused bias, addend and activation over awkward shapes, the polynomial activations over their
 // whole range, the direct and positions convolutions against the unfolded one, and max pooling;
-// and the bf16 rounding itself.
+// the bf16 rounding itself; and the int8 weights: packing, input quantisation, the integer
+// products of every kernel (portable, vector, AVX-512 VNNI) against exact int64 sums, and the
+// whole int8 GEMV against float64.
 
 #include "policy/engine/internal/vector_kernels.h"
 
@@ -238,6 +240,268 @@ TEST(Bf16, RoundingIsTheNearerNeighbourWithinHalfAUnit) {
     ASSERT_LE(error, std::ldexp(std::fabs(f), -8)) << std::hex << bits;
     ASSERT_EQ(FloatBits(Bf16ToFloat(h)) & 0xFFFFu, 0u);
   }
+}
+
+// int8 weights. The stored integers of a PackPanelsInt8 block, row-major [n][k], decoded from the
+// layout kernels.h documents (groups of up to four 16-row panels; per word column of a group one
+// word per row, column 4j + t in byte t), independently of every kernel.
+std::vector<int32_t> DecodeInt8(const std::vector<uint32_t>& packed, int64_t n, int64_t k) {
+  const int64_t quads = (k + 3) / 4, panels = (n + 15) / 16;
+  std::vector<int32_t> w(static_cast<size_t>(n * k));
+  for (int64_t r = 0; r < n; ++r) {
+    const int64_t panel = r / 16, first = panel / 4 * 4, group_panels = std::min<int64_t>(4, panels - first);
+    const uint32_t* group = packed.data() + first * 16 * quads;
+    const int64_t lane = (panel - first) * 16 + r % 16;
+    for (int64_t q = 0; q < k; ++q) {
+      const uint32_t word = group[q / 4 * group_panels * 16 + lane];
+      w[r * k + q] = static_cast<int8_t>((word >> (8 * (q % 4))) & 0xFFu);
+    }
+  }
+  return w;
+}
+
+float Int8RowScale(const std::vector<uint32_t>& packed, int64_t n, int64_t k, int64_t r) {
+  return BitsFloat(packed[static_cast<size_t>(PackedQuads(n, k) + r)]);
+}
+
+// Each weight is the nearest multiple of its row's scale max |W_r| / 127, the largest one +-127.
+TEST(Int8, PackingKeepsEachWeightWithinHalfItsRowsStep) {
+  for (int64_t n : {1, 17, 65}) {
+    for (int64_t k : {1, 5, 131}) {
+      std::vector<float> w = Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 139 + k), 0.5f);
+      if (n > 1) std::fill(w.begin() + k, w.begin() + 2 * k, 0.0f);  // row 1 all zero
+      const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), n, k);
+      ASSERT_EQ(static_cast<int64_t>(packed.size()), PackedInt8Units(n, k));
+      const std::vector<int32_t> q = DecodeInt8(packed, n, k);
+      for (int64_t r = 0; r < n; ++r) {
+        float peak = 0.0f;
+        for (int64_t c = 0; c < k; ++c) peak = std::max(peak, std::fabs(w[r * k + c]));
+        const float scale = Int8RowScale(packed, n, k, r);
+        ASSERT_EQ(scale, peak / 127.0f) << "row " << r;
+        int32_t largest = 0;
+        for (int64_t c = 0; c < k; ++c) {
+          const int32_t v = q[r * k + c];
+          ASSERT_LE(std::abs(v), 127);
+          largest = std::max(largest, std::abs(v));
+          ASSERT_LE(std::fabs(v * static_cast<double>(scale) - w[r * k + c]), 0.5 * scale * (1 + 1e-6))
+              << "row " << r << " column " << c;
+        }
+        ASSERT_EQ(largest, peak > 0.0f ? 127 : 0) << "row " << r;
+      }
+    }
+  }
+}
+
+TEST(Int8, RowThatIsNotFiniteGetsANaNScale) {
+  std::vector<float> w = {0.5f, std::numeric_limits<float>::infinity(), 0.25f, -1.0f};
+  const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), 2, 2);
+  EXPECT_TRUE(std::isnan(Int8RowScale(packed, 2, 2, 0)));
+  EXPECT_EQ(Int8RowScale(packed, 2, 2, 1), 1.0f / 127.0f);
+}
+
+TEST(Int8, QuantizeInputRoundsToNearestWithTiesToEvenAndPadsWithZeros) {
+  const float x[] = {127.0f, -63.5f, 0.5f, 1.5f, 2.5f, -0.5f, 10.49f};
+  int8_t xq[8];
+  std::fill(xq, xq + 8, int8_t{99});
+  EXPECT_EQ(QuantizeInput(x, 7, xq), 1.0f);
+  const int8_t want[8] = {127, -64, 0, 2, 2, 0, 10, 0};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(xq[i], want[i]) << "element " << i;
+  // The largest magnitude maps to +-127 whatever the scale.
+  const float y[] = {-0.003f, 0.001f};
+  EXPECT_EQ(QuantizeInput(y, 2, xq), 0.003f / 127.0f);
+  EXPECT_EQ(xq[0], -127);
+  EXPECT_EQ(xq[1], 42);  // 0.001 / 0.003 * 127 = 42.33
+}
+
+TEST(Int8, QuantizeInputOfZeroAndOfNonFiniteVectors) {
+  int8_t xq[4] = {1, 2, 3, 4};
+  const float zeros[3] = {0.0f, -0.0f, 0.0f};
+  EXPECT_EQ(QuantizeInput(zeros, 3, xq), 0.0f);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(xq[i], 0);
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    const float x[3] = {0.5f, bad, -0.25f};
+    std::fill(xq, xq + 4, int8_t{5});
+    EXPECT_TRUE(std::isnan(QuantizeInput(x, 3, xq)));
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(xq[i], 0);
+  }
+}
+
+using Int8Products = void (*)(const uint32_t*, int64_t, int64_t, const int8_t*, float*);
+using Int8Quantize = float (*)(const float*, int64_t, int8_t*);
+
+// One kernel of the int8 products, and the input quantisation of the same compilation (the VNNI
+// file has none of its own).
+struct Int8KernelSet {
+  const char* name;
+  bool (*available)();
+  Int8Products products;
+  Int8Quantize quantize;
+};
+
+const Int8KernelSet kInt8KernelSets[] = {
+    {"portable", [] { return true; }, &PortableInt8Products, &PortableQuantizeInput},
+    {"native", [] { return true; }, &VectorInt8Products, &VectorQuantizeInput},
+#if defined(__x86_64__)
+    {"avx512", &CpuHasAvx512, &avx512::VectorInt8Products, &avx512::VectorQuantizeInput},
+    {"avx512vnni", &CpuHasAvx512Vnni, &avx512vnni::Int8Products, &avx512::VectorQuantizeInput},
+#endif
+};
+
+void PrintTo(const Int8KernelSet& set, std::ostream* os) { *os << set.name; }
+
+class Int8Kernels : public ::testing::TestWithParam<Int8KernelSet> {
+ protected:
+  void SetUp() override {
+    if (!GetParam().available())
+      GTEST_SKIP() << "this CPU does not run the " << GetParam().name << " kernels";
+  }
+};
+
+// acc[r] = sum_q w[r,q] x_q[q] in int64 from the decoded weights.
+std::vector<int64_t> ExactProducts(const std::vector<int32_t>& w, const int8_t* xq, int64_t n, int64_t k) {
+  std::vector<int64_t> acc(static_cast<size_t>(n), 0);
+  for (int64_t r = 0; r < n; ++r) {
+    for (int64_t q = 0; q < k; ++q) acc[r] += static_cast<int64_t>(w[r * k + q]) * xq[q];
+  }
+  return acc;
+}
+
+// Runs the kernel with one guard element past n and checks its sums against the exact ones, as
+// floats rounded to nearest.
+void CheckProducts(Int8Products products, const std::vector<uint32_t>& packed, const std::vector<int32_t>& w,
+                   const std::vector<int8_t>& xq, int64_t n, int64_t k) {
+  std::vector<float> sums(static_cast<size_t>(n) + 1, 42.0f);
+  products(packed.data(), n, k, xq.data(), sums.data());
+  ASSERT_EQ(sums[n], 42.0f) << "n " << n << ", k " << k;
+  const std::vector<int64_t> want = ExactProducts(w, xq.data(), n, k);
+  for (int64_t r = 0; r < n; ++r)
+    ASSERT_EQ(sums[r], static_cast<float>(want[r])) << "row " << r << ", n " << n << ", k " << k;
+}
+
+// Every compilation's quantisation against the portable one on the edge cases: ties, clamping at
+// the largest magnitude, all zero, below the floor, NaN and infinity, at lengths around the
+// vector width.
+TEST_P(Int8Kernels, QuantizationEqualsPortableOnEdgeCases) {
+  std::vector<std::vector<float>> inputs = {
+      {127.0f, -63.5f, 0.5f, 1.5f, 2.5f, -0.5f, 10.49f},
+      {-0.003f, 0.001f},
+      {0.0f, -0.0f, 0.0f},
+      {1e-31f, -2e-31f},
+      {0.5f, std::numeric_limits<float>::quiet_NaN(), -0.25f},
+      {0.5f, -0.25f, std::numeric_limits<float>::infinity()},
+  };
+  for (int64_t k : {1, 15, 16, 17, 33, 100}) inputs.push_back(Seeded(static_cast<size_t>(k), 31, 3.0f));
+  for (const std::vector<float>& x : inputs) {
+    const int64_t k = static_cast<int64_t>(x.size());
+    std::vector<int8_t> got(static_cast<size_t>((k + 3) / 4 * 4), 7), want = got;
+    const float got_scale = GetParam().quantize(x.data(), k, got.data());
+    const float want_scale = PortableQuantizeInput(x.data(), k, want.data());
+    EXPECT_EQ(FloatBits(got_scale), FloatBits(want_scale)) << "k " << k;
+    EXPECT_EQ(got, want) << "k " << k;
+  }
+}
+
+// Integer sums are exact, so every kernel must return the same sums as int64 arithmetic, for row
+// counts around the vectors, panels and groups and column counts around the word quads; and the
+// compilation's quantisation must give the portable one's bytes and scale.
+TEST_P(Int8Kernels, ProductsAreExactForEveryShape) {
+  for (int64_t n : {1, 7, 16, 17, 34, 48, 63, 64, 65, 130, 200}) {
+    for (int64_t k : {1, 2, 3, 4, 5, 45, 64, 131, 512}) {
+      const std::vector<float> w =
+          Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 149 + k), 0.5f);
+      const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), n, k);
+      const std::vector<float> x = Seeded(static_cast<size_t>(k), static_cast<uint32_t>(k + 5), 1.0f);
+      std::vector<int8_t> xq(static_cast<size_t>((k + 3) / 4 * 4), 9), portable = xq;
+      const float scale = GetParam().quantize(x.data(), k, xq.data());
+      ASSERT_EQ(scale, PortableQuantizeInput(x.data(), k, portable.data())) << "k " << k;
+      ASSERT_EQ(xq, portable) << "k " << k;
+      CheckProducts(GetParam().products, packed, DecodeInt8(packed, n, k), xq, n, k);
+    }
+  }
+}
+
+// The extremes at the longest rows int8 accepts: every weight and input +-127, so the sums reach
+// +-(2^31 - 3906) and VNNI's unsigned form (x_q + 128) wraps around 2^32 on the way.
+TEST_P(Int8Kernels, ProductsAreExactAtTheLargestSums) {
+  const int64_t n = 3, k = kInt8MaxColumns;
+  std::vector<float> w(static_cast<size_t>(n * k));
+  for (int64_t q = 0; q < k; ++q) {
+    w[q] = 1.0f;                               // row 0: all +127
+    w[k + q] = -1.0f;                          // row 1: all -127
+    w[2 * k + q] = q % 3 == 0 ? 1.0f : -1.0f;  // row 2: mixed
+  }
+  const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), n, k);
+  const std::vector<int32_t> decoded = DecodeInt8(packed, n, k);
+  for (int sign : {1, -1}) {
+    std::vector<int8_t> xq(static_cast<size_t>(k), static_cast<int8_t>(127 * sign));
+    CheckProducts(GetParam().products, packed, decoded, xq, n, k);
+    std::vector<float> sums(static_cast<size_t>(n));
+    GetParam().products(packed.data(), n, k, xq.data(), sums.data());
+    EXPECT_EQ(sums[0], sign * 2147479576.0f);  // 127 * 127 * 133144, rounded to a float
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, Int8Kernels, ::testing::ValuesIn(kInt8KernelSets),
+                         [](const ::testing::TestParamInfo<Int8KernelSet>& info) {
+                           return std::string(info.param.name);
+                         });
+
+// The whole int8 GEMV (quantised input, the products of the kernel this CPU runs, the float32
+// epilogue) against float64 on the same quantised operands, for every activation with and without
+// bias and addend; the portable products give the same output bits (only the integer part
+// differs between them, and it is exact).
+TEST(Int8, GemvMatchesFloat64OnTheQuantisedOperandsAndPortableBitForBit) {
+  for (int64_t n : {1, 17, 64, 130}) {
+    for (int64_t k : {3, 45, 512}) {
+      const std::vector<float> w =
+          Seeded(static_cast<size_t>(n * k), static_cast<uint32_t>(n * 151 + k), 0.5f);
+      const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), n, k);
+      const std::vector<int32_t> decoded = DecodeInt8(packed, n, k);
+      const std::vector<float> x = Seeded(static_cast<size_t>(k), 17, 1.0f);
+      std::vector<int8_t> xq(static_cast<size_t>((k + 3) / 4 * 4));
+      const float x_scale = QuantizeInput(x.data(), k, xq.data());
+      const std::vector<int64_t> exact = ExactProducts(decoded, xq.data(), n, k);
+      const std::vector<float> bias = Seeded(static_cast<size_t>(n), 8, 0.3f);
+      const std::vector<float> addend = Seeded(static_cast<size_t>(n), 9, 0.3f);
+      std::vector<float> scratch(static_cast<size_t>(Int8ScratchFloats(k)));
+      for (const Activation& act : kActivations) {
+        for (int extras = 0; extras < 4; ++extras) {
+          const float* b = (extras & 1) ? bias.data() : nullptr;
+          const float* a = (extras & 2) ? addend.data() : nullptr;
+          std::vector<float> got(static_cast<size_t>(n) + 1, 42.0f), port(static_cast<size_t>(n) + 1, 42.0f);
+          GemvInt8(packed.data(), n, k, x.data(), b, a, act, got.data(), scratch.data());
+          PortableGemvInt8(packed.data(), n, k, x.data(), b, a, act, port.data(), scratch.data());
+          ASSERT_EQ(got[n], 42.0f) << Describe(act, n, k);
+          ASSERT_EQ(std::memcmp(got.data(), port.data(), sizeof(float) * n), 0) << Describe(act, n, k);
+          for (int64_t r = 0; r < n; ++r) {
+            const double pre = static_cast<double>(Int8RowScale(packed, n, k, r)) * x_scale * exact[r] +
+                               (b ? b[r] : 0.0) + (a ? a[r] : 0.0);
+            const double want = Reference(act, pre);
+            ASSERT_NEAR(got[r], want, 1e-5 + 1e-5 * std::fabs(want))
+                << "row " << r << ", " << Describe(act, n, k);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Int8, GemvPropagatesANaNInputAndRepeatsBitForBit) {
+  const int64_t n = 100, k = 77;
+  const std::vector<float> w = Seeded(n * k, 3, 0.5f);
+  const std::vector<uint32_t> packed = PackPanelsInt8(w.data(), n, k);
+  std::vector<float> x = Seeded(k, 4, 1.0f);
+  std::vector<float> scratch(static_cast<size_t>(Int8ScratchFloats(k)));
+  const Activation elu{UnaryFn::kElu, 1.0f, 0.0f};
+  std::vector<float> first(n), again(n);
+  GemvInt8(packed.data(), n, k, x.data(), nullptr, nullptr, elu, first.data(), scratch.data());
+  for (int i = 0; i < 3; ++i) {
+    GemvInt8(packed.data(), n, k, x.data(), nullptr, nullptr, elu, again.data(), scratch.data());
+    EXPECT_EQ(again, first);
+  }
+  x[40] = std::numeric_limits<float>::quiet_NaN();
+  GemvInt8(packed.data(), n, k, x.data(), nullptr, nullptr, elu, again.data(), scratch.data());
+  for (int64_t r = 0; r < n; ++r) EXPECT_TRUE(std::isnan(again[r])) << "row " << r;
 }
 
 // Inputs over the range where every function's float result is a normal number, dense near 0
