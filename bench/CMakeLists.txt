@@ -76,7 +76,7 @@ if(TARGET burrow_drivers_input)
 endif()
 
 # Controller latency (state received -> command published) and period jitter in real time against
-# burrow-sim, with the blind walker or (--student) the reference pipe student and its depth stage.
+# burrow-sim, with the blind walker or (--student) the trained pipe student and its depth stage.
 # Run: build/bin/controller_bench [--seconds S] [--student] [--fifo P] ... (flags: its header comment;
 # numbers: docs/benchmarks.md, Controller).
 if(TARGET burrow-sim AND TARGET burrow_controller)
@@ -86,9 +86,6 @@ if(TARGET burrow-sim AND TARGET burrow_controller)
   target_compile_definitions(controller_bench PRIVATE BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(controller_bench burrow-sim)
-  if(TARGET pipe_student_reference)
-    add_dependencies(controller_bench pipe_student_reference)
-  endif()
 endif()
 
 # Depth preprocessing per frame, every interpolation x invalid fill (docs/depth.md).

@@ -2,9 +2,9 @@
 // controller's own ControlLoop on its own thread in this process over Cyclone DDS on loopback.
 // Stands up at 1.5 s and walks from 4.5 s. Two policies:
 //   robot_lab (default)  config/policies/go2_robot_lab on flat ground
-//   --student            the reference pipe student (build/policies/go2_pipe_student_reference,
-//                        tools/pipe_student.py: random weights) in the pipe; its depth stage runs on
-//                        the DepthWorker thread on every frame of burrow-sim's simulated D435
+//   --student            burrow's trained depth student (config/policies/go2_pipe_student) in the
+//                        pipe; its depth stage runs on the DepthWorker thread on every frame of
+//                        burrow-sim's simulated D435
 // Prints, per cycle:
 //   state -> cmd   LowState received -> command handed to the publisher (wake-up + compute)
 //   hand-off       Publish() -> LowCmd written by the publisher thread
@@ -110,8 +110,7 @@ std::string Scenario(const char* world, bool camera) {
   std::string s =
       Replace(text.str(), "../robots/go2/robot.yaml", BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml");
   s = Replace(s, "spawn_pose: stand", "spawn_pose: lie_down");
-  // burrow-sim renders depth inline, between two LowStates (docs/sim.md): a blind policy gets no
-  // camera, so the stream it follows is not stalled by renders nobody reads.
+  // A blind policy gets no camera: the simulator spends no core time on renders nobody reads.
   if (!camera) s = Replace(s, "camera:\n", "camera:\n  enabled: false\n");
   // Late enough for the student's start-up (policy load, first depth frame) to be over.
   s += "remote:\n  - {t: 1.5, buttons: [l2, a]}\n  - {t: 1.8}\n  - {t: 4.5, buttons: [start]}\n"
@@ -219,7 +218,7 @@ static int Run(int argc, char** argv) {
     return help ? 0 : 1;
   }
   controller::DeployConfig config = controller::LoadDeployConfig(BURROW_SOURCE_DIR "/config/deploy/sim.yaml");
-  if (o.student) config.policy = BURROW_BINARY_DIR "/policies/go2_pipe_student_reference";
+  if (o.student) config.policy = BURROW_SOURCE_DIR "/config/policies/go2_pipe_student";
   common::DomainLease lease;
   config.dds.domain = static_cast<int>(lease.id());
   config.realtime.sched_fifo_priority = o.fifo;
@@ -300,7 +299,7 @@ static int Run(int argc, char** argv) {
   std::printf(
       "controller_bench: %.0f s real time, %s, 50 Hz, LowState 500 Hz, load %.2f -> %.2f (%ld CPUs)\n",
       o.seconds,
-      o.student ? "reference pipe student (depth stage on its own thread), pipe" : "robot_lab, flat",
+      o.student ? "go2_pipe_student (depth stage on its own thread), pipe" : "robot_lab, flat",
       load_before, load_after, sysconf(_SC_NPROCESSORS_ONLN));
   std::printf("  loop %s%s, publisher %s; sim %s%s; DDS threads %s; %s, max_state_wait_s %g\n",
               o.fifo > 0 ? ("SCHED_FIFO " + std::to_string(o.fifo)).c_str() : "normal",
@@ -337,7 +336,7 @@ static int Run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return Run(argc, argv);
-  } catch (const std::exception& e) {  // e.g. the reference student not built (pipe_student_reference)
+  } catch (const std::exception& e) {  // e.g. a bundle that does not load
     std::fprintf(stderr, "controller_bench: %s\n", e.what());
     return 1;
   }

@@ -265,6 +265,7 @@ void SimRobot::Reset(const EpisodeVariation& variation) {
   commands_accepted_ = 0;
   commands_rejected_ = 0;
   next_depth_time_ = 0.0;
+  depth_frame_taken_ = false;
   if (camera_) camera_->RestartNoise(variation.seed, variation.camera_noise_per_m2);
   frame_drop_random_ = internal::SeededRandom(variation.seed, internal::RandomStream::kFrameDrop);
   push_random_ = internal::SeededRandom(variation.seed, internal::RandomStream::kPushes);
@@ -465,8 +466,11 @@ const DepthCamera& SimRobot::RenderDepth() {
 
 bool SimRobot::TakeDepthFrame() {
   ScheduleNextDepthFrame();
-  // Uniform in [0, 1): frame_drop 0 never drops, 1 always does.
-  return frame_drop_random_.Uniform(0.0, 1.0) >= scenario_.camera.frame_drop;
+  // Uniform in [0, 1): frame_drop 0 never drops, 1 drops all but the first.
+  const bool delivered = frame_drop_random_.Uniform(0.0, 1.0) >= scenario_.camera.frame_drop;
+  const bool first = !depth_frame_taken_;
+  depth_frame_taken_ = true;
+  return delivered || first;
 }
 
 void SimRobot::ScheduleNextDepthFrame() {

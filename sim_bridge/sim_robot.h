@@ -168,7 +168,9 @@ class SimRobot {
   // Takes the due frame off the schedule without rendering it (the next is due at the next instant
   // k / rate_hz) and draws whether the camera delivers it: false with probability
   // scenario.camera.frame_drop, from the episode seed's stream kFrameDrop (one draw per call), so
-  // a seed drops the same frames. Real-time safe.
+  // a seed drops the same frames. The episode's first frame is always delivered (its draw is
+  // still taken): drops model a lossy stream, and a camera that never sends a frame is a missing
+  // camera, which the controller refuses at start-up. Real-time safe.
   bool TakeDepthFrame();
   // A data buffer for CaptureDepthView. Load time only.
   internal::DataPtr MakeDepthView() const;
@@ -267,6 +269,7 @@ class SimRobot {
   std::unique_ptr<RayCaster> surfaces_;
   std::unique_ptr<DepthCamera> camera_;
   double next_depth_time_ = 0.0;
+  bool depth_frame_taken_ = false;  // this episode's first frame is behind us
   internal::SeededRandom frame_drop_random_;
 };
 

@@ -623,13 +623,14 @@ TEST(BurrowSim, FrameDropPublishesTheSeedsShareOfDueFramesAndCountsTheRest) {
   EXPECT_TRUE(std::equal(stamps.begin(), stamps.end(), expected_stamps.begin()));
 }
 
-TEST(BurrowSim, FrameDropOneMeansNoFrameAndFrameDropAboveOneIsAStartupError) {
+TEST(BurrowSim, FrameDropOneMeansOnlyTheFirstFrameAndFrameDropAboveOneIsAStartupError) {
   const std::string all = WriteScenario("frame_drop_all", "world:\n  type: flat\ncamera:\n  frame_drop: 1\n");
   const LockstepRun run =
       RunLockstep(all, UniqueDomain(19), 0.3, {}, [](std::uint32_t) { return StandCommand(); });
   EXPECT_EQ(run.exit_code, 0) << run.json;
-  EXPECT_EQ(JsonNumber(run.json, "depth_frames"), 0.0);
-  EXPECT_EQ(JsonNumber(run.json, "depth_frames_dropped"), 4.0);  // 10 Hz: t = 0, 0.1, 0.2, 0.3 s
+  // 10 Hz: t = 0, 0.1, 0.2, 0.3 s; the first always goes out (the camera exists, then goes quiet).
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames"), 1.0);
+  EXPECT_EQ(JsonNumber(run.json, "depth_frames_dropped"), 3.0);
   std::remove(all.c_str());
 
   const std::string bad =

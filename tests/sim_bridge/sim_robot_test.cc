@@ -528,7 +528,8 @@ TEST(SimRobot, FrameDropDropsThatShareOfDueFramesTheSameOnesForASeed) {
   EXPECT_NE(DeliveredFrames(0.5, 8, kFrames), half);  // another seed, other frames
   const std::vector<bool> none = DeliveredFrames(1.0, 7, 50);
   const std::vector<bool> all = DeliveredFrames(0.0, 7, 50);
-  EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
+  EXPECT_TRUE(none.front()) << "the first frame is always delivered";
+  EXPECT_EQ(std::count(none.begin(), none.end(), true), 1);
   EXPECT_EQ(std::count(all.begin(), all.end(), true), 50);
 }
 

@@ -3,7 +3,7 @@ policy.yaml with the robot's 424 x 240 depth spec and no privileged input), READ
 config.yaml.
 
 Verified before it is kept: each of the three graphs through burrow's engine (burrow-infer run)
-must match torch within 1e-4 on inputs the run saw (its buffer's images, proprioception and
+must match torch within 1e-4 x max(1, |torch|) on inputs the run saw (its buffer's images, proprioception and
 recurrent states) and on random ones, and the bundle must load through burrow's bundle loader
 (burrow_sim_py.DepthPreprocessor loads it with LoadPolicyBundle).
 """
@@ -49,7 +49,7 @@ def graph_cases(student, buffer_data, count=6, seed=0):
 
 
 def verify(student, bundle_dir, infer, buffer_data):
-    """Largest |engine - torch| over the graphs; SystemExit past TOLERANCE."""
+    """Largest |engine - torch| / max(1, |torch|) over the graphs; SystemExit past TOLERANCE."""
     worst = 0.0
     for model, inputs, outputs, function, cases in graph_cases(student, buffer_data):
         got = run_engine(infer, os.path.join(bundle_dir, model), inputs, outputs, cases)
@@ -57,10 +57,11 @@ def verify(student, bundle_dir, infer, buffer_data):
             with torch.no_grad():
                 expected = [t.numpy().ravel() for t in function(*[torch.from_numpy(x) for x in case])]
             for name, e, g in zip(outputs, expected, engine):
-                diff = float(np.max(np.abs(e - g))) if e.shape == g.shape else float("inf")
+                # Relative to the torch value past 1: the encoder's unbounded latent sums 62400 products.
+                diff = float(np.max(np.abs(e - g) / np.maximum(1.0, np.abs(e)))) if e.shape == g.shape else float("inf")
                 if diff > TOLERANCE:
                     raise SystemExit(f"student export: {model} output {name}: burrow's engine differs from torch by "
-                                     f"{diff:.3g} (> {TOLERANCE:g}); not written")
+                                     f"{diff:.3g} (> {TOLERANCE:g} x max(1, |torch|)); not written")
                 worst = max(worst, diff)
     return worst
 
@@ -102,7 +103,7 @@ def export(run_dir, out_dir, infer, name="go2_pipe_student", sim_module=None):
 | iterations | {state['iteration']} ({state['env_steps']} environment steps, {cfg['env']['num_worlds']} worlds) |
 | wall time | {state['wall_s'] / 3600.0:.2f} h |
 | training camera | {camera['width']} x {camera['height']} (this bundle: {width} x {height}, the robot's D435) |
-| export check | burrow-infer vs torch, every graph: max abs difference {worst:.3g} (tolerance {TOLERANCE:g}) |
+| export check | burrow-infer vs torch, every graph: max difference {worst:.3g} (tolerance {TOLERANCE:g} x max(1, abs torch)) |
 
 The full configuration is `config.yaml` in this folder.
 
