@@ -34,7 +34,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +42,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include "bench/realtime_bench_support.h"
 #include "common/domain_lease.h"
 #include "common/monotonic_clock.h"
 #include "common/robot_model.h"
@@ -104,14 +104,8 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 }
 
 std::string Scenario(const char* world, bool camera) {
-  std::ifstream in(std::string(BURROW_SOURCE_DIR "/config/scenarios/") + world + ".yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s =
-      Replace(text.str(), "../robots/go2/robot.yaml", BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml");
-  s = Replace(s, "spawn_pose: stand", "spawn_pose: lie_down");
   // A blind policy gets no camera: the simulator spends no core time on renders nobody reads.
-  if (!camera) s = Replace(s, "camera:\n", "camera:\n  enabled: false\n");
+  std::string s = Replace(bench::ShippedScenarioText(world, camera), "spawn_pose: stand", "spawn_pose: lie_down");
   // Late enough for the student's start-up (policy load, first depth frame) to be over.
   s += "remote:\n  - {t: 1.5, buttons: [l2, a]}\n  - {t: 1.8}\n  - {t: 4.5, buttons: [start]}\n"
        "  - {t: 4.8, ly: 0.5}\n";
@@ -197,13 +191,6 @@ void PrintThreads() {
   std::printf("\n");
 }
 
-double LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double one = 0.0;
-  in >> one;
-  return one;
-}
-
 }  // namespace
 
 static int Run(int argc, char** argv) {
@@ -228,16 +215,11 @@ static int Run(int argc, char** argv) {
   const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
   policy::PolicyRuntime policy(policy::LoadPolicyBundle(config.policy, robot), robot);
 
-  // The first participant of the domain starts Cyclone's threads, which inherit its creator's
-  // scheduling.
   controller::DdsRobot::Options io_options;
   io_options.publisher_fifo_priority = o.fifo;
   std::unique_ptr<controller::DdsRobot> robot_io;
-  std::thread([&] {
-    const std::string warning = common::SetThreadFifoPriority(o.dds_fifo);
-    if (!warning.empty()) std::printf("controller_bench: WARNING: DDS threads: %s\n", warning.c_str());
-    robot_io = std::make_unique<controller::DdsRobot>(config.dds, io_options);
-  }).join();
+  bench::CreateAtFifoPriority(o.dds_fifo, "controller_bench",
+                              [&] { robot_io = std::make_unique<controller::DdsRobot>(config.dds, io_options); });
   StateMonitor monitor(robot_io->participant(), o.seconds + 10.0);
   controller::OpenedDepthSource camera;
   std::unique_ptr<controller::DepthWorker> depth;
@@ -268,7 +250,7 @@ static int Run(int argc, char** argv) {
   controller::ControlLoop loop(config, robot, &policy, robot_io.get(), &operator_input, nullptr, nullptr,
                                depth.get(), nullptr, options);
   monitor.Start(o.fifo > 1 ? o.fifo - 1 : o.fifo, o.loop_cpu);
-  const double load_before = LoadAverage();
+  const double load_before = bench::LoadAverage();
   std::atomic<bool> stop{false};
   std::atomic<bool> done{false};
   controller::LoopSummary summary;
@@ -290,7 +272,7 @@ static int Run(int argc, char** argv) {
     }
   }
   control.join();
-  const double load_after = LoadAverage();
+  const double load_after = bench::LoadAverage();
   if (depth) depth->Stop();
   monitor.Stop();
   PrintThreads();

@@ -24,18 +24,17 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <unistd.h>
 
+#include "bench/realtime_bench_support.h"
 #include "common/domain_lease.h"
 #include "common/monotonic_clock.h"
 #include "common/robot_model.h"
 #include "common/robot_state.h"
-#include "common/thread_priority.h"
 #include "drivers/dds/latest_reader.h"
 #include "drivers/dds/low_cmd.h"
 #include "drivers/dds/participant.h"
@@ -86,25 +85,10 @@ bool Parse(int argc, char** argv, BenchOptions* o) {
   return o->seconds > 1.5 && (o->world == "pipe" || o->world == "flat");
 }
 
-// The shipped scenario with the robot description by absolute path (and the camera off if asked).
 std::string WriteScenario(const BenchOptions& o) {
-  std::ifstream in(std::string(BURROW_SOURCE_DIR "/config/scenarios/") + o.world + ".yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
-  const std::string robot = "../robots/go2/robot.yaml";
-  s.replace(s.find(robot), robot.size(), BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml");
-  if (!o.camera) s.replace(s.find("camera:\n"), 8, "camera:\n  enabled: false\n");
   const std::string path = "/tmp/burrow-sim-realtime-bench-" + std::to_string(getpid()) + ".yaml";
-  std::ofstream(path) << s;
+  std::ofstream(path) << bench::ShippedScenarioText(o.world, o.camera);
   return path;
-}
-
-double LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double one = 0.0;
-  in >> one;
-  return one;
 }
 
 // Quantile q of sorted values.
@@ -128,14 +112,10 @@ struct Sample {
 
 int Run(const BenchOptions& o) {
   common::DomainLease lease;
-  // The first participant of the domain starts Cyclone's threads, which inherit its creator's
-  // scheduling.
   std::unique_ptr<dds::Participant> participant;
-  std::thread([&] {
-    const std::string warning = common::SetThreadFifoPriority(o.dds_fifo);
-    if (!warning.empty()) std::printf("sim_realtime_bench: WARNING: DDS threads: %s\n", warning.c_str());
+  bench::CreateAtFifoPriority(o.dds_fifo, "sim_realtime_bench", [&] {
     participant = std::make_unique<dds::Participant>(dds::ParticipantConfig{lease.id(), "lo"});
-  }).join();
+  });
   dds::LatestReader<dds::LowState> states(*participant, dds::kTopicLowState);
   dds::LowCmdWriter writer(*participant);
   common::JointCommand stand;
@@ -171,7 +151,7 @@ int Run(const BenchOptions& o) {
                                 "--duration", std::to_string(o.seconds)};
   if (o.sim_fifo > 0) args.insert(args.end(), {"--fifo-priority", std::to_string(o.sim_fifo)});
   if (o.sim_cpu >= 0) args.insert(args.end(), {"--cpu", std::to_string(o.sim_cpu)});
-  const double load_before = LoadAverage();
+  const double load_before = bench::LoadAverage();
   dds::testing::PeerProcess sim(o.sim, args, {}, /*with_stderr=*/true);
   // Hold it standing until it exits (its own --duration of simulated time, paced on the wall clock).
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds + 30.0);
@@ -185,7 +165,7 @@ int Run(const BenchOptions& o) {
   std::string output;
   sim.Wait(&output);
   std::remove(scenario.c_str());
-  const double load_after = LoadAverage();
+  const double load_after = bench::LoadAverage();
   stop.store(true);
   monitor.join();
 
