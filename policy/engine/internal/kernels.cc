@@ -107,29 +107,10 @@ int64_t PackedColumns(const uint32_t*, int64_t k) { return (k + 1) / 2; }
 // y[n] = W x for W packed by PackPanels or PackPanelsBf16, on Eigen's fixed-size packets.
 template <typename Weight>
 void PanelGemv(const Weight* w, int64_t n, int64_t k, const float* x, float* y) {
-  constexpr int kMaxGroup = static_cast<int>(kPanelGroup);
   const int64_t columns = PackedColumns(w, k);
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
-  int64_t p = 0;
-  for (; p + kMaxGroup <= panels; p += kMaxGroup) {
-    PanelGroupGemv<kMaxGroup>(w + p * kPanelRows * columns, k, x, y + p * kPanelRows, n - p * kPanelRows);
-  }
-  const Weight* wp = w + p * kPanelRows * columns;
-  float* yp = y + p * kPanelRows;
-  const int64_t rest = n - p * kPanelRows;
-  switch (panels - p) {
-    case 3:
-      PanelGroupGemv<3>(wp, k, x, yp, rest);
-      break;
-    case 2:
-      PanelGroupGemv<2>(wp, k, x, yp, rest);
-      break;
-    case 1:
-      PanelGroupGemv<1>(wp, k, x, yp, rest);
-      break;
-    default:
-      break;
-  }
+  ForEachPanelGroup(n, [&](auto panels, int64_t row, int64_t rows) {
+    PanelGroupGemv<decltype(panels)::value>(w + row * columns, k, x, y + row, rows);
+  });
 }
 
 template <typename Weight>

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "policy/engine/internal/program.h"
@@ -81,6 +82,37 @@ void RunBroadcast(const Broadcast& b, const T* x, const T* y, T* out, F f) {
 // column after column, the G*kPanelRows weights of its rows for that column.
 constexpr int64_t kPanelRows = 16;
 constexpr int64_t kPanelGroup = 4;
+
+// Walks the panel groups of an n-row packed matrix in order: whole groups of kPanelGroup panels,
+// then one of the 1 to kPanelGroup - 1 left. Calls group(std::integral_constant<int, G>, row, rows)
+// with G the group's panels as a compile-time constant (so a kernel keeps its accumulators in
+// registers), `row` its first row and `rows` how many of its rows exist (the last group's padding
+// rows do not).
+template <typename Group>
+inline void ForEachPanelGroup(int64_t n, Group&& group) {
+  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
+  int64_t p = 0;
+  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
+    const int64_t row = p * kPanelRows;
+    group(std::integral_constant<int, static_cast<int>(kPanelGroup)>{}, row,
+          std::min(kPanelGroup * kPanelRows, n - row));
+  }
+  const int64_t row = p * kPanelRows;
+  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
+  switch (panels - p) {
+    case 3:
+      group(std::integral_constant<int, 3>{}, row, n - row);
+      break;
+    case 2:
+      group(std::integral_constant<int, 2>{}, row, n - row);
+      break;
+    case 1:
+      group(std::integral_constant<int, 1>{}, row, n - row);
+      break;
+    default:
+      break;
+  }
+}
 
 // Floats of an n x k matrix once packed.
 int64_t PackedFloats(int64_t n, int64_t k);

@@ -380,33 +380,10 @@ template <typename Weight>
 void PanelGroupsGemv(const Weight* w, int64_t n, int64_t k, int64_t columns, const float* x, const float* bias,
                      const float* addend, const Activation& act, float* y) {
   const bool vector_act = VectorSupports(act.fn);
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
-  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
-  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
-  int64_t p = 0;
-  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
-    const int64_t row = p * kPanelRows;
-    GroupGemv<kGroupVecs>(w + row * columns, k, x, std::min(kGroupRows, n - row), bias ? bias + row : nullptr,
-                          addend ? addend + row : nullptr, act, vector_act, y + row);
-  }
-  const int64_t row = p * kPanelRows;
-  const Weight* w_rest = w + row * columns;
-  const float* b_rest = bias ? bias + row : nullptr;
-  const float* a_rest = addend ? addend + row : nullptr;
-  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
-  switch (panels - p) {
-    case 3:
-      GroupGemv<3 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    case 2:
-      GroupGemv<2 * kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    case 1:
-      GroupGemv<kPanelVecs>(w_rest, k, x, n - row, b_rest, a_rest, act, vector_act, y + row);
-      break;
-    default:
-      break;
-  }
+  ForEachPanelGroup(n, [&](auto panels, int64_t row, int64_t rows) {
+    GroupGemv<decltype(panels)::value * kPanelVecs>(w + row * columns, k, x, rows, bias ? bias + row : nullptr,
+                                                    addend ? addend + row : nullptr, act, vector_act, y + row);
+  });
   if (!vector_act) PortableActivation(act, y, n);
 }
 
@@ -588,28 +565,9 @@ float VectorQuantizeInput(const float* x, int64_t k, int8_t* xq) {
 
 void VectorInt8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums) {
   const int64_t quads = (k + 3) / 4;
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
-  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
-  constexpr int kGroupVecs = static_cast<int>(kPanelGroup) * kPanelVecs;
-  int64_t p = 0;
-  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
-    const int64_t row = p * kPanelRows;
-    Int8GroupProducts<kGroupVecs>(w + row * quads, quads, xq, std::min(kGroupRows, n - row), sums + row);
-  }
-  const int64_t row = p * kPanelRows;
-  switch (panels - p) {
-    case 3:
-      Int8GroupProducts<3 * kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
-      break;
-    case 2:
-      Int8GroupProducts<2 * kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
-      break;
-    case 1:
-      Int8GroupProducts<kPanelVecs>(w + row * quads, quads, xq, n - row, sums + row);
-      break;
-    default:
-      break;
-  }
+  ForEachPanelGroup(n, [&](auto panels, int64_t row, int64_t rows) {
+    Int8GroupProducts<decltype(panels)::value * kPanelVecs>(w + row * quads, quads, xq, rows, sums + row);
+  });
 }
 
 void VectorGemv(const float* w, int64_t n, int64_t k, const float* x, const float* bias, const float* addend,

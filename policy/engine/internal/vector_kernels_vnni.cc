@@ -2,7 +2,6 @@
 // compiles this file with -mavx512f -mavx512vnni and kernels.cc calls it only where the CPU has
 // both (CpuHasAvx512Vnni). vpdpbusd has no form in GCC's vector extensions, hence intrinsics here.
 
-#include <algorithm>
 #include <cstring>
 
 #include <immintrin.h>
@@ -77,31 +76,11 @@ void GroupProducts(const uint32_t* w, int64_t quads, const int8_t* xq, const uin
 
 void Int8Products(const uint32_t* w, int64_t n, int64_t k, const int8_t* xq, float* sums) {
   const int64_t quads = (k + 3) / 4;
-  const int64_t panels = (n + kPanelRows - 1) / kPanelRows;
   // PackPanelsInt8: the row sums follow the quads and the row scales.
   const uint32_t* row_sums = w + PackedQuads(n, k) + PaddedRows(n);
-  constexpr int64_t kGroupRows = kPanelGroup * kPanelRows;
-  int64_t p = 0;
-  for (; p + kPanelGroup <= panels; p += kPanelGroup) {
-    const int64_t row = p * kPanelRows;
-    GroupProducts<kPanelGroup>(w + row * quads, quads, xq, row_sums + row, std::min(kGroupRows, n - row),
-                               sums + row);
-  }
-  const int64_t row = p * kPanelRows;
-  static_assert(kPanelGroup == 4, "the tail below handles groups of one to three panels");
-  switch (panels - p) {
-    case 3:
-      GroupProducts<3>(w + row * quads, quads, xq, row_sums + row, n - row, sums + row);
-      break;
-    case 2:
-      GroupProducts<2>(w + row * quads, quads, xq, row_sums + row, n - row, sums + row);
-      break;
-    case 1:
-      GroupProducts<1>(w + row * quads, quads, xq, row_sums + row, n - row, sums + row);
-      break;
-    default:
-      break;
-  }
+  ForEachPanelGroup(n, [&](auto panels, int64_t row, int64_t rows) {
+    GroupProducts<decltype(panels)::value>(w + row * quads, quads, xq, row_sums + row, rows, sums + row);
+  });
 }
 
 }  // namespace burrow::policy::engine::internal::avx512vnni
