@@ -21,8 +21,8 @@
 //   --fifo P      the loop and publisher SCHED_FIFO P (realtime.sched_fifo_priority), the monitor P-1
 //   --loop-cpu N  the loop pinned to CPU N (realtime.cpu)
 //   --sim-fifo P, --sim-cpu N   burrow-sim --fifo-priority P --cpu N
-//   --dds-fifo P  create the DDS participant from a SCHED_FIFO P thread, so Cyclone's receive threads
-//                 (which inherit it) deliver LowState at that priority
+//   --dds-fifo P  Cyclone's receive threads SCHED_FIFO P (realtime.dds_receive_fifo_priority; by
+//                 default the loop's, as in burrow-controller; 0: normal, to see what that buys)
 //   --max-state-wait S   rates.max_state_wait_s
 //   --clock-paced  rates.start_on_state: false, so the period jitter is the loop's own wake-up alone
 // Priorities need root or CAP_SYS_NICE; without, the warnings say so and the run goes on.
@@ -58,14 +58,12 @@ namespace {
 
 using namespace burrow;
 
-struct BenchOptions {
-  double seconds = 12.0;
+struct BenchOptions : bench::RealtimeFlags {
+  // dds_fifo < 0: the loop's, as in burrow-controller.
+  BenchOptions() : RealtimeFlags(/*default_seconds=*/12.0, /*default_dds_fifo=*/-1) {}
   bool student = false;
   int fifo = 0;
   int loop_cpu = -1;
-  int sim_fifo = 0;
-  int sim_cpu = -1;
-  int dds_fifo = 0;
   double max_state_wait_s = -1.0;  // < 0: the deploy config's
   bool clock_paced = false;
 };
@@ -79,21 +77,13 @@ bool Parse(int argc, char** argv, BenchOptions* o) {
     }
     if (i + 1 >= argc) return false;
     const char* value = argv[++i];
-    if (flag == "--seconds")
-      o->seconds = std::atof(value);
-    else if (flag == "--fifo")
+    if (flag == "--fifo")
       o->fifo = std::atoi(value);
     else if (flag == "--loop-cpu")
       o->loop_cpu = std::atoi(value);
-    else if (flag == "--sim-fifo")
-      o->sim_fifo = std::atoi(value);
-    else if (flag == "--sim-cpu")
-      o->sim_cpu = std::atoi(value);
-    else if (flag == "--dds-fifo")
-      o->dds_fifo = std::atoi(value);
     else if (flag == "--max-state-wait")
       o->max_state_wait_s = std::atof(value);
-    else
+    else if (!bench::ParseRealtimeFlag(flag, value, o))
       return false;
   }
   return o->seconds > 0.0;
@@ -217,9 +207,10 @@ static int Run(int argc, char** argv) {
 
   controller::DdsRobot::Options io_options;
   io_options.publisher_fifo_priority = o.fifo;
-  std::unique_ptr<controller::DdsRobot> robot_io;
-  bench::CreateAtFifoPriority(o.dds_fifo, "controller_bench",
-                              [&] { robot_io = std::make_unique<controller::DdsRobot>(config.dds, io_options); });
+  config.realtime.dds_receive_fifo_priority = o.dds_fifo;
+  auto robot_io = std::make_unique<controller::DdsRobot>(controller::DdsParticipantConfig(config), io_options);
+  if (!robot_io->participant().scheduling_warning().empty())
+    std::printf("controller_bench: WARNING: %s\n", robot_io->participant().scheduling_warning().c_str());
   StateMonitor monitor(robot_io->participant(), o.seconds + 10.0);
   controller::OpenedDepthSource camera;
   std::unique_ptr<controller::DepthWorker> depth;
@@ -289,7 +280,9 @@ static int Run(int argc, char** argv) {
               o.fifo > 0 ? "same" : "normal",
               o.sim_fifo > 0 ? ("SCHED_FIFO " + std::to_string(o.sim_fifo)).c_str() : "normal",
               o.sim_cpu >= 0 ? (" on CPU " + std::to_string(o.sim_cpu)).c_str() : "",
-              o.dds_fifo > 0 ? ("SCHED_FIFO " + std::to_string(o.dds_fifo)).c_str() : "normal",
+              robot_io->participant().config().receive_fifo_priority > 0
+                  ? ("SCHED_FIFO " + std::to_string(robot_io->participant().config().receive_fifo_priority)).c_str()
+                  : "normal",
               config.rates.start_on_state ? "cycles start on LowState arrival" : "clock-paced cycles",
               config.rates.max_state_wait_s);
   std::printf("%s", controller::FormatSummary(summary).c_str());

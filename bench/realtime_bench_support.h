@@ -1,18 +1,40 @@
 #pragma once
 // What the real-time benchmarks against burrow-sim (controller_bench, sim_realtime_bench) share:
-// the shipped scenarios made runnable from /tmp, the load average they report, and creating the
-// domain's first DDS participant from a SCHED_FIFO thread. Bench code only: no test depends on it.
+// the flags for the run's length and scheduling, the shipped scenarios made runnable from /tmp and
+// the load average they report. Bench code only: no test depends on it.
 
-#include <cstdio>
+#include <cstdlib>
 #include <fstream>
-#include <functional>
 #include <sstream>
 #include <string>
-#include <thread>
-
-#include "common/thread_priority.h"
 
 namespace burrow::bench {
+
+// --seconds S, --sim-fifo P, --sim-cpu N (burrow-sim --fifo-priority P --cpu N) and --dds-fifo P
+// (this process's Cyclone receive threads). The length and the DDS default differ per bench.
+struct RealtimeFlags {
+  RealtimeFlags(double default_seconds, int default_dds_fifo)
+      : seconds(default_seconds), dds_fifo(default_dds_fifo) {}
+  double seconds;
+  int sim_fifo = 0;
+  int sim_cpu = -1;
+  int dds_fifo;
+};
+
+// Reads `value` into `flags` if `flag` is one of RealtimeFlags'; false if it is not.
+inline bool ParseRealtimeFlag(const std::string& flag, const char* value, RealtimeFlags* flags) {
+  if (flag == "--seconds")
+    flags->seconds = std::atof(value);
+  else if (flag == "--sim-fifo")
+    flags->sim_fifo = std::atoi(value);
+  else if (flag == "--sim-cpu")
+    flags->sim_cpu = std::atoi(value);
+  else if (flag == "--dds-fifo")
+    flags->dds_fifo = std::atoi(value);
+  else
+    return false;
+  return true;
+}
 
 // config/scenarios/<world>.yaml as text with its robot description by absolute path, so the bench
 // can write it anywhere; with `camera` false the simulated D435 is disabled.
@@ -34,17 +56,6 @@ inline double LoadAverage() {
   double one = 0.0;
   in >> one;
   return one;
-}
-
-// Runs `create` on a thread at SCHED_FIFO `priority` (0: normal scheduling) and waits for it. The
-// first participant of a DDS domain starts Cyclone's threads, which inherit their creator's
-// scheduling, so this is how a bench raises its receive thread.
-inline void CreateAtFifoPriority(int priority, const char* bench, const std::function<void()>& create) {
-  std::thread([&] {
-    const std::string warning = common::SetThreadFifoPriority(priority);
-    if (!warning.empty()) std::printf("%s: WARNING: DDS threads: %s\n", bench, warning.c_str());
-    create();
-  }).join();
 }
 
 }  // namespace burrow::bench

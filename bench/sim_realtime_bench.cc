@@ -13,8 +13,8 @@
 //        [--sim-fifo P] [--sim-cpu N] [--dds-fifo P]     (numbers only; nothing is asserted)
 //   --sim PATH   another burrow-sim binary (e.g. an older build, to compare)
 //   --sim-fifo P, --sim-cpu N   burrow-sim --fifo-priority P --cpu N
-//   --dds-fifo P  create this process's DDS participant from a SCHED_FIFO P thread, so Cyclone's
-//                 receive thread (which inherits it) stamps LowState at that priority
+//   --dds-fifo P  this process's Cyclone receive threads SCHED_FIFO P (ParticipantConfig::
+//                 receive_fifo_priority), so LowState is stamped at that priority
 
 #include <algorithm>
 #include <atomic>
@@ -48,14 +48,11 @@ namespace dds = drivers::dds;
 
 constexpr std::uint32_t kSkipTicks = 1000;  // ms of simulated time left out: start-up, discovery
 
-struct BenchOptions {
-  double seconds = 10.0;
+struct BenchOptions : bench::RealtimeFlags {
+  BenchOptions() : RealtimeFlags(/*default_seconds=*/10.0, /*default_dds_fifo=*/0) {}
   std::string world = "pipe";
   bool camera = true;
   std::string sim = BURROW_BINARY_DIR "/bin/burrow-sim";
-  int sim_fifo = 0;
-  int sim_cpu = -1;
-  int dds_fifo = 0;
 };
 
 bool Parse(int argc, char** argv, BenchOptions* o) {
@@ -67,19 +64,11 @@ bool Parse(int argc, char** argv, BenchOptions* o) {
     }
     if (i + 1 >= argc) return false;
     const char* value = argv[++i];
-    if (flag == "--seconds")
-      o->seconds = std::atof(value);
-    else if (flag == "--world")
+    if (flag == "--world")
       o->world = value;
     else if (flag == "--sim")
       o->sim = value;
-    else if (flag == "--sim-fifo")
-      o->sim_fifo = std::atoi(value);
-    else if (flag == "--sim-cpu")
-      o->sim_cpu = std::atoi(value);
-    else if (flag == "--dds-fifo")
-      o->dds_fifo = std::atoi(value);
-    else
+    else if (!bench::ParseRealtimeFlag(flag, value, o))
       return false;
   }
   return o->seconds > 1.5 && (o->world == "pipe" || o->world == "flat");
@@ -112,12 +101,11 @@ struct Sample {
 
 int Run(const BenchOptions& o) {
   common::DomainLease lease;
-  std::unique_ptr<dds::Participant> participant;
-  bench::CreateAtFifoPriority(o.dds_fifo, "sim_realtime_bench", [&] {
-    participant = std::make_unique<dds::Participant>(dds::ParticipantConfig{lease.id(), "lo"});
-  });
-  dds::LatestReader<dds::LowState> states(*participant, dds::kTopicLowState);
-  dds::LowCmdWriter writer(*participant);
+  const dds::Participant participant(dds::ParticipantConfig{lease.id(), "lo", o.dds_fifo});
+  if (!participant.scheduling_warning().empty())
+    std::printf("sim_realtime_bench: WARNING: %s\n", participant.scheduling_warning().c_str());
+  dds::LatestReader<dds::LowState> states(participant, dds::kTopicLowState);
+  dds::LowCmdWriter writer(participant);
   common::JointCommand stand;
   const auto& pose =
       common::RobotModel::FromConfig(BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml").Pose("stand");
@@ -189,7 +177,9 @@ int Run(const BenchOptions& o) {
       o.world.c_str(), o.camera ? "on (scenario's)" : "off", o.seconds,
       o.sim_fifo > 0 ? ("SCHED_FIFO " + std::to_string(o.sim_fifo)).c_str() : "normal",
       o.sim_cpu >= 0 ? (" on CPU " + std::to_string(o.sim_cpu)).c_str() : "",
-      o.dds_fifo > 0 ? ("SCHED_FIFO " + std::to_string(o.dds_fifo)).c_str() : "normal", load_before,
+      participant.config().receive_fifo_priority > 0 ? ("SCHED_FIFO " + std::to_string(o.dds_fifo)).c_str()
+                                                     : "normal",
+      load_before,
       load_after, sysconf(_SC_NPROCESSORS_ONLN), o.sim.c_str());
   Line("interval", interval);
   Line("|interval-2ms|", jitter);

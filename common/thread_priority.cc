@@ -3,6 +3,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include <thread>
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -16,6 +18,13 @@ std::string SetThreadFifoPriority(int priority) {
   if (error == 0) return "";
   return "cannot set SCHED_FIFO priority " + std::to_string(priority) + " (" + std::strerror(error) +
          "): running with normal scheduling; raise LimitRTPRIO";
+}
+
+std::string CheckFifoPriorityAllowed(int priority) {
+  if (priority <= 0) return "";
+  std::string message;
+  std::thread([&] { message = SetThreadFifoPriority(priority); }).join();
+  return message;
 }
 
 std::string PinThreadToCpu(int cpu, const std::string& subject) {

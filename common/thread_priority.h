@@ -12,6 +12,10 @@ namespace burrow::common {
 // not (the thread keeps its scheduling).
 std::string SetThreadFifoPriority(int priority);
 
+// "" if a thread of this process may run SCHED_FIFO at `priority` (or `priority` <= 0), else what
+// SetThreadFifoPriority would say. Tries it on a short-lived thread; the caller is untouched.
+std::string CheckFifoPriorityAllowed(int priority);
+
 // Pins the calling thread to CPU `cpu` (nothing for < 0); "" on success, else why not, naming the
 // thread as `subject` ("the control loop").
 std::string PinThreadToCpu(int cpu, const std::string& subject);

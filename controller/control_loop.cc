@@ -77,17 +77,28 @@ bool ControlLoop::WaitForCycle(std::int64_t* deadline_ns, std::uint64_t* last_se
     return true;
   }
   // Lockstep: the next LowState is the clock. Give up after 1 s of wall time so a dead simulator
-  // shows up as stale state (and Damping), not a hang; wait in slices to see `stop`.
-  const std::int64_t give_up = common::MonotonicNs() + 1000000000LL;
-  while (!stop.load(std::memory_order_relaxed)) {
+  // shows up as stale state (and Damping), not a hang. The shutdown damping is paced by the
+  // simulator too (it is still stepping), but a stop must not wait long on one that is gone: after
+  // a stop, 100 ms, and once such a wait has failed, none.
+  constexpr std::int64_t kStopWaitNs = 100000000;
+  bool stopping = stop.load(std::memory_order_relaxed);
+  if (stopping && lockstep_gone_at_stop_) return false;
+  std::int64_t give_up = common::MonotonicNs() + (stopping ? kStopWaitNs : 1000000000LL);
+  for (;;) {
     const std::int64_t now = common::MonotonicNs();
-    if (now > give_up) return false;
+    if (!stopping && stop.load(std::memory_order_relaxed)) {
+      stopping = true;
+      give_up = std::min(give_up, now + kStopWaitNs);
+    }
+    if (now > give_up) {
+      lockstep_gone_at_stop_ = stopping;
+      return false;
+    }
     if (robot_io_->WaitForState(*last_sequence, std::min(give_up, now + 10000000))) {
       *last_sequence = robot_io_->state_sequence();
       return true;
     }
   }
-  return false;
 }
 
 LoopSummary ControlLoop::Run(const std::atomic<bool>& stop) {

@@ -92,6 +92,8 @@ class ControlLoop {
   std::int64_t state_interval_ns_ = 2000000;
   std::uint64_t interval_sequence_ = 0;
   std::int64_t interval_receive_ns_ = 0;
+  // Lockstep: a wait for the simulator timed out after the stop (it is gone; damp unpaced).
+  bool lockstep_gone_at_stop_ = false;
   std::atomic<bool> other_writer_{false};
   std::atomic<std::uint64_t> cycles_{0};
   // rt/lowcmd writer discovery takes Cyclone's locks, so a side thread watches it for the loop.

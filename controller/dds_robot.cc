@@ -13,8 +13,8 @@ namespace burrow::controller {
 
 namespace dds = drivers::dds;
 
-DdsRobot::DdsRobot(const DdsConfig& config, const Options& options)
-    : participant_(config.participant()),
+DdsRobot::DdsRobot(const drivers::dds::ParticipantConfig& participant, const Options& options)
+    : participant_(participant),
       state_reader_(participant_, dds::kTopicLowState),
       writer_(participant_),
       options_(options) {

@@ -3,11 +3,13 @@
 // it over Cyclone DDS. This is the controller's hardware interface (in ros2_control's sense): the
 // loop reads the latest state and writes a command; it never knows which robot it runs.
 //
-// Threads: Cyclone's receive thread fills the LowState reader (drivers/dds/latest_reader.h). The
-// loop calls ReadState and Publish, both real-time safe. Publish stores the command in a SeqLock
-// and posts a semaphore; a publisher thread builds the LowCmd (with its CRC) and writes it, so
-// Cyclone's serialisation and allocation never run on the loop. With a repeat period the
-// publisher also repeats the latest command in between (publish_hz above the control rate).
+// Threads: Cyclone's receive thread fills the LowState reader (drivers/dds/latest_reader.h), at the
+// loop's SCHED_FIFO priority when the participant config asks (participant().scheduling_warning()
+// says why not). The loop calls ReadState and Publish, both real-time safe. Publish stores the
+// command in a SeqLock and posts a semaphore; a publisher thread builds the LowCmd (with its CRC)
+// and writes it, so Cyclone's serialisation and allocation never run on the loop. With a repeat
+// period the publisher also repeats the latest command in between (publish_hz above the control
+// rate).
 //
 // Lockstep simulation: burrow-sim advances one control period per LowCmd it receives, so there
 // are no repeats, and LowCmd.reserve carries the tick of the LowState the command answers (the
@@ -43,8 +45,9 @@ class DdsRobot {
     // (the loop's own settings report that).
     int publisher_fifo_priority = 0;
   };
-  // Throws drivers::dds::DdsError naming the interface or the Cyclone error. Not real-time.
-  DdsRobot(const DdsConfig& config, const Options& options);
+  // Joins with `participant` (DdsParticipantConfig of the deploy config); throws
+  // drivers::dds::DdsError naming the interface or the Cyclone error. Not real-time.
+  DdsRobot(const drivers::dds::ParticipantConfig& participant, const Options& options);
   ~DdsRobot();
   DdsRobot(const DdsRobot&) = delete;
   DdsRobot& operator=(const DdsRobot&) = delete;

@@ -109,6 +109,8 @@ RealtimeConfig LoadRealtime(const YamlReader& r) {
   c.sched_fifo_priority = r.GetInRange<int>("sched_fifo_priority", 0, 99, c.sched_fifo_priority);
   c.cpu = r.GetInRange<int>("cpu", -1, 1023, c.cpu);
   c.lock_memory = r.Get<bool>("lock_memory", c.lock_memory);
+  c.dds_receive_fifo_priority =
+      r.GetInRange<int>("dds_receive_fifo_priority", -1, 99, c.dds_receive_fifo_priority);
   r.RejectUnknownKeys();
   return c;
 }

@@ -17,11 +17,6 @@ struct DdsConfig {
   int domain = 0;                  // DDS domain id, 0..232
   std::string interface = "lo";    // network interface name (eth0 on the robot, lo in simulation)
   bool release_sport_mode = true;  // release Unitree sport mode through motion_switcher before writing
-
-  // The participant settings every DDS endpoint of the controller joins with.
-  drivers::dds::ParticipantConfig participant() const {
-    return {static_cast<std::uint32_t>(domain), interface};
-  }
 };
 
 struct CameraConfig {
@@ -88,6 +83,8 @@ struct RealtimeConfig {
   int sched_fifo_priority = 0;  // 0: normal scheduling; 1..99: SCHED_FIFO priority
   int cpu = -1;                 // -1: no affinity; else the CPU the control loop is pinned to
   bool lock_memory = false;     // mlockall(MCL_CURRENT | MCL_FUTURE) before the loop
+  // Cyclone's receive threads: -1 at sched_fifo_priority, 0 normal scheduling, 1..99 SCHED_FIFO.
+  int dds_receive_fifo_priority = -1;
 };
 
 struct LoggingConfig {
@@ -109,6 +106,15 @@ struct DeployConfig {
   RealtimeConfig realtime;
   LoggingConfig logging;
 };
+
+// The participant every DDS endpoint of the controller joins with: the dds section's domain and
+// interface, and Cyclone's receive threads at realtime.dds_receive_fifo_priority, by default the
+// loop's (the loop starts its cycle on LowState arrival, so their delay is its jitter).
+inline drivers::dds::ParticipantConfig DdsParticipantConfig(const DeployConfig& config) {
+  const RealtimeConfig& r = config.realtime;
+  return {static_cast<std::uint32_t>(config.dds.domain), config.dds.interface,
+          r.dds_receive_fifo_priority >= 0 ? r.dds_receive_fifo_priority : r.sched_fifo_priority};
+}
 
 // Loads and validates a deploy config; throws common::ConfigError naming file and key path.
 // Paths inside the file (robot.description, policy) are resolved relative to the file.

@@ -33,7 +33,7 @@ OpenedDepthSource OpenDepthSource(const DeployConfig& config, bool lockstep) {
     }
     case CameraSource::kDds: {
       camera::DdsDepthOptions options;
-      options.participant = config.dds.participant();
+      options.participant = DdsParticipantConfig(config);
       options.width = c.width;
       options.height = c.height;
       opened.source = std::make_unique<camera::DdsDepthSource>(options);

@@ -135,7 +135,9 @@ int main(int argc, char** argv) {
   preflight.devices = check_only;
   preflight.domain = domain;
   preflight.policy = policy_dir;
-  const bool checks_ok = controller::PrintChecklist(controller::RunPreflightChecks(config_path, preflight));
+  std::unique_ptr<burrow::policy::PolicyRuntime> checked_policy;
+  const bool checks_ok =
+      controller::PrintChecklist(controller::RunPreflightChecks(config_path, preflight, &checked_policy));
   if (check_only || !checks_ok) return checks_ok ? 0 : 1;
 
   try {
@@ -147,7 +149,7 @@ int main(int argc, char** argv) {
       socket_path = "/tmp/burrow-controller-" + std::to_string(config.dds.domain) + ".sock";
 
     const burrow::common::RobotModel robot = burrow::common::RobotModel::FromConfig(config.robot_description);
-    burrow::policy::PolicyRuntime policy(burrow::policy::LoadPolicyBundle(config.policy, robot), robot);
+    burrow::policy::PolicyRuntime& policy = *checked_policy;  // the one the checks loaded
     const double control_hz = policy.bundle().control_hz;
 
     // The depth thread, for a policy with depth stages; before DDS to the robot, so a missing
@@ -169,7 +171,11 @@ int main(int argc, char** argv) {
     io_options.publisher_fifo_priority = config.realtime.sched_fifo_priority;
     io_options.repeat_period_s =
         config.rates.publish_hz > control_hz * 1.0001 ? 1.0 / config.rates.publish_hz : 0.0;
-    controller::DdsRobot robot_io(config.dds, io_options);
+    controller::DdsRobot robot_io(controller::DdsParticipantConfig(config), io_options);
+    if (!robot_io.participant().scheduling_warning().empty()) {
+      Print(JournalLevel::kWarning, "burrow-controller: WARNING: %s\n",
+            robot_io.participant().scheduling_warning().c_str());
+    }
     Print(JournalLevel::kInfo, "burrow-controller: DDS domain %d on %s, policy %s at %.0f Hz%s\n",
           config.dds.domain, config.dds.interface.c_str(), policy.bundle().name.c_str(), control_hz,
           lockstep ? " (lockstep)" : "");

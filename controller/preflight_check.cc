@@ -113,7 +113,7 @@ void CheckRobotLink(const DeployConfig& config, const PreflightOptions& options,
       "domain " + std::to_string(config.dds.domain) + ", interface " + config.dds.interface;
   try {
     // Checks the interface first and names the available ones if it is wrong.
-    *participant_out = std::make_unique<dds::Participant>(config.dds.participant());
+    *participant_out = std::make_unique<dds::Participant>(DdsParticipantConfig(config));
   } catch (const dds::DdsError& e) {
     results->push_back({"network interface", CheckStatus::kFail, e.what()});
     results->push_back({"robot state", CheckStatus::kWarn, "not checked: no usable network interface"});
@@ -322,7 +322,9 @@ CheckResult CheckJoystick(const DeployConfig& config, const PreflightOptions& op
 
 }  // namespace
 
-std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, const PreflightOptions& options) {
+std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, const PreflightOptions& options,
+                                            std::unique_ptr<policy::PolicyRuntime>* checked_policy) {
+  if (checked_policy) checked_policy->reset();
   std::vector<CheckResult> results;
   DeployConfig config;
   try {
@@ -341,7 +343,10 @@ std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, cons
   results.push_back(CheckRobot(config, &robot));
   std::unique_ptr<policy::PolicyRuntime> runtime;
   results.push_back(CheckPolicy(config, robot, &runtime));
-  if (!options.devices) return results;
+  if (!options.devices) {
+    if (checked_policy) *checked_policy = std::move(runtime);
+    return results;
+  }
 
   std::unique_ptr<dds::Participant> participant;
   CheckRobotLink(config, options, &participant, &results);
@@ -352,6 +357,7 @@ std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, cons
   }
   results.push_back(CheckDepthCamera(config, options, runtime != nullptr, runtime.get()));
   results.push_back(CheckJoystick(config, options, participant.get()));
+  if (checked_policy) *checked_policy = std::move(runtime);
   return results;
 }
 

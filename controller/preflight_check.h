@@ -11,10 +11,12 @@
 // Checks whose precondition failed say "not checked" as a warning; the failed precondition is
 // the line to fix. Docs: docs/troubleshooting.md maps each failure to its cause.
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "controller/depth_worker.h"
+#include "policy/policy_runtime.h"
 
 namespace burrow::controller {
 
@@ -38,8 +40,10 @@ struct PreflightOptions {
 };
 
 // Runs every check for the deploy config at `config_path`. Load time only; takes up to the sum of
-// the timeouts when devices are missing.
-std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, const PreflightOptions& options);
+// the timeouts when devices are missing. `checked_policy`, if given, receives the policy runtime the
+// policy check loaded (null when that check failed), so a start does not load the graphs twice.
+std::vector<CheckResult> RunPreflightChecks(const std::string& config_path, const PreflightOptions& options,
+                                            std::unique_ptr<policy::PolicyRuntime>* checked_policy = nullptr);
 
 // Prints the checklist on stdout (with journald levels when stdout is the journal); returns true
 // when no check failed.

@@ -1,14 +1,18 @@
 #include "drivers/dds/participant.h"
 
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include <arpa/inet.h>
 #include <ifaddrs.h>
 #include <net/if.h>
 #include <netinet/in.h>
+
+#include "common/thread_priority.h"
 
 namespace burrow::drivers::dds {
 namespace {
@@ -45,6 +49,16 @@ LocalInterfaces ListInterfaces() {
   return result;
 }
 
+// Cyclone's log messages (fatal to info) to stderr as its default sink writes them, less the note
+// every participant on a multicast-less `lo` logs (docs/dds.md, "Loopback and multicast"): expected
+// there, and one per trial it would bury the demo's and the tests' output.
+void WriteCycloneLog(void*, const dds_log_data_t* data) {
+  const std::string_view message(data->message, data->size);
+  if (message.find("selected interface \"lo\" is not multicast-capable") != std::string_view::npos) return;
+  std::fwrite(data->message - data->hdrsize, 1, data->hdrsize + data->size, stderr);
+}
+std::once_flag g_log_sink_once;
+
 // A DDS domain can be created once per process; participants of the same domain share it.
 struct SharedDomain {
   dds_entity_t handle = 0;
@@ -61,12 +75,13 @@ void AcquireDomain(const ParticipantConfig& config) {
   if (domain.users > 0) {
     if (domain.xml != xml) {
       throw DdsError("DDS domain " + std::to_string(config.domain_id) +
-                     " is already open in this process on another interface; one process joins a "
-                     "domain on one interface");
+                     " is already open in this process with other settings (interface or receive "
+                     "thread priority); one process joins a domain one way");
     }
     ++domain.users;
     return;
   }
+  std::call_once(g_log_sink_once, [] { dds_set_log_sink(WriteCycloneLog, nullptr); });
   const dds_entity_t handle = dds_create_domain(config.domain_id, xml.c_str());
   if (handle < 0) {
     g_domains.erase(config.domain_id);
@@ -104,7 +119,16 @@ std::string CycloneConfigXml(const ParticipantConfig& config) {
   xml << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
       << "<NetworkInterface " << (by_address ? "address" : "name") << "=\"" << config.network_interface
       << "\" priority=\"default\" multicast=\"default\"/>"
-      << "</Interfaces></General></Domain></CycloneDDS>";
+      << "</Interfaces></General>";
+  if (config.receive_fifo_priority > 0) {
+    xml << "<Threads>";
+    for (const char* name : kReceiveThreadNames) {
+      xml << "<Thread name=\"" << name << "\"><Scheduling><Class>realtime</Class><Priority>"
+          << config.receive_fifo_priority << "</Priority></Scheduling></Thread>";
+    }
+    xml << "</Threads><Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>";
+  }
+  xml << "</Domain></CycloneDDS>";
   return xml.str();
 }
 
@@ -142,7 +166,13 @@ Entity::~Entity() {
 
 Participant::Participant(const ParticipantConfig& config) : config_(config) {
   CheckNetworkInterface(config.network_interface);
-  AcquireDomain(config);
+  // Cyclone cannot start a realtime thread without the rights, and would fail the whole domain.
+  scheduling_warning_ = common::CheckFifoPriorityAllowed(config_.receive_fifo_priority);
+  if (!scheduling_warning_.empty()) {
+    scheduling_warning_ = "DDS receive threads: " + scheduling_warning_;
+    config_.receive_fifo_priority = 0;
+  }
+  AcquireDomain(config_);
   const dds_entity_t handle = dds_create_participant(config.domain_id, nullptr, nullptr);
   if (handle < 0) {
     ReleaseDomain(config.domain_id);

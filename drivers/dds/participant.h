@@ -8,6 +8,11 @@
 // other. The interface is checked before Cyclone starts, so a typo fails at once with the list of
 // interfaces that do exist. CYCLONEDDS_URI is not consulted.
 //
+// With receive_fifo_priority the configuration also puts Cyclone's receive and delivery threads on
+// SCHED_FIFO, so a sample reaches its reader without queueing behind ordinary threads (the control
+// loop starts its cycle on LowState arrival). A process without the rights gets normal threads and
+// a scheduling_warning() instead of a failure.
+//
 // Owners are created at configure time (may throw DdsError, may allocate) and are neither
 // copyable nor movable.
 
@@ -30,7 +35,13 @@ class DdsError : public std::runtime_error {
 struct ParticipantConfig {
   std::uint32_t domain_id = 0;           // 0 on the robot, 1 in unitree_mujoco
   std::string network_interface = "lo";  // interface name ("eth0", "lo") or one of its IPv4 addresses
+  int receive_fifo_priority = 0;          // > 0: Cyclone's receive/delivery threads SCHED_FIFO at this
 };
+
+// Cyclone's threads that take a sample from the socket to the reader (docs/dds.md). With a receive
+// priority Cyclone runs one receive thread for all sockets: the per-socket ones it would otherwise
+// start (recvUC, recvMC) cannot be configured.
+inline constexpr const char* kReceiveThreadNames[] = {"recv", "dq.user"};
 
 // The Cyclone XML a Participant uses for `config` (documented in docs/dds.md).
 std::string CycloneConfigXml(const ParticipantConfig& config);
@@ -88,7 +99,10 @@ class Participant {
   ~Participant();
 
   dds_entity_t handle() const { return participant_.get(); }
+  // As asked, except receive_fifo_priority is 0 when the process lacks the rights for it.
   const ParticipantConfig& config() const { return config_; }
+  // Why the receive threads did not get the asked priority; "" when they did (or none was asked).
+  const std::string& scheduling_warning() const { return scheduling_warning_; }
 
   // Creates the topic `name` of `type`, and a reader or writer on it. Configure time only.
   Entity CreateTopic(const char* name, const dds_topic_descriptor_t* type) const;
@@ -97,6 +111,7 @@ class Participant {
 
  private:
   ParticipantConfig config_;
+  std::string scheduling_warning_;
   Entity participant_;
 };
 

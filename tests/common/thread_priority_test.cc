@@ -58,6 +58,18 @@ TEST(ThreadPriorityTest, FifoPriorityIsAppliedOrExplained) {
   });
 }
 
+// The check says what setting the priority would say, and leaves the calling thread as it was.
+TEST(ThreadPriorityTest, CheckAgreesWithSettingAndLeavesTheCallerAlone) {
+  OnFreshThread([] {
+    EXPECT_EQ(CheckFifoPriorityAllowed(0), "");
+    EXPECT_NE(CheckFifoPriorityAllowed(100).find("SCHED_FIFO priority 100"), std::string::npos);
+    const std::string check = CheckFifoPriorityAllowed(10);
+    int priority = -1;
+    EXPECT_EQ(CurrentPolicy(&priority), SCHED_OTHER);
+    EXPECT_EQ(check, SetThreadFifoPriority(10));
+  });
+}
+
 TEST(ThreadPriorityTest, PinsToAnAllowedCpu) {
   OnFreshThread([] {
     cpu_set_t allowed;

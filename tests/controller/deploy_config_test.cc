@@ -74,6 +74,25 @@ TEST(DeployConfigTest, MinimalConfigGetsDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(c.rates.publish_hz, RatesConfig{}.publish_hz);
 }
 
+// The participant every endpoint joins with: Cyclone's receive threads follow the loop's priority
+// unless the realtime section sets their own (0: normal scheduling).
+TEST(DeployConfigTest, DdsReceivePriorityFollowsTheLoopUnlessSet) {
+  const DeployConfig robot = LoadDeployConfig(kConfigDir + "/go2.yaml");
+  const drivers::dds::ParticipantConfig on_robot = DdsParticipantConfig(robot);
+  EXPECT_EQ(on_robot.network_interface, "eth0");
+  EXPECT_EQ(on_robot.domain_id, 0u);
+  EXPECT_EQ(on_robot.receive_fifo_priority, 80);
+  EXPECT_EQ(DdsParticipantConfig(LoadDeployConfig(kConfigDir + "/sim.yaml")).receive_fifo_priority, 0);
+  for (const int own : {0, 70}) {
+    TempConfig file(std::string(kMinimal) + "realtime:\n  sched_fifo_priority: 80\n  dds_receive_fifo_priority: " +
+                    std::to_string(own) + "\n");
+    EXPECT_EQ(DdsParticipantConfig(LoadDeployConfig(file.path())).receive_fifo_priority, own);
+  }
+  const std::string error = LoadError(std::string(kMinimal) + "realtime:\n  dds_receive_fifo_priority: 100\n");
+  EXPECT_NE(error.find("realtime.dds_receive_fifo_priority: value 100 is out of range"), std::string::npos)
+      << error;
+}
+
 TEST(DeployConfigTest, MissingFileIsNamed) {
   try {
     LoadDeployConfig("/nonexistent/deploy.yaml");

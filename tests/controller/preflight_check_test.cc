@@ -62,6 +62,16 @@ TEST(PreflightCheckTest, ShippedSimConfigPassesTheFileChecks) {
   EXPECT_EQ(Find(results, "policy bundle").status, CheckStatus::kPass) << Find(results, "policy bundle").detail;
 }
 
+// A start runs the policy the checks loaded instead of loading its graphs a second time.
+TEST(PreflightCheckTest, HandsOverThePolicyItLoadedOnlyWhenItPassed) {
+  std::unique_ptr<policy::PolicyRuntime> checked;
+  RunPreflightChecks(kSource + "/config/deploy/sim.yaml", FilesOnly(), &checked);
+  ASSERT_NE(checked, nullptr);
+  EXPECT_EQ(checked->bundle().name, "go2_robot_lab");
+  RunPreflightChecks(WriteConfig(Config(kRobot, "/nonexistent/policy")), FilesOnly(), &checked);
+  EXPECT_EQ(checked, nullptr);
+}
+
 TEST(PreflightCheckTest, BadDeployKeyStopsAtTheConfig) {
   const auto results = RunPreflightChecks(WriteConfig(Config(kRobot, kBlindPolicy) + "bogus: 1\n"), Quick());
   ASSERT_EQ(results.size(), 1u);

@@ -424,7 +424,7 @@ LoopSummary RunLoopCountingAllocations(const std::string& policy_dir, const std:
   }
   DdsRobot::Options io;
   io.lockstep = true;
-  DdsRobot robot_io(config.dds, io);
+  DdsRobot robot_io(DdsParticipantConfig(config), io);
   OperatorInput operator_input(config, policy.bundle(), robot_io.participant(), nullptr);
   if (depth) depth->WaitFirstFrame(5.0);
   LoopOptions options;
@@ -492,8 +492,8 @@ nlohmann::json WaitForStatus(const std::string& socket,
   return status;
 }
 
-// What systemd does on `systemctl stop`, during Walk: the controller damps for the shutdown time,
-// the last commands on the wire (what the robot keeps executing) are Damping with a valid CRC, the
+// What systemd does on `systemctl stop`, during Walk: the controller damps for the shutdown time
+// (in lockstep, paced by the simulator's states as before the stop), the last commands on the wire (what the robot keeps executing) are Damping with a valid CRC, the
 // log is flushed up to the end and the exit code is 0.
 TEST(SimInTheLoopTest, SigtermWhileWalkingDampsForTheShutdownTimeThenExitsZero) {
   const DeployConfig config = LoadDeployConfig(kSource + "/config/deploy/sim.yaml");
@@ -528,6 +528,11 @@ TEST(SimInTheLoopTest, SigtermWhileWalkingDampsForTheShutdownTimeThenExitsZero) 
   EXPECT_GE(log.back().time_s - log[first].time_s, LoopOptions{}.shutdown_damping_s - period_s - 1e-6)
       << "Damping lasted the shutdown time before the exit";
   for (std::size_t i = first; i < log.size(); ++i) {
+    // The simulator is still stepping: each damping cycle answers a fresh state, one period on.
+    EXPECT_EQ(log[i].safety_flags & kStateStale, 0u) << "t=" << log[i].time_s;
+    if (i > first) {
+      EXPECT_NEAR(log[i].time_s - log[i - 1].time_s, period_s, 1e-6) << "t=" << log[i].time_s;
+    }
     for (int m = 0; m < 12; ++m) {
       ASSERT_EQ(log[i].kp[m], 0.0f) << "t=" << log[i].time_s;
       ASSERT_FLOAT_EQ(log[i].kd[m], static_cast<float>(config.safety.damping_kd)) << "t=" << log[i].time_s;
