@@ -6,16 +6,19 @@
 //
 // The robots start 3 m inside the pipe (the expensive part of an episode: the feet on the staves)
 // and trot in place: stand pose plus a 2 Hz, 0.1 rad wave on thighs and calves under kp 40 / kd 1,
-// so the contacts change as in walking and the robots stay up. A world whose episode ends (the
-// 20 s timeout) is reset at once, as a trainer would, and the reset is timed too (no
+// so the contacts change as in walking. The wave topples every robot after 4.2-7.3 s (with either
+// solver, at the same instants), and a fallen robot, sinking through the feet-only floor staves,
+// is not the workload to time, so episodes last 4 s: a world whose episode ends (that timeout) is reset
+// at once, as a trainer would, and the reset is timed too (no
 // recompilation: the new seed's obstacles are moved on the compiled model). Seeds whose obstacles
 // would lie within 1 m of the spawn point are skipped: a robot spawned inside an obstacle is thrown
 // and falls at once, which training (spawning on the entry platform) never sees.
 //
 // Physics: the reference setup, dt 0.005 x 4 per 50 Hz policy step; rows with
 // "timestep_us:2000" use the shipped scenarios' dt (10 steps per policy step), rows with "duct:1"
-// the box duct for the body (docs/sim.md, "Worlds"), rows with "cg:1" MuJoCo's conjugate-gradient
-// solver (scenario physics.solver) instead of Newton.
+// the box duct for the body (docs/sim.md, "Worlds"), "cg:1" MuJoCo's conjugate-gradient solver (the
+// scenario default, physics.solver) and "cg:0" Newton, "tolerance_exp:N" the solver tolerance 1e-N
+// (physics.tolerance; 8 is MuJoCo's default and the scenarios').
 // Counters: policy_steps_per_s (all worlds, wall clock), us_per_world_step (wall time per policy
 // step of one world), cpu_us_per_world_step (CPU time of the whole process, every thread, per policy
 // step of one world: what a step costs a core even when other jobs share the machine), resets (per
@@ -65,7 +68,8 @@ std::string LoadAverage() {
   return "load " + one + " " + five;
 }
 
-// args: worlds, threads, depth (0 off, 1: 87x58, 2: 424x240), timestep in us, duct (0/1), cg (0/1)
+// args: worlds, threads, depth (0 off, 1: 87x58, 2: 424x240), timestep in us, duct (0/1), cg (0/1),
+// tolerance_exp (solver tolerance 1e-N)
 void BM_BatchStep(benchmark::State& state) {
   const int worlds = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -73,7 +77,8 @@ void BM_BatchStep(benchmark::State& state) {
   Scenario scenario = Scenario::FromFile(std::string(BURROW_SOURCE_DIR) + "/config/scenarios/pipe.yaml");
   scenario.timestep = static_cast<double>(state.range(3)) * 1e-6;
   if (state.range(4) != 0) scenario.pipe.wall_collision = burrow::sim::PipeOptions::WallCollision::kDuct;
-  if (state.range(5) != 0) scenario.solver = Scenario::Solver::kConjugateGradient;
+  scenario.solver = state.range(5) != 0 ? Scenario::Solver::kConjugateGradient : Scenario::Solver::kNewton;
+  scenario.solver_tolerance = std::pow(10.0, -static_cast<double>(state.range(6)));
   scenario.robot.spawn_x = 4.0;
   scenario.camera.width = depth == 2 ? 424 : 87;
   scenario.camera.height = depth == 2 ? 240 : 58;
@@ -81,6 +86,7 @@ void BM_BatchStep(benchmark::State& state) {
   options.num_worlds = worlds;
   options.threads = threads;
   options.depth = depth != 0;
+  options.episode_length_s = 4.0;  // before the first robot topples
   BatchEnv env(scenario, options);
   std::uint64_t next_seed = 0;
   for (int i = 0; i < worlds; ++i) {
@@ -146,18 +152,20 @@ void BM_BatchStep(benchmark::State& state) {
 }
 
 void Arguments(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"worlds", "threads", "depth", "timestep_us", "duct", "cg"});
+  b->ArgNames({"worlds", "threads", "depth", "timestep_us", "duct", "cg", "tolerance_exp"});
   for (const int depth : {0, 1, 2}) {
     for (const int threads : {1, 2}) {
-      for (const int worlds : {32, 64, 128}) b->Args({worlds, threads, depth, 5000, 0, 0});
+      for (const int worlds : {32, 64, 128}) b->Args({worlds, threads, depth, 5000, 0, 1, 8});  // as shipped
     }
   }
   for (const int threads : {1, 2}) {
-    b->Args({64, threads, 0, 2000, 0, 0});  // the shipped scenarios' timestep
+    b->Args({64, threads, 0, 2000, 0, 1, 8});  // the shipped scenarios' timestep
     for (const int depth : {0, 1}) {
-      b->Args({64, threads, depth, 5000, 1, 0});  // box duct for the body
-      b->Args({64, threads, depth, 5000, 1, 1});  // and the CG solver
-      b->Args({64, threads, depth, 5000, 0, 1});  // staves, CG
+      b->Args({64, threads, depth, 5000, 0, 0, 8});  // Newton
+      b->Args({64, threads, depth, 5000, 1, 0, 8});  // box duct for the body, Newton
+      b->Args({64, threads, depth, 5000, 1, 1, 8});  // duct, CG (the trainers' physics)
+      b->Args({64, threads, depth, 5000, 0, 1, 4});  // tolerance 1e-4
+      b->Args({64, threads, depth, 5000, 1, 1, 4});  // duct, tolerance 1e-4
     }
   }
 }

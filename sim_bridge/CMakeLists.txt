@@ -31,6 +31,7 @@ add_library(burrow_sim
   dds_bridge.cc
   depth_camera.cc
   depth_recorder.cc
+  internal/contact_filter.cc
   internal/depth_render_thread.cc
   internal/egl_context.cc
   internal/mujoco_model.cc

@@ -214,6 +214,7 @@ Scenario Read(const YamlReader& yaml) {
     constexpr std::pair<const char*, Scenario::Solver> kSolvers[] = {
         {"newton", Scenario::Solver::kNewton}, {"cg", Scenario::Solver::kConjugateGradient}};
     scenario.solver = physics.GetEnum("solver", kSolvers, scenario.solver);
+    scenario.solver_tolerance = physics.GetInRange("tolerance", 1e-10, 1e-2, scenario.solver_tolerance);
     physics.RejectUnknownKeys();
   }
   scenario.robot = ReadRobot(yaml.Child("robot"));

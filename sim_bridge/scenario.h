@@ -148,11 +148,16 @@ struct Scenario {
   std::string source;       // file the scenario was read from (or the name given to FromString)
   std::uint64_t seed = 0;   // drives every random choice (obstacles, camera noise)
   double timestep = 0.002;  // s, physics step; the PD law runs every step
-  // MuJoCo's constraint solver: Newton (MuJoCo's default) or conjugate gradient, which solves the
-  // same problem to the same tolerance with more but cheaper iterations — about 3x cheaper for the
-  // Go2's condim-6 elliptic foot contacts (docs/sim.md "Batch environment"), with trajectories
-  // equal only to within that tolerance.
-  enum class Solver { kNewton, kConjugateGradient } solver = Solver::kNewton;
+  // MuJoCo's constraint solver: conjugate gradient, or Newton (MuJoCo's default), which solves the
+  // same convex problem to the same tolerance with fewer but dearer iterations: with the Go2's 8
+  // condim-6 elliptic foot contacts its Hessian updates make its step 2.3x CG's. The two agree
+  // to 0.01 mm over 10 s of standing and trotting, and the student's pipe crossings are the same
+  // within noise (docs/sim.md "Throughput").
+  enum class Solver { kNewton, kConjugateGradient } solver = Solver::kConjugateGradient;
+  // MuJoCo's solver tolerance (its default): iterations stop once the relative cost improvement
+  // falls below it. CG at 1e-4 costs 20-25 % less per step than at 1e-8, its base trajectory within
+  // 1 mm over 10 s (docs/sim.md "Throughput"); Newton converges past any of these in its few steps.
+  double solver_tolerance = 1e-8;
   RobotOptions robot;
   PushOptions pushes;
   WorldType world = WorldType::kFlat;

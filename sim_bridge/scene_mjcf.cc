@@ -184,11 +184,12 @@ SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& 
   }
 
   std::ostringstream xml;
-  // Menagerie go2.xml solver settings (elliptic cones, impratio 100).
+  // Menagerie go2.xml solver settings (elliptic cones, impratio 100); solver and tolerance from the scenario.
   xml << "<mujoco model=\"burrow_go2\">\n"
       << "<compiler angle=\"radian\"/>\n"
       << "<option timestep=\"" << MjcfNumber(scenario.timestep) << "\" cone=\"elliptic\" impratio=\"100\""
-      << (scenario.solver == Scenario::Solver::kConjugateGradient ? " solver=\"CG\"" : "") << "/>\n"
+      << " solver=\"" << (scenario.solver == Scenario::Solver::kConjugateGradient ? "CG" : "Newton")
+      << "\" tolerance=\"" << MjcfNumber(scenario.solver_tolerance) << "\"/>\n"
       << "<worldbody>\n"
       << world.str() << robot_mjcf.body << "</worldbody>\n"
       << "<actuator>\n"

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/yaml_reader.h"
+#include "sim_bridge/internal/contact_filter.h"
 #include "sim_bridge/robot_mjcf.h"
 
 namespace burrow::sim {
@@ -77,8 +78,11 @@ SimRobot::SimRobot(const Scenario& scenario)
       compiled_model_(mj_copyModel(nullptr, model_.get())),
       push_random_(scenario.seed, internal::RandomStream::kPushes),
       frame_drop_random_(scenario.seed, internal::RandomStream::kFrameDrop) {
-  static std::once_flag install_warning_handler;
-  std::call_once(install_warning_handler, [] { mju_user_warning = IgnoreMujocoWarning; });
+  static std::once_flag install_callbacks;
+  std::call_once(install_callbacks, [] {
+    mju_user_warning = IgnoreMujocoWarning;
+    internal::InstallContactFilter();  // same contacts as MuJoCo's own filter, fewer narrow-phase calls
+  });
   const mjModel* m = model_.get();
   data_.reset(mj_makeData(m));
   for (int g = 0; g < m->ngeom; ++g) {

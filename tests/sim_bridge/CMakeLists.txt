@@ -7,6 +7,8 @@ burrow_add_test(sim_scene_mjcf_test SOURCES scene_mjcf_test.cc LIBS burrow_sim)
 burrow_add_test(sim_depth_camera_test SOURCES depth_camera_test.cc LIBS burrow_sim)
 burrow_add_test(sim_depth_render_thread_test SOURCES depth_render_thread_test.cc
   LIBS burrow_sim burrow_allocation_counter)
+# The culling contact filter against MuJoCo's built-in one, trajectory for trajectory (~2 s).
+burrow_add_test(sim_contact_filter_test SOURCES contact_filter_test.cc LIBS burrow_sim)
 burrow_add_test(sim_robot_test SOURCES sim_robot_test.cc LIBS burrow_sim burrow_allocation_counter LABELS integration)
 # The chase camera renders through EGL (llvmpipe here: CPU-heavy and noisy under ASan), and writes MP4s.
 burrow_add_test(sim_chase_camera_test SOURCES chase_camera_test.cc LIBS burrow_sim ${OpenCV_LIBS}

@@ -102,17 +102,30 @@ TEST(Scenario, PushesAndTheTorqueSpeedEnvelopeAreRead) {
   EXPECT_DOUBLE_EQ(testing::FlatScenario().pushes.interval_s, 0.0);  // off unless asked for
 }
 
-TEST(Scenario, SolverIsNewtonUnlessConjugateGradientIsAskedFor) {
-  EXPECT_EQ(testing::PipeScenario().solver, Scenario::Solver::kNewton);
-  const Scenario cg = Scenario::FromString(
-      "physics: {solver: cg}\nrobot: {description: x.yaml}\nworld: {type: flat}\n", kInlineName);
-  EXPECT_EQ(cg.solver, Scenario::Solver::kConjugateGradient);
+TEST(Scenario, SolverIsConjugateGradientUnlessNewtonIsAskedFor) {
+  EXPECT_EQ(testing::PipeScenario().solver, Scenario::Solver::kConjugateGradient);
+  const Scenario newton = Scenario::FromString(
+      "physics: {solver: newton}\nrobot: {description: x.yaml}\nworld: {type: flat}\n", kInlineName);
+  EXPECT_EQ(newton.solver, Scenario::Solver::kNewton);
   const std::string message = ErrorOf([] {
     Scenario::FromString("physics: {solver: pgs}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
                          kInlineName);
   });
   EXPECT_NE(message.find("physics.solver"), std::string::npos) << message;
   EXPECT_NE(message.find("newton, cg"), std::string::npos) << message;
+}
+
+TEST(Scenario, SolverToleranceIsMujocosUnlessSetAndBounded) {
+  EXPECT_DOUBLE_EQ(testing::PipeScenario().solver_tolerance, 1e-8);
+  const Scenario loose = Scenario::FromString(
+      "physics: {solver: cg, tolerance: 1.0e-4}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+      kInlineName);
+  EXPECT_DOUBLE_EQ(loose.solver_tolerance, 1e-4);
+  const std::string message = ErrorOf([] {
+    Scenario::FromString("physics: {tolerance: 0.5}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+                         kInlineName);
+  });
+  EXPECT_NE(message.find("physics.tolerance"), std::string::npos) << message;
 }
 
 TEST(Scenario, UnknownWorldTypeIsAnError) {

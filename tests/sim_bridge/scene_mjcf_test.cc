@@ -187,12 +187,15 @@ TEST(PipeLayout, DuctWallsAndRoofAreAtTheRadius) {
             0);
 }
 
-TEST(PipeLayout, TheScenariosSolverIsTheModels) {
+TEST(PipeLayout, TheScenariosSolverAndToleranceAreTheModels) {
   Scenario scenario = testing::FlatScenario();
   scenario.camera.enabled = false;
-  EXPECT_EQ(SimRobot(scenario).model()->opt.solver, mjSOL_NEWTON);
-  scenario.solver = Scenario::Solver::kConjugateGradient;
   EXPECT_EQ(SimRobot(scenario).model()->opt.solver, mjSOL_CG);
+  EXPECT_EQ(SimRobot(scenario).model()->opt.tolerance, 1e-8);
+  scenario.solver = Scenario::Solver::kNewton;
+  scenario.solver_tolerance = 1e-4;
+  EXPECT_EQ(SimRobot(scenario).model()->opt.solver, mjSOL_NEWTON);
+  EXPECT_EQ(SimRobot(scenario).model()->opt.tolerance, 1e-4);
 }
 
 TEST(PipeLayout, SameSeedSameWorldOtherSeedOtherObstacles) {
