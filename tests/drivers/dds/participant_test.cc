@@ -1,8 +1,10 @@
 #include "drivers/dds/participant.h"
 
+#include <chrono>
 #include <fstream>
 #include <map>
 #include <string>
+#include <thread>
 
 #include <dirent.h>
 #include <gtest/gtest.h>
@@ -57,13 +59,24 @@ std::map<std::string, int> ThreadFifoPriorities() {
   return result;
 }
 
+// The same once Cyclone's receive thread has started (it may come up after the participant
+// returns); without one in 5 s, what there is.
+std::map<std::string, int> ThreadFifoPrioritiesOnceReceiving() {
+  std::map<std::string, int> threads = ThreadFifoPriorities();
+  for (int i = 0; i < 500 && !threads.count("recv"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    threads = ThreadFifoPriorities();
+  }
+  return threads;
+}
+
 // Cyclone's own threads, as it names them: the receive thread runs at the asked priority when the
 // process may use it (root in CI); without the rights the participant still joins, and says why.
 TEST(ParticipantConfigTest, ReceiveThreadsRunAtTheAskedPriorityOrExplain) {
   const common::DomainLease lease;
   const std::string allowed = common::CheckFifoPriorityAllowed(7);
   const Participant participant(ParticipantConfig{lease.id(), "lo", 7});
-  const std::map<std::string, int> threads = ThreadFifoPriorities();
+  const std::map<std::string, int> threads = ThreadFifoPrioritiesOnceReceiving();
   ASSERT_TRUE(threads.count("recv")) << "Cyclone's receive thread is not named recv";
   if (allowed.empty()) {
     EXPECT_EQ(participant.scheduling_warning(), "");
@@ -92,7 +105,9 @@ TEST(ParticipantConfigTest, ImpossibleReceivePriorityIsAWarningNotAFailure) {
       << participant.scheduling_warning();
   EXPECT_EQ(participant.config().receive_fifo_priority, 0);
   EXPECT_GT(participant.handle(), 0);
-  EXPECT_EQ(ThreadFifoPriorities()["recv"], 0);
+  const std::map<std::string, int> threads = ThreadFifoPrioritiesOnceReceiving();
+  ASSERT_TRUE(threads.count("recv")) << "Cyclone's receive thread is not named recv";
+  EXPECT_EQ(threads.at("recv"), 0);
 }
 
 // burrow's Cyclone log sink drops only the loopback multicast note; other messages still reach
