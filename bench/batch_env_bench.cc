@@ -8,9 +8,9 @@
 // and trot in place: stand pose plus a 2 Hz, 0.1 rad wave on thighs and calves under kp 40 / kd 1,
 // so the contacts change as in walking. The wave topples every robot after 4.2-7.3 s (with either
 // solver, at the same instants), and a fallen robot, sinking through the feet-only floor staves,
-// is not the workload to time, so episodes last 4 s: a world whose episode ends (that timeout) is reset
-// at once, as a trainer would, and the reset is timed too (no
-// recompilation: the new seed's obstacles are moved on the compiled model). Seeds whose obstacles
+// is not the workload to time, so episodes last 4 s: a world whose episode ends (that timeout) is
+// reset at once, as a trainer would, and the reset is timed too (no recompilation: the new seed's
+// obstacles are moved on the compiled model). Seeds whose obstacles
 // would lie within 1 m of the spawn point are skipped: a robot spawned inside an obstacle is thrown
 // and falls at once, which training (spawning on the entry platform) never sees.
 //

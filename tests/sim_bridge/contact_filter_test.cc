@@ -9,24 +9,14 @@
 #include <gtest/gtest.h>
 
 #include "shipped_scenarios.h"
+#include "stand_command.h"
 #include "sim_bridge/sim_robot.h"
 
 namespace burrow::sim {
 namespace {
 
 using internal::CullingContactFilter;
-
-MotorCommand StandCommand(const SimRobot& robot) {
-  MotorCommand command;
-  const auto& stand = robot.robot().Pose("stand");
-  for (int i = 0; i < kNumJoints; ++i) {
-    command.mode[i] = 1;
-    command.target.q[i] = stand[i];
-    command.target.kp[i] = 60.0;
-    command.target.kd[i] = 5.0;
-  }
-  return command;
-}
+using testing::StandCommand;
 
 struct Episode {
   std::vector<std::uint64_t> step_hashes;  // qpos, qvel and every contact after each physics step

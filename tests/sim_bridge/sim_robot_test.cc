@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "shipped_scenarios.h"
+#include "stand_command.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
@@ -17,18 +18,7 @@ namespace {
 
 constexpr double kGravity = 9.81;
 
-// The stand pose held by a stiff joint PD (the Unitree stand-up examples use kp 60-80, kd 4-5).
-MotorCommand StandCommand(const SimRobot& robot) {
-  MotorCommand command;
-  const auto& stand = robot.robot().Pose("stand");
-  for (int i = 0; i < kNumJoints; ++i) {
-    command.mode[i] = 1;
-    command.target.q[i] = stand[i];
-    command.target.kp[i] = 60.0;
-    command.target.kd[i] = 5.0;
-  }
-  return command;
-}
+using testing::StandCommand;
 
 int StepsFor(const SimRobot& robot, double seconds) {
   return static_cast<int>(std::lround(seconds / robot.scenario().timestep));
