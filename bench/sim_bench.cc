@@ -3,7 +3,7 @@
 // the pipe; world 1 exact staves, world 3 the box duct for the body), without depth and with the
 // D435 rendered at 10 Hz; and the cost of one depth frame (world 2: from the platform, looking
 // into the pipe entrance; world 4: pipe_reducer_sand.yaml, standing 1 m before the reducer's
-// transition and looking into it).
+// transition and looking into it; world 5: pipe_bend.yaml, standing 1 m before the bend).
 // Counters: sim_s_per_wall_s (realtime factor), us_per_physics_step, us_per_frame.
 
 #include <string>
@@ -18,16 +18,18 @@ using burrow::sim::MotorCommand;
 using burrow::sim::Scenario;
 using burrow::sim::SimRobot;
 
-enum World { kFlat, kPipeInside, kPipePlatform, kPipeInsideDuct, kPipeBeforeReducer };
+enum World { kFlat, kPipeInside, kPipePlatform, kPipeInsideDuct, kPipeBeforeReducer, kPipeBeforeBend };
 
 Scenario MakeScenario(World world, int width, int height) {
   const std::string dir = std::string(BURROW_SOURCE_DIR) + "/config/scenarios/";
   const char* file = world == kFlat                ? "flat.yaml"
                      : world == kPipeBeforeReducer ? "pipe_reducer_sand.yaml"
+                     : world == kPipeBeforeBend    ? "pipe_bend.yaml"
                                                    : "pipe.yaml";
   Scenario scenario = Scenario::FromFile(dir + file);
   if (world == kPipeInside || world == kPipeInsideDuct) scenario.robot.spawn_x = 4.0;  // 3 m in
   if (world == kPipeBeforeReducer) scenario.robot.spawn_x = 8.0;  // transition at x 9-9.5
+  if (world == kPipeBeforeBend) scenario.robot.spawn_x = 6.0;     // bend from x 7
   if (world == kPipeInsideDuct) {
     scenario.pipe.wall_collision = burrow::sim::PipeOptions::WallCollision::kDuct;
   }
@@ -81,6 +83,8 @@ BENCHMARK(BM_SimulatedSecond)
     ->Args({kPipeInside, 1})
     ->Args({kPipeInsideDuct, 0})
     ->Args({kPipeInsideDuct, 1})
+    ->Args({kPipeBeforeBend, 0})
+    ->Args({kPipeBeforeBend, 1})
     ->Unit(benchmark::kMillisecond);
 
 // One iteration = one depth frame from the standing robot's head camera.
@@ -105,9 +109,11 @@ BENCHMARK(BM_DepthFrame)
     ->Args({kPipeInside, 424, 240})
     ->Args({kPipePlatform, 424, 240})
     ->Args({kPipeBeforeReducer, 424, 240})
+    ->Args({kPipeBeforeBend, 424, 240})
     ->Args({kFlat, 87, 58})
     ->Args({kPipeInside, 87, 58})
     ->Args({kPipeBeforeReducer, 87, 58})
+    ->Args({kPipeBeforeBend, 87, 58})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "sim_bridge/ray_caster.h"
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -54,10 +55,70 @@ double RingHit(double x_plane, double radius_in, double radius_out, double axis_
   return rho_sq >= radius_in * radius_in && rho_sq <= radius_out * radius_out ? t : -1.0;
 }
 
+// A geom on a body welded to the world that is not moved as a mocap body: its pose is the model's.
+bool IsStatic(const mjModel* m, int g) {
+  const int body = m->geom_bodyid[g];
+  return m->body_weldid[body] == 0 && m->body_mocapid[body] < 0;
+}
+
+// A static geom lies within `radius` of the segment a-b (a box's, capsule's or cylinder's long axis;
+// a point for other shapes).
+struct Footprint {
+  double a[3], b[3];
+  double radius;
+};
+
+Footprint FootprintOf(const mjModel* m, int g) {
+  mjtNum pos[3], quat[4];
+  mju_copy3(pos, m->geom_pos + 3 * g);
+  mju_copy4(quat, m->geom_quat + 4 * g);
+  for (int b = m->geom_bodyid[g]; b != 0; b = m->body_parentid[b]) {
+    mjtNum parent_pos[3], parent_quat[4];
+    mju_mulPose(parent_pos, parent_quat, m->body_pos + 3 * b, m->body_quat + 4 * b, pos, quat);
+    mju_copy3(pos, parent_pos);
+    mju_copy4(quat, parent_quat);
+  }
+  mjtNum mat[9];
+  mju_quat2Mat(mat, quat);
+  const mjtNum* size = m->geom_size + 3 * g;
+  int axis = -1;
+  double half_length = 0.0, radius = m->geom_rbound[g];
+  if (m->geom_type[g] == mjGEOM_BOX) {
+    axis = size[0] >= size[1] && size[0] >= size[2] ? 0 : size[1] >= size[2] ? 1 : 2;
+    half_length = size[axis];
+    radius = std::hypot(size[(axis + 1) % 3], size[(axis + 2) % 3]);
+  } else if (m->geom_type[g] == mjGEOM_CAPSULE || m->geom_type[g] == mjGEOM_CYLINDER) {
+    axis = 2;
+    half_length = size[1];
+    radius = size[0];
+  }
+  Footprint f;
+  f.radius = radius;
+  for (int k = 0; k < 3; ++k) {
+    const double e = axis < 0 ? 0.0 : mat[3 * k + axis] * half_length;  // the long axis in the world
+    f.a[k] = pos[k] - e;
+    f.b[k] = pos[k] + e;
+  }
+  return f;
+}
+
+// Distance from p to the footprint's segment.
+double DistanceToSegment(const Footprint& f, const double p[3]) {
+  double s[3], v[3];
+  for (int k = 0; k < 3; ++k) {
+    s[k] = f.b[k] - f.a[k];
+    v[k] = p[k] - f.a[k];
+  }
+  const double length_sq = mju_dot3(s, s);
+  const double u = length_sq > 0.0 ? std::clamp(mju_dot3(v, s) / length_sq, 0.0, 1.0) : 0.0;
+  for (int k = 0; k < 3; ++k) v[k] -= u * s[k];
+  return mju_norm3(v);
+}
+
 }  // namespace
 
 RayCaster::RayCaster(const mjModel* model, const std::array<mjtByte, mjNGROUP>& geom_groups,
-                     PipeDepthGeoms pipe)
+                     PipeDepthGeoms pipe, GeomIndex index)
     : model_(model),
       pipe_(std::move(pipe)),
       max_openings_(2 * static_cast<int>(std::count_if(pipe_.sections.begin(), pipe_.sections.end(),
@@ -71,6 +132,160 @@ RayCaster::RayCaster(const mjModel* model, const std::array<mjtByte, mjNGROUP>& 
     }
     visible_geoms_.push_back(g);
   }
+  if (index == GeomIndex::kGridWhenMany) BuildGrid();
+}
+
+void RayCaster::BuildGrid() {
+  // A footprint is widened a little, so that a hit on a cell's face is in both cells despite rounding.
+  constexpr double kMargin = 1e-3;
+  constexpr long kMaxCells = 1 << 21;  // a world spread so wide would not be worth a grid
+  std::vector<int> indexed;
+  std::vector<Footprint> footprints;
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (const int g : visible_geoms_) {
+    if (model_->geom_rbound[g] <= 0.0 || !IsStatic(model_, g)) continue;  // planes; moving geoms
+    Footprint f = FootprintOf(model_, g);
+    f.radius += kMargin;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({lo[k], f.a[k] - f.radius, f.b[k] - f.radius});
+      hi[k] = std::max({hi[k], f.a[k] + f.radius, f.b[k] + f.radius});
+    }
+    indexed.push_back(g);
+    footprints.push_back(f);
+  }
+  if (static_cast<int>(indexed.size()) < kGridMinGeoms) return;
+  int n[3];
+  long cells = 1;
+  for (int k = 0; k < 3; ++k) {
+    n[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k]) / kGridCell)));
+    cells *= n[k];
+  }
+  if (cells > kMaxCells) return;
+
+  // (cell, entry) of every cell a footprint reaches (the cell's centre within its radius plus half
+  // the cell's diagonal); a geom in several cells gets a bit of the tested-set, while bits last.
+  const double reach = kGridCell * std::sqrt(3.0) / 2;
+  const auto cell_of = [&lo, &n](double v, int k) {
+    return std::clamp(static_cast<int>(std::floor((v - lo[k]) / kGridCell)), 0, n[k] - 1);
+  };
+  std::vector<std::pair<int, CellEntry>> placed;
+  std::vector<int> unindexed;
+  int shared = 0;
+  for (std::size_t g = 0; g < indexed.size(); ++g) {
+    const Footprint& f = footprints[g];
+    int first_cell[3], last_cell[3];
+    for (int k = 0; k < 3; ++k) {
+      first_cell[k] = cell_of(std::min(f.a[k], f.b[k]) - f.radius, k);
+      last_cell[k] = cell_of(std::max(f.a[k], f.b[k]) + f.radius, k);
+    }
+    const std::size_t first = placed.size();
+    int c[3];
+    for (c[2] = first_cell[2]; c[2] <= last_cell[2]; ++c[2]) {
+      for (c[1] = first_cell[1]; c[1] <= last_cell[1]; ++c[1]) {
+        for (c[0] = first_cell[0]; c[0] <= last_cell[0]; ++c[0]) {
+          double centre[3];
+          for (int k = 0; k < 3; ++k) centre[k] = lo[k] + (c[k] + 0.5) * kGridCell;
+          if (DistanceToSegment(f, centre) <= f.radius + reach)
+            placed.push_back({c[0] + n[0] * (c[1] + n[1] * c[2]), {indexed[g], -1}});
+        }
+      }
+    }
+    if (placed.size() - first <= 1) continue;
+    if (shared == kMaxSharedGeoms) {  // out of bits: tested for every ray instead
+      placed.resize(first);
+      unindexed.push_back(indexed[g]);
+      continue;
+    }
+    for (std::size_t p = first; p < placed.size(); ++p) placed[p].second.shared = shared;
+    ++shared;
+  }
+  std::stable_sort(placed.begin(), placed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
+  for (const auto& p : placed) ++cell_start_[p.first + 1];
+  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  cell_entries_.reserve(placed.size());
+  for (const auto& p : placed) cell_entries_.push_back(p.second);
+  for (int k = 0; k < 3; ++k) {
+    grid_origin_[k] = lo[k];
+    grid_cells_[k] = n[k];
+  }
+
+  // What the grid holds leaves the list every ray tests.
+  std::vector<int> always;
+  for (const int g : visible_geoms_) {
+    const bool in_grid = std::find(indexed.begin(), indexed.end(), g) != indexed.end() &&
+                         std::find(unindexed.begin(), unindexed.end(), g) == unindexed.end();
+    if (!in_grid) always.push_back(g);
+  }
+  visible_geoms_ = std::move(always);
+}
+
+void RayCaster::TestGeom(const mjData* data, const mjtNum from[3], const mjtNum direction[3], double length_sq,
+                         int g, double* nearest, int* geom) const {
+  // Bounding-sphere cull (planes have rbound 0: never culled).
+  const double rbound = model_->geom_rbound[g];
+  if (rbound > 0.0) {
+    const mjtNum* c = data->geom_xpos + 3 * g;
+    const double v[3] = {c[0] - from[0], c[1] - from[1], c[2] - from[2]};
+    const double along = v[0] * direction[0] + v[1] * direction[1] + v[2] * direction[2];
+    const double dist_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if (dist_sq > rbound * rbound && (along < 0.0 || dist_sq - along * along / length_sq > rbound * rbound)) {
+      return;
+    }
+  }
+  const double t = mju_rayGeom(data->geom_xpos + 3 * g, data->geom_xmat + 9 * g, model_->geom_size + 3 * g, from,
+                               direction, model_->geom_type[g]);
+  if (t >= 0.0 && (*nearest < 0.0 || t < *nearest || (t == *nearest && g < *geom))) {
+    *nearest = t;
+    *geom = g;
+  }
+}
+
+void RayCaster::NearestGridHit(const mjData* data, const mjtNum from[3], const mjtNum direction[3],
+                               double length_sq, int skip_geom, double* nearest, int* geom) const {
+  // Where the ray is inside the grid: t in [t_in, t_out].
+  double t_in = 0.0, t_out = HUGE_VAL;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = grid_origin_[k], hi = lo + grid_cells_[k] * kGridCell;
+    if (direction[k] == 0.0) {
+      if (from[k] < lo || from[k] > hi) return;
+      continue;
+    }
+    const double ta = (lo - from[k]) / direction[k], tb = (hi - from[k]) / direction[k];
+    t_in = std::max(t_in, std::min(ta, tb));
+    t_out = std::min(t_out, std::max(ta, tb));
+  }
+  if (t_in > t_out) return;
+  // Cell by cell along the ray (Amanatides and Woo's traversal).
+  int cell[3], step[3];
+  double next[3], delta[3];
+  for (int k = 0; k < 3; ++k) {
+    const double at = (from[k] + t_in * direction[k] - grid_origin_[k]) / kGridCell;
+    cell[k] = std::clamp(static_cast<int>(std::floor(at)), 0, grid_cells_[k] - 1);
+    step[k] = direction[k] > 0.0 ? 1 : direction[k] < 0.0 ? -1 : 0;
+    next[k] = step[k] == 0 ? HUGE_VAL
+                           : (grid_origin_[k] + (cell[k] + (step[k] > 0)) * kGridCell - from[k]) / direction[k];
+    delta[k] = step[k] == 0 ? HUGE_VAL : kGridCell / std::fabs(direction[k]);
+  }
+  std::bitset<kMaxSharedGeoms> tested;
+  for (double entry = t_in; entry <= t_out && !(*nearest >= 0.0 && entry > *nearest);) {
+    const int index = cell[0] + grid_cells_[0] * (cell[1] + grid_cells_[1] * cell[2]);
+    for (int e = cell_start_[index]; e < cell_start_[index + 1]; ++e) {
+      const CellEntry& entry_geom = cell_entries_[e];
+      if (entry_geom.geom == skip_geom) continue;
+      if (entry_geom.shared >= 0) {
+        if (tested[entry_geom.shared]) continue;
+        tested.set(entry_geom.shared);
+      }
+      TestGeom(data, from, direction, length_sq, entry_geom.geom, nearest, geom);
+    }
+    const int k = next[0] < next[1] ? (next[0] < next[2] ? 0 : 2) : (next[1] < next[2] ? 1 : 2);
+    if (step[k] == 0) return;  // no axis left to cross
+    cell[k] += step[k];
+    if (cell[k] < 0 || cell[k] >= grid_cells_[k]) return;
+    entry = next[k];
+    next[k] += delta[k];
+  }
 }
 
 double RayCaster::NearestHit(const mjData* data, const mjtNum from[3], const mjtNum direction[3],
@@ -80,26 +295,9 @@ double RayCaster::NearestHit(const mjData* data, const mjtNum from[3], const mjt
   const double length_sq =
       direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2];
   for (const int g : visible_geoms_) {
-    if (g == skip_geom) continue;
-    // Bounding-sphere cull (planes have rbound 0: never culled).
-    const double rbound = model_->geom_rbound[g];
-    if (rbound > 0.0) {
-      const mjtNum* c = data->geom_xpos + 3 * g;
-      const double v[3] = {c[0] - from[0], c[1] - from[1], c[2] - from[2]};
-      const double along = v[0] * direction[0] + v[1] * direction[1] + v[2] * direction[2];
-      const double dist_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-      if (dist_sq > rbound * rbound &&
-          (along < 0.0 || dist_sq - along * along / length_sq > rbound * rbound)) {
-        continue;
-      }
-    }
-    const double t = mju_rayGeom(data->geom_xpos + 3 * g, data->geom_xmat + 9 * g, model_->geom_size + 3 * g,
-                                 from, direction, model_->geom_type[g]);
-    if (t >= 0.0 && (nearest < 0.0 || t < nearest)) {
-      nearest = t;
-      *geom = g;
-    }
+    if (g != skip_geom) TestGeom(data, from, direction, length_sq, g, &nearest, geom);
   }
+  if (has_grid()) NearestGridHit(data, from, direction, length_sq, skip_geom, &nearest, geom);
   return nearest;
 }
 

@@ -13,6 +13,11 @@
 //   mju_rayGeom returns its far wall, which is the exact circle;
 // - a cone (a reducer's transition; MuJoCo has no cone primitive) in closed form: the nearest of its
 //   inner and outer surface and the rings at its ends.
+// A world of many visible geoms (a bend's staves: ~400) is indexed by a uniform grid of cubes: a ray
+// tests only the geoms that reach the cells it crosses, cell by cell until the nearest hit so far
+// comes before the next cell. The hits are those of testing every
+// geom, bit for bit (ties go to the lower geom id either way); planes, moving geoms and the few
+// geoms one grid cannot index are tested for every ray.
 //
 // Memory model: the visible-geom list and the sections are allocated at construction; Cast() does
 // not allocate, lock or do I/O, and may run concurrently on different mjData of the same model.
@@ -44,16 +49,43 @@ struct PipeDepthGeoms {
 
 class RayCaster {
  public:
+  enum class GeomIndex {
+    kGridWhenMany,  // a grid once there are kGridMinGeoms static visible geoms
+    kNone,          // every visible geom for every ray (the reference the grid is tested against)
+  };
+  static constexpr int kGridMinGeoms = 64;
+  static constexpr double kGridCell = 0.2;  // m, the cells' side (sim_bench: 0.1-0.4 within 10 %)
+
   // The rays see the geoms whose group has a nonzero entry in `geom_groups`, and the pipe's sections.
   // Throws std::invalid_argument for a visible mesh or height field (only primitives are ray cast).
-  RayCaster(const mjModel* model, const std::array<mjtByte, mjNGROUP>& geom_groups, PipeDepthGeoms pipe);
+  RayCaster(const mjModel* model, const std::array<mjtByte, mjNGROUP>& geom_groups, PipeDepthGeoms pipe,
+            GeomIndex index = GeomIndex::kGridWhenMany);
 
   // Ray parameter t >= 0 of the nearest visible surface along origin + t * direction, seeing
   // through the pipe's openings, or -1 when nothing is hit. Uses the geom poses in `data`
   // (kinematics must be current). `direction` need not be unit: t is in its units. Real-time safe.
   double Cast(const mjData* data, const mjtNum origin[3], const mjtNum direction[3]) const;
 
+  bool has_grid() const { return !cell_start_.empty(); }
+  const PipeDepthGeoms& pipe() const { return pipe_; }
+
  private:
+  // A grid cell's entry: a geom, and its bit in NearestHit's tested-set when it covers several cells
+  // (-1: one cell, never met twice by a ray).
+  struct CellEntry {
+    int geom;
+    int shared;
+  };
+  static constexpr int kMaxSharedGeoms = 512;
+
+  // Builds the grid over the static geoms among visible_geoms_ (those it indexes leave the list).
+  void BuildGrid();
+  // Tests geom g and keeps the nearer hit (ties: the lower id) in *nearest / *geom.
+  void TestGeom(const mjData* data, const mjtNum from[3], const mjtNum direction[3], double length_sq, int g,
+                double* nearest, int* geom) const;
+  // The grid's geoms along from + t * direction, cell by cell, while a cell can hold a nearer hit.
+  void NearestGridHit(const mjData* data, const mjtNum from[3], const mjtNum direction[3], double length_sq,
+                      int skip_geom, double* nearest, int* geom) const;
   // Nearest visible geom other than skip_geom along from + t * direction (t >= 0): t, or -1;
   // *geom is its id.
   double NearestHit(const mjData* data, const mjtNum from[3], const mjtNum direction[3], int skip_geom,
@@ -67,7 +99,14 @@ class RayCaster {
   const mjModel* model_;
   PipeDepthGeoms pipe_;
   int max_openings_;  // two per straight section: a ray crosses each cap plane at most once
-  std::vector<int> visible_geoms_;
+  std::vector<int> visible_geoms_;  // tested for every ray: all of them without a grid
+  // The grid: cubes of side kGridCell from grid_origin_, grid_cells_ along x, y and z; cell
+  // (ix, iy, iz) is c = ix + nx * (iy + ny * iz), its entries cell_entries_[cell_start_[c] ..
+  // cell_start_[c + 1]). Empty: no grid.
+  double grid_origin_[3] = {0.0, 0.0, 0.0};
+  int grid_cells_[3] = {0, 0, 0};
+  std::vector<int> cell_start_;
+  std::vector<CellEntry> cell_entries_;
 };
 
 }  // namespace burrow::sim
