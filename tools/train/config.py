@@ -30,14 +30,14 @@ DEFAULTS = {
     },
     "curriculum": {
         "levels": 10,
-        "radius": [0.5, 0.2],             # m at the first and the last level
+        "radius": [0.5, 0.2],             # m at the first and the last level (per-level forms: curriculum.py)
         "obstacles": [0, 4],              # count at the first and the last level
         "initial_max_level": 2,           # worlds start uniformly in [0, initial_max_level]
         "up": 0.8,                        # level up past up * v * T walked
         "down": 0.4,                      # level down under down * v * T
-        "wall_friction": [],              # [first, last, until_level]: wall friction per level; [] drawn
+        "wall_friction": [],              # [first, last, (from_level,) until_level]: per level; [] drawn
         "wall_friction_band": 0.05,       # an episode's wall friction: uniform within +- this of its level's
-        "entrance_height": [],            # [first, last, until_level]: pipe entrance step per level, m;
+        "entrance_height": [],            # [first, last, (from_level,) until_level]: entrance step, m;
                                           # [] the scenario's
     },
     "rewards": {

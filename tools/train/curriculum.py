@@ -6,8 +6,10 @@ episode length) or left the pipe, down if it walked less than `down` x v x T. A 
 the last level is sent to a random level, so the easy pipes are not forgotten (legged_gym's terrain
 curriculum does the same).
 
-Optionally a level also has a wall friction and an entrance step height, each from
-`[first, last, until_level]` (linear up to until_level, then constant): an episode's wall friction
+Every per-level quantity is `[first, last]` (linear over all levels), `[first, last, until_level]`
+(linear up to until_level, then constant) or `[first, last, from_level, until_level]` (constant
+up to from_level, then linear): so e.g. the radius can stay wide while the entrance step grows.
+Optionally a level also has a wall friction and an entrance step height: an episode's wall friction
 is drawn uniformly within `wall_friction_band` of its level's, its entrance height is the level's
 (rounded to the centimetre: another height is another compiled world). Both go to the batch
 environment's reset as overrides. The entrance step is what the warm-started flat-ground walker
@@ -23,11 +25,8 @@ class Curriculum:
         self.count = int(cfg["levels"])
         if self.count < 1:
             raise ValueError("curriculum.levels must be at least 1")
-        t = np.linspace(0.0, 1.0, self.count) if self.count > 1 else np.zeros(1)
-        r0, r1 = cfg["radius"]
-        o0, o1 = cfg["obstacles"]
-        self.radius = np.round(r0 + (r1 - r0) * t, 2)
-        self.obstacles = np.rint(o0 + (o1 - o0) * t).astype(np.int64)
+        self.radius = np.round(self._per_level(cfg["radius"], "radius"), 2)
+        self.obstacles = np.rint(self._per_level(cfg["obstacles"], "obstacles")).astype(np.int64)
         self.wall_friction = self._per_level(cfg["wall_friction"], "wall_friction")
         self.wall_friction_band = float(cfg["wall_friction_band"])
         self.entrance_height = self._per_level(cfg["entrance_height"], "entrance_height")
@@ -39,13 +38,19 @@ class Curriculum:
         self.level = rng.integers(0, top + 1, size=num_worlds)
 
     def _per_level(self, spec, name):
-        """[first, last, until_level] -> one value per level (linear, then constant); [] -> None."""
+        """[first, last(, [from_level,] until_level)] -> one value per level; [] -> None."""
         if not spec:
             return None
-        if len(spec) != 3:
-            raise ValueError(f"curriculum.{name} must be [first, last, until_level] or [], not {spec}")
-        first, last, until = spec
-        return first + (last - first) * np.minimum(np.arange(self.count), until) / max(1, until)
+        if len(spec) not in (2, 3, 4):
+            raise ValueError(f"curriculum.{name} must be [first, last], [first, last, until_level], "
+                             f"[first, last, from_level, until_level] or [], not {spec}")
+        first, last = spec[0], spec[1]
+        start = spec[2] if len(spec) == 4 else 0
+        until = spec[-1] if len(spec) > 2 else self.count - 1
+        if not 0 <= start <= until:
+            raise ValueError(f"curriculum.{name}: from_level {start} must be in [0, until_level {until}]")
+        span = np.clip(np.arange(self.count) - start, 0, until - start)
+        return first + (last - first) * span / max(1, until - start)
 
     def wall_friction_for(self, worlds, rng):
         """Per-episode wall friction of `worlds` (their level's +- the band), or None (drawn by the env)."""
