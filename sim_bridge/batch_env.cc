@@ -447,8 +447,8 @@ void BatchEnv::MeasureContacts(int index, int* pressing_bodies) {
   std::uint64_t pressing = 0;  // bit per robot body id (the Go2 has 17 bodies)
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& contact = d->contact[c];
-    const bool world1 = m->geom_bodyid[contact.geom1] == 0;
-    const bool world2 = m->geom_bodyid[contact.geom2] == 0;
+    const bool world1 = internal::IsStaticGeom(m, contact.geom1);
+    const bool world2 = internal::IsStaticGeom(m, contact.geom2);
     if (world1 == world2) continue;  // self-collision
     const int robot_geom = world1 ? contact.geom2 : contact.geom1;
     mjtNum local[6];

@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "sim_bridge/internal/mujoco_model.h"
+
 namespace burrow::sim {
 namespace {
 
@@ -53,12 +55,6 @@ double RingHit(double x_plane, double radius_in, double radius_out, double axis_
   const double y = from[1] + t * d[1], w = from[2] + t * d[2] - axis_z;
   const double rho_sq = y * y + w * w;
   return rho_sq >= radius_in * radius_in && rho_sq <= radius_out * radius_out ? t : -1.0;
-}
-
-// A geom on a body welded to the world that is not moved as a mocap body: its pose is the model's.
-bool IsStatic(const mjModel* m, int g) {
-  const int body = m->geom_bodyid[g];
-  return m->body_weldid[body] == 0 && m->body_mocapid[body] < 0;
 }
 
 // A static geom lies within `radius` of the segment a-b (a box's, capsule's or cylinder's long axis;
@@ -143,7 +139,7 @@ void RayCaster::BuildGrid() {
   std::vector<Footprint> footprints;
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (const int g : visible_geoms_) {
-    if (model_->geom_rbound[g] <= 0.0 || !IsStatic(model_, g)) continue;  // planes; moving geoms
+    if (model_->geom_rbound[g] <= 0.0 || !internal::IsStaticGeom(model_, g)) continue;  // planes; moving geoms
     Footprint f = FootprintOf(model_, g);
     f.radius += kMargin;
     for (int k = 0; k < 3; ++k) {

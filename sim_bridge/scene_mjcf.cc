@@ -168,7 +168,7 @@ std::string Yawed(double yaw, const std::array<double, 4>& q, const std::string&
 // circumference, `thickness` outward; `attributes` complete the geom element.
 void EmitWallBox(const std::string& name, double angle, const Piece& piece, double half_width,
                  double thickness, const PipeLayout& layout, const std::vector<Run>& runs,
-                 const std::string& attributes, std::ostringstream& out) {
+                 const std::string& attributes, std::ostream& out) {
   double centre_x, centre_y, centre_r, half_length;
   std::string quat;
   if (piece.straight()) {
@@ -219,7 +219,8 @@ const FrictionPatch* PatchAt(const PipeOptions& pipe, double s, std::size_t* ind
   return nullptr;
 }
 
-void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstream& out) {
+void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstream& out,
+              std::ostringstream& static_bodies, std::ostringstream& excludes) {
   out << "<geom name=\"" << kPlatformGeom << "\" type=\"box\" pos=\"0 0 -0.05\" size=\""
       << MjcfNumber(pipe.platform_length / 2) << " " << MjcfNumber(pipe.platform_width / 2)
       << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
@@ -278,6 +279,10 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   const auto group_of = [bent](const Piece& piece) {
     return bent && piece.run > 0 ? kGroupPipeDepth : kGroupPipeCollision;
   };
+  std::vector<std::ostringstream> run_bodies(bent ? runs.size() : 0);
+  const auto body_of = [&](const Piece& piece) -> std::ostream& {
+    return bent && piece.run > 0 ? run_bodies[piece.run] : out;
+  };
   for (int k = 0; k < n; ++k) {
     // Stave k sits at angle a from the bottom; its local z points radially outward.
     const double a = 2 * kPi * k / n;
@@ -291,14 +296,15 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
       if (!patch) {
         EmitWallBox(
             PieceName(stave, p, pieces.size()), a, pieces[p], half_width, pipe.wall_thickness, layout, runs,
-            collision(floor ? floor_bits : kContactBody, pipe.friction_static, group_of(pieces[p])), out);
+            collision(floor ? floor_bits : kContactBody, pipe.friction_static, group_of(pieces[p])),
+            body_of(pieces[p]));
         continue;
       }
       std::string attributes = collision(floor_bits, patch->friction, group_of(pieces[p]));
       if (patch->solref_timeconst > 0.0)
         attributes += " solref=\"" + MjcfNumber(patch->solref_timeconst) + " 1\"";
       EmitWallBox(kFrictionPatchGeomPrefix + std::to_string(index) + "_" + stave + "_" + std::to_string(p), a,
-                  pieces[p], half_width, pipe.wall_thickness, layout, runs, attributes, out);
+                  pieces[p], half_width, pipe.wall_thickness, layout, runs, attributes, body_of(pieces[p]));
     }
   }
 
@@ -312,9 +318,10 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
       if (!section.straight()) {
         const double reach = std::max(section.r0, section.r1) + t;
         const std::string attributes = collision(kContactBody, pipe.friction_static);
-        EmitWallBox("duct_left" + suffix, kPi / 2, section, reach, t, layout, runs, attributes, out);
-        EmitWallBox("duct_right" + suffix, -kPi / 2, section, reach, t, layout, runs, attributes, out);
-        EmitWallBox("duct_roof" + suffix, kPi, section, reach, t, layout, runs, attributes, out);
+        std::ostream& body = body_of(section);
+        EmitWallBox("duct_left" + suffix, kPi / 2, section, reach, t, layout, runs, attributes, body);
+        EmitWallBox("duct_right" + suffix, -kPi / 2, section, reach, t, layout, runs, attributes, body);
+        EmitWallBox("duct_roof" + suffix, kPi, section, reach, t, layout, runs, attributes, body);
         continue;
       }
       const double r = section.r0;
@@ -332,6 +339,13 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
             << "\" " << collision(kContactBody, pipe.friction_static) << "/>\n";
       }
     }
+  }
+
+  for (std::size_t j = 1; j < run_bodies.size(); ++j) {
+    static_bodies << "<body name=\"" << kPipeRunBodyPrefix << j << "\">\n" << run_bodies[j].str() << "</body>\n";
+    excludes << "<exclude body1=\"world\" body2=\"" << kPipeRunBodyPrefix << j << "\"/>\n";
+    for (std::size_t i = 1; i < j; ++i)
+      excludes << "<exclude body1=\"" << kPipeRunBodyPrefix << i << "\" body2=\"" << kPipeRunBodyPrefix << j << "\"/>\n";
   }
 
   // Depth-only exact cylinders (inner and outer wall surface) over each straight section up to a
@@ -476,13 +490,13 @@ int StaveCount(double radius, double max_chord_error) {
 SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& robot) {
   const RobotMjcf robot_mjcf = GenerateRobotMjcf(robot, scenario.robot.joints);
   SceneMjcf scene;
-  std::ostringstream world;
+  std::ostringstream world, static_bodies, excludes;
   if (scenario.world == WorldType::kFlat) {
     EmitFlat(scenario.flat, world);
   } else {
     scene.has_pipe = true;
     scene.pipe = LayOutPipe(scenario.pipe, scenario.seed);
-    EmitPipe(scenario.pipe, scene.pipe, world);
+    EmitPipe(scenario.pipe, scene.pipe, world, static_bodies, excludes);
   }
 
   std::ostringstream xml;
@@ -493,7 +507,8 @@ SceneMjcf GenerateSceneMjcf(const Scenario& scenario, const common::RobotModel& 
       << " solver=\"" << (scenario.solver == Scenario::Solver::kConjugateGradient ? "CG" : "Newton")
       << "\" tolerance=\"" << MjcfNumber(scenario.solver_tolerance) << "\"/>\n"
       << "<worldbody>\n"
-      << world.str() << robot_mjcf.body << "</worldbody>\n"
+      << world.str() << robot_mjcf.body << static_bodies.str() << "</worldbody>\n"
+      << (excludes.tellp() > 0 ? "<contact>\n" + excludes.str() + "</contact>\n" : "")
       << "<actuator>\n"
       << robot_mjcf.actuators << "</actuator>\n"
       << "<sensor>\n"

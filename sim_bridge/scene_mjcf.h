@@ -42,6 +42,9 @@ inline constexpr const char* kPlatformGeom = "platform";
 inline constexpr const char* kExitPlatformGeom = "exit_platform";
 // Obstacle i's box geom is named kObstacleGeomPrefix + i.
 inline constexpr const char* kObstacleGeomPrefix = "obstacle";
+// Past a bend's start, run j's walls (the chords from 1 on, then the exit straight) are the static
+// body kPipeRunBodyPrefix + j: world geoms are those welded to the world, not just body 0's.
+inline constexpr const char* kPipeRunBodyPrefix = "pipe_run_";
 // Piece p of floor stave k inside friction patch i is named kFrictionPatchGeomPrefix + i + "_stave"
 // + k + "_" + p; such pieces keep their own friction when an episode varies the wall's.
 inline constexpr const char* kFrictionPatchGeomPrefix = "patch";

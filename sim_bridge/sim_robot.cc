@@ -46,7 +46,7 @@ void RobotExtent(const mjModel* m, const mjData* d, const double dir[3], double*
   *max = -std::numeric_limits<double>::infinity();
   const double back[3] = {-dir[0], -dir[1], -dir[2]};
   for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] == 0) continue;  // world geoms
+    if (internal::IsStaticGeom(m, g)) continue;  // world geoms
     const mjtNum* p = d->geom_xpos + 3 * g;
     const double centre = p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2];
     *min = std::min(*min, centre - GeomReach(m, d, g, back));
@@ -94,7 +94,7 @@ SimRobot::SimRobot(const Scenario& scenario)
   const mjModel* m = model_.get();
   data_.reset(mj_makeData(m));
   for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] != 0 || m->geom_conaffinity[g] == 0) continue;  // robot, or depth-only
+    if (!internal::IsStaticGeom(m, g) || m->geom_conaffinity[g] == 0) continue;  // robot, or depth-only
     const char* name = mj_id2name(m, mjOBJ_GEOM, g);
     // A friction patch keeps its own friction when an episode varies the wall's.
     const std::size_t patch_prefix = std::strlen(kFrictionPatchGeomPrefix);
@@ -155,7 +155,7 @@ SimRobot::SimRobot(const Scenario& scenario)
   // For TallyContacts: a world geom is the wall unless it is ground or an obstacle.
   geom_roles_.assign(m->ngeom, GeomRole::kBody);
   for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] == 0) geom_roles_[g] = GeomRole::kWall;
+    if (internal::IsStaticGeom(m, g)) geom_roles_[g] = GeomRole::kWall;
   }
   for (const int g : ground_geoms_) geom_roles_[g] = GeomRole::kGround;
   for (const int g : obstacle_geoms_) geom_roles_[g] = GeomRole::kObstacle;

@@ -22,4 +22,11 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 // Serialised internally: the 2.2.2 XML parser is not documented as thread-safe.
 ModelPtr CompileMjcf(const std::string& mjcf, const std::string& source_name);
 
+// A geom that never moves: on the world body or a body welded to it (no joint on the way, not a
+// mocap body) — the scene's, never the robot's. Real-time safe.
+inline bool IsStaticGeom(const mjModel* m, int geom) {
+  const int body = m->geom_bodyid[geom];
+  return m->body_weldid[body] == 0 && m->body_mocapid[body] < 0;
+}
+
 }  // namespace burrow::sim::internal

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -476,6 +477,37 @@ TEST_P(Bend, TheDepthRaysSeeTheBendsStavesThemselves) {
   const PipeLayout& pipe = robot.scene().pipe;
   EXPECT_EQ(colliding, pipe.stave_count * (pipe.bend_segments + 1));  // the segments and the exit straight
   EXPECT_EQ(depth_only_boxes, 0);
+}
+
+// Each run past the bend's start is a static body: MuJoCo 2.2.2's broadphase pairs the robot only
+// with the runs it is near. The static bodies are excluded from each other (and the world body),
+// or each pair of them would be tested geom by geom in every step (5x slower than without bodies).
+TEST_P(Bend, ItsRunsAreStaticBodiesExcludedFromEachOther) {
+  const SimRobot robot(PipeWithBend(GetParam()));
+  const mjModel* m = robot.model();
+  std::vector<int> runs = {0};  // the world body holds the entry straight
+  for (int b = 1; b < m->nbody; ++b) {
+    const char* name = mj_id2name(m, mjOBJ_BODY, b);
+    if (name && std::string(name).rfind(kPipeRunBodyPrefix, 0) == 0) {
+      EXPECT_EQ(m->body_weldid[b], 0) << name;
+      runs.push_back(b);
+    }
+  }
+  EXPECT_EQ(static_cast<int>(runs.size()) - 1, robot.scene().pipe.bend_segments + 1);  // chords 1.., exit
+  EXPECT_GT(runs[1], robot.base_body()) << "after the robot's bodies (their ids as in every world)";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (std::size_t j = i + 1; j < runs.size(); ++j) {
+      // MuJoCo's signature of an excluded pair: (body1 + 1) << 16 | (body2 + 1), body1 < body2.
+      const int signature = ((runs[i] + 1) << 16) + runs[j] + 1;
+      bool excluded = false;
+      for (int e = 0; e < m->nexclude; ++e) excluded |= m->exclude_signature[e] == signature;
+      EXPECT_TRUE(excluded) << runs[i] << " " << runs[j];
+    }
+  }
+  // Their geoms are the scene's: walls and the staves the rays see.
+  int wall_geoms = 0;
+  for (int g = 0; g < m->ngeom; ++g) wall_geoms += m->geom_bodyid[g] == runs.back();
+  EXPECT_GE(wall_geoms, robot.scene().pipe.stave_count);
 }
 
 TEST_P(Bend, HasTheFewestSegmentsThatKeepTheChordsWithinTheBound) {
