@@ -328,10 +328,11 @@ RunSummary DdsBridge::RunLockstep(const std::atomic<bool>& stop) {
   const std::int64_t start = common::MonotonicNs();
   std::int64_t first_answer = 0;
   for (;;) {
-    // Truth, remote, privileged observation and depth before the LowState, so they are there when
-    // the controller wakes on it.
-    PublishPeriodic();
+    // Depth, truth, remote and privileged observation before the LowState, so they are there when
+    // the controller wakes on it; the frame first: it may take longer to render than the
+    // controller's joystick timeout, which the remote's age is judged by on the wall clock.
     PublishDepthIfDue();
+    PublishPeriodic();
     PublishState(&summary);
     // After the LowState: the controller computes its answer while the frame renders.
     RecordChaseIfDue(&summary);

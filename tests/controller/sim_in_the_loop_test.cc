@@ -261,6 +261,31 @@ TEST(SimInTheLoopTest, DepthStoppingWhileWalkingEndsInStand) {
   EXPECT_FALSE(damped_before_end) << "a dead camera is not a fault that drops the robot";
 }
 
+// Lockstep runs as fast as the CPU allows, but the joystick's freshness is judged on the wall clock
+// (the remote carries no simulated time): a depth frame that takes longer to render than
+// joystick_timeout_s (here the bend's staves at 848 x 480, ~0.2 s a frame) must not come between
+// the remote and the LowState the controller wakes on, or the walk loses its command every frame.
+TEST(SimInTheLoopTest, ASlowDepthFrameInLockstepDoesNotAgeTheRemote) {
+  std::string scenario = ReadFile(WriteScenario(WalkScript(0.3, 7.0), "pipe_bend"));
+  const std::string size = "width: 424\n  height: 240";
+  ASSERT_NE(scenario.find(size), std::string::npos);
+  scenario.replace(scenario.find(size), size.size(), "width: 848\n  height: 480");
+  const std::string path = ::testing::TempDir() + "/sil_slow_depth.yaml";
+  std::ofstream(path) << scenario;
+  const RunResult r = RunTrial(path, 7.0);
+  ASSERT_FALSE(r.log.empty()) << r.controller_stderr;
+  ASSERT_FALSE(r.sim.is_discarded()) << r.controller_stderr;
+  EXPECT_GE(r.sim["depth_frames"].get<int>(), 60) << r.sim.dump();
+  int walking = 0;
+  for (const LogRecord& rec : r.log) {
+    if (rec.time_s > r.sim["sim_time_s"].get<double>() || rec.mode != static_cast<std::uint8_t>(Mode::kWalk))
+      continue;
+    ++walking;
+    EXPECT_EQ(rec.safety_flags & kJoystickLost, 0u) << "t=" << rec.time_s;
+  }
+  EXPECT_GT(walking, 2 * 50);
+}
+
 // A simulation-only bundle (privileged terms) on burrow-sim's default 12 x 11 scan grid: scan_down
 // then base_lin_vel, 135 values, its action scaled to zero. `grid` replaces the privileged: block.
 std::string PrivilegedProbeBundle(const std::string& grid =
