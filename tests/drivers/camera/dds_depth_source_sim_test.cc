@@ -73,8 +73,10 @@ TEST(DdsDepthSourceWithBurrowSim, RealtimeFramesHaveTheCameraModelIncreasingSequ
   std::string output;
   ASSERT_EQ(sim.Wait(&output), 0) << output;
 
-  // 10 Hz for 2 s of simulated time: t = 0 .. 2 s, seq 1..21 (loopback may lose one).
-  EXPECT_GE(frames.size(), 18u);
+  // 10 Hz for 2 s of simulated time: t = 0 .. 2 s, seq 1..21 (loopback may lose one). On a loaded
+  // machine the render thread may skip instants (a real-time simulator drops frames rather than fall
+  // behind; measured: 14 frames with four busy processes on two cores), so the count has slack.
+  EXPECT_GE(frames.size(), 10u);
   const std::int64_t period_ns = std::llround(1e9 / optics.rate_hz);
   const std::uint16_t near_counts = static_cast<std::uint16_t>(std::lround(optics.min_range * 1000.0));
   const std::uint16_t far_counts = static_cast<std::uint16_t>(std::lround(optics.max_range * 1000.0));
@@ -82,10 +84,13 @@ TEST(DdsDepthSourceWithBurrowSim, RealtimeFramesHaveTheCameraModelIncreasingSequ
     const DepthFrame& f = frames[i];
     EXPECT_EQ(f.intrinsics, camera.intrinsics) << i;
     EXPECT_EQ(f.depth_unit_m, 0.001);
-    // Capture time is burrow-sim's simulated time of the frame.
-    EXPECT_EQ(f.capture_time_ns, static_cast<std::int64_t>(f.sequence - 1) * period_ns) << i;
+    // Capture time is burrow-sim's simulated time of the frame: an instant of the camera's rate,
+    // never before its sequence number's.
+    EXPECT_EQ(f.capture_time_ns % period_ns, 0) << i;
+    EXPECT_GE(f.capture_time_ns, static_cast<std::int64_t>(f.sequence - 1) * period_ns) << i;
     if (i > 0) {
       EXPECT_GT(f.sequence, frames[i - 1].sequence);
+      EXPECT_GT(f.capture_time_ns, frames[i - 1].capture_time_ns);
       EXPECT_GE(f.receive_time_ns, frames[i - 1].receive_time_ns);
     }
     ASSERT_EQ(f.data.size(), static_cast<std::size_t>(camera.intrinsics.width) * camera.intrinsics.height);
@@ -99,8 +104,8 @@ TEST(DdsDepthSourceWithBurrowSim, RealtimeFramesHaveTheCameraModelIncreasingSequ
     // Inside the pipe the camera sees the pipe and its floor almost everywhere.
     EXPECT_GT(valid, f.data.size() / 2) << "frame " << f.sequence;
   }
-  EXPECT_LE(frames.back().sequence, 21u);  // t = 2 s is the last frame
-  EXPECT_GE(frames.back().sequence, 19u);
+  EXPECT_LE(frames.back().capture_time_ns, 20 * period_ns);  // t = 2 s is the last instant
+  EXPECT_GE(frames.back().capture_time_ns, 15 * period_ns);
   const SourceStats stats = source.stats();
   EXPECT_EQ(stats.frames, frames.size());
   EXPECT_EQ(stats.invalid, 0u);
