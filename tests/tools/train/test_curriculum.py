@@ -6,11 +6,14 @@ Usage: test_curriculum.py MODULE_DIR BURROW_INFER WORK_DIR
 """
 
 import copy
+import glob
+import os
 import unittest
 
 import numpy as np
 
 import support
+from train import config
 from train.curriculum import Curriculum
 
 
@@ -46,6 +49,27 @@ class PerLevelTest(unittest.TestCase):
             curriculum(wall_friction=[0.8])
         with self.assertRaisesRegex(ValueError, r"curriculum\.radius: from_level 5"):
             curriculum(radius=[0.5, 0.2, 5, 3])
+
+
+class ShippedConfigsTest(unittest.TestCase):
+    def test_every_teacher_config_loads_and_its_curriculum_builds(self):
+        # The students' configs have student.py's schema.
+        paths = sorted(glob.glob(os.path.join(support.REPO, "tools", "train", "configs", "teacher*.yaml")))
+        self.assertGreaterEqual(len(paths), 4)
+        for path in paths:
+            with self.subTest(config=os.path.basename(path)):
+                cfg = config.load(path)
+                c = Curriculum(cfg["curriculum"], 4, np.random.default_rng(0))
+                self.assertEqual(len(c.radius), cfg["curriculum"]["levels"])
+                self.assertTrue(np.all(np.diff(c.radius) <= 0))  # never wider at a higher level
+
+    def test_step_first_holds_the_radius_while_the_step_grows(self):
+        cfg = config.load(os.path.join(support.REPO, "tools", "train", "configs", "teacher_step_first.yaml"))
+        c = Curriculum(cfg["curriculum"], 4, np.random.default_rng(0))
+        np.testing.assert_allclose(c.radius[:4], 0.5)
+        np.testing.assert_allclose(c.entrance_height[:4], [0.0, 0.03, 0.07, 0.1])
+        np.testing.assert_allclose(c.wall_friction[3:], 0.2)
+        self.assertEqual(c.obstacles[:4].tolist(), [0, 0, 0, 0])
 
 
 class MovesTest(unittest.TestCase):
