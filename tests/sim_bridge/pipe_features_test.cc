@@ -510,6 +510,24 @@ TEST_P(Bend, ItsRunsAreStaticBodiesExcludedFromEachOther) {
   EXPECT_GE(wall_geoms, robot.scene().pipe.stave_count);
 }
 
+// The ray caster's grid (the bend has ~500 visible staves) on the camera's real-time path.
+TEST_P(Bend, TheCameraRendersTheBendWithoutAllocating) {
+  Scenario scenario = PipeWithBend(GetParam());
+  scenario.camera.enabled = true;
+  for (double spawn_x : {5.0, 6.8}) {  // 2 m and 0.2 m before the bend (the pipe starts at x 1)
+    scenario.robot.spawn_x = spawn_x;
+    SimRobot robot(scenario);
+    ASSERT_TRUE(robot.surfaces().has_grid());
+    ASSERT_TRUE(tools::AllocationCounter::Works());
+    tools::AllocationCounter counter;
+    const DepthCamera& camera = robot.RenderDepth();
+    EXPECT_EQ(counter.count(), 0) << spawn_x;
+    const auto& depth = camera.depth_mm();
+    EXPECT_LT(static_cast<std::size_t>(std::count(depth.begin(), depth.end(), 0)), depth.size() / 100)
+        << spawn_x;
+  }
+}
+
 TEST_P(Bend, HasTheFewestSegmentsThatKeepTheChordsWithinTheBound) {
   const PipeLayout pipe = LayOutPipe(PipeWithBend(GetParam()).pipe, 0);
   const double turned = std::fabs(GetParam()) * kPi / 180;
