@@ -13,11 +13,11 @@
 //   mju_rayGeom returns its far wall, which is the exact circle;
 // - a cone (a reducer's transition; MuJoCo has no cone primitive) in closed form: the nearest of its
 //   inner and outer surface and the rings at its ends.
-// A world of many visible geoms (a bend's staves: ~400) is indexed by a uniform grid of cubes: a ray
+// A world of many visible geoms (a bend's staves: ~500) is indexed by a uniform grid of cubes: a ray
 // tests only the geoms that reach the cells it crosses, cell by cell until the nearest hit so far
-// comes before the next cell. The hits are those of testing every
-// geom, bit for bit (ties go to the lower geom id either way); planes, moving geoms and the few
-// geoms one grid cannot index are tested for every ray.
+// comes before the next cell. The hits are those of testing every geom, bit for bit (ties go to the
+// lower geom id either way); planes, moving geoms and geoms past the tested-set's capacity are
+// tested for every ray.
 //
 // Memory model: the visible-geom list and the sections are allocated at construction; Cast() does
 // not allocate, lock or do I/O, and may run concurrently on different mjData of the same model.

@@ -219,6 +219,9 @@ const FrictionPatch* PatchAt(const PipeOptions& pipe, double s, std::size_t* ind
   return nullptr;
 }
 
+// The pipe world: the world body's geoms into `out`; with a bend, the runs past its start as static
+// bodies into `static_bodies` (emitted after the robot's, so the robot's body ids are those of every
+// world) and their <exclude> pairs into `excludes`.
 void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstream& out,
               std::ostringstream& static_bodies, std::ostringstream& excludes) {
   out << "<geom name=\"" << kPlatformGeom << "\" type=\"box\" pos=\"0 0 -0.05\" size=\""
@@ -279,6 +282,9 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   const auto group_of = [bent](const Piece& piece) {
     return bent && piece.run > 0 ? kGroupPipeDepth : kGroupPipeCollision;
   };
+  // MuJoCo 2.2.2's broadphase then pairs the robot with the runs near it only, not with all ~500
+  // staves in every step; the runs are excluded from each other (and the world body), or every pair
+  // of them would be tested geom by geom (docs/sim.md, "A bend's runs are static bodies").
   std::vector<std::ostringstream> run_bodies(bent ? runs.size() : 0);
   const auto body_of = [&](const Piece& piece) -> std::ostream& {
     return bent && piece.run > 0 ? run_bodies[piece.run] : out;
@@ -344,8 +350,10 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   for (std::size_t j = 1; j < run_bodies.size(); ++j) {
     static_bodies << "<body name=\"" << kPipeRunBodyPrefix << j << "\">\n" << run_bodies[j].str() << "</body>\n";
     excludes << "<exclude body1=\"world\" body2=\"" << kPipeRunBodyPrefix << j << "\"/>\n";
-    for (std::size_t i = 1; i < j; ++i)
-      excludes << "<exclude body1=\"" << kPipeRunBodyPrefix << i << "\" body2=\"" << kPipeRunBodyPrefix << j << "\"/>\n";
+    for (std::size_t i = 1; i < j; ++i) {
+      excludes << "<exclude body1=\"" << kPipeRunBodyPrefix << i << "\" body2=\"" << kPipeRunBodyPrefix << j
+               << "\"/>\n";
+    }
   }
 
   // Depth-only exact cylinders (inner and outer wall surface) over each straight section up to a
