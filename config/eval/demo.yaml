@@ -7,7 +7,8 @@ description: >-
   Demo: the bundled blind walker on flat ground to a finish line 5 m ahead (with heading hold),
   then burrow's pipe policies through the seed paper's pipe (16 m, 0.1 m entrance step, wall
   friction 0.2, r 0.5 m): the depth student, which sees what the robot's D435 sees, and the
-  teacher it was distilled from (privileged height scans from the simulator, so simulation only).
+  pipe teacher (privileged height scans from the simulator, so simulation only; the student was
+  distilled from its predecessor).
 deploy: ../deploy/sim.yaml
 mode: lockstep
 defaults:

@@ -1,5 +1,5 @@
-seed: 1
-warm_start: config/policies/go2_robot_lab
+seed: 3
+warm_start: runs/teacher_stage1
 env:
   scenario: config/scenarios/pipe.yaml
   scenario_overrides:
@@ -65,21 +65,26 @@ env:
   - 0.4
   - 0.5
   scan_range: 1.0
+  joint_limit_margin_rad: 0.05
 curriculum:
   levels: 10
   radius:
   - 0.5
   - 0.2
+  - 3
+  - 9
   obstacles:
   - 0
   - 4
+  - 3
+  - 9
   initial_max_level: 2
   up: 0.8
   down: 0.4
   wall_friction:
   - 0.8
   - 0.2
-  - 4
+  - 3
   wall_friction_band: 0.05
   entrance_height:
   - 0.0
@@ -136,7 +141,7 @@ ppo:
   max_grad_norm: 1.0
   critic_warmup_iterations: 20
 train:
-  iterations: 8000
+  iterations: 1400
   checkpoint_minutes: 5.0
   keep_checkpoints: 3
   torch_threads: 1
@@ -151,6 +156,6 @@ eval:
   - 0
   - 4
   trials: 16
-  target_speed: 0.8
+  target_speed: 0.5
   episode_length_s: 60.0
   wall_friction: 0.2

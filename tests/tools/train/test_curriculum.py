@@ -55,7 +55,7 @@ class ShippedConfigsTest(unittest.TestCase):
     def test_every_teacher_config_loads_and_its_curriculum_builds(self):
         # The students' configs have student.py's schema.
         paths = sorted(glob.glob(os.path.join(support.REPO, "tools", "train", "configs", "teacher*.yaml")))
-        self.assertGreaterEqual(len(paths), 4)
+        self.assertGreaterEqual(len(paths), 3)  # teacher, _step_first, _tiny
         for path in paths:
             with self.subTest(config=os.path.basename(path)):
                 cfg = config.load(path)

@@ -7,7 +7,7 @@
 # Warm start: stage one, teacher.yaml stopped at iteration 1197 and exported:
 #   tools/train/teacher.py train --config tools/train/configs/teacher.yaml --out runs/teacher_stage1_run --stop-at 1197
 #   tools/train/teacher.py export runs/teacher_stage1_run --out runs/teacher_stage1
-# then this file (~1 h alone on 2 cores, 2600 iterations).
+# then this file: 1400 iterations, ~40 min alone on 2 cores (2600 were worse: docs/training.md).
 seed: 3
 warm_start: runs/teacher_stage1
 env:
@@ -43,5 +43,5 @@ model: {encoder_hidden: [128, 64], latent: 32, actor_hidden: [512, 256, 128], cr
 ppo: {steps_per_iteration: 32, epochs: 5, minibatches: 4, learning_rate: 1.0e-5, min_learning_rate: 1.0e-6,
       max_learning_rate: 1.0e-3,
       critic_warmup_iterations: 20}
-train: {iterations: 2600, checkpoint_minutes: 5.0, torch_threads: 1}
+train: {iterations: 1400, checkpoint_minutes: 5.0, torch_threads: 1}
 eval: {radii: [0.5, 0.4, 0.3, 0.25, 0.2], obstacles: [0, 4], trials: 16, target_speed: 0.5, episode_length_s: 60.0}
