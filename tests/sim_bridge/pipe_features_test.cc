@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -325,22 +326,26 @@ TEST_P(Reducer, TheDepthGeomsAreTheTwoStraightSectionsCylinders) {
   EXPECT_EQ(others, 0);
 }
 
-// A depth frame looking into the transition and one from inside it, without allocating.
-TEST_P(Reducer, TheCameraRendersTheTransitionWithoutAllocating) {
-  Scenario scenario = PipeWithReducer(GetParam());
+// One depth frame from each spawn x, with the camera on: no allocation, and depth nearly
+// everywhere (only the far exit, beyond max_range or open to the sky, reads none).
+void ExpectDepthFramesWithoutAllocating(Scenario scenario, std::initializer_list<double> spawn_xs) {
   scenario.camera.enabled = true;
-  for (double spawn_x : {6.0, 7.3}) {  // 1 m before the transition, and in it (the pipe starts at x 1)
+  for (double spawn_x : spawn_xs) {
     scenario.robot.spawn_x = spawn_x;
     SimRobot robot(scenario);
     ASSERT_TRUE(tools::AllocationCounter::Works());
     tools::AllocationCounter counter;
     const DepthCamera& camera = robot.RenderDepth();
     EXPECT_EQ(counter.count(), 0) << spawn_x;
-    // Only the far exit (beyond max_range, or open to the sky) reads no depth.
     const auto& depth = camera.depth_mm();
     EXPECT_LT(static_cast<std::size_t>(std::count(depth.begin(), depth.end(), 0)), depth.size() / 100)
         << spawn_x;
   }
+}
+
+// A depth frame looking into the transition and one from inside it (the pipe starts at x 1).
+TEST_P(Reducer, TheCameraRendersTheTransitionWithoutAllocating) {
+  ExpectDepthFramesWithoutAllocating(PipeWithReducer(GetParam()), {6.0, 7.3});
 }
 
 TEST_P(Reducer, DuctWallsAndRoofFollowTheLocalRadius) {
@@ -510,22 +515,11 @@ TEST_P(Bend, ItsRunsAreStaticBodiesExcludedFromEachOther) {
   EXPECT_GE(wall_geoms, robot.scene().pipe.stave_count);
 }
 
-// The ray caster's grid (the bend has ~500 visible staves) on the camera's real-time path.
+// The ray caster's grid (the bend has ~500 visible staves) on the camera's real-time path: 2 m and
+// 0.2 m before the bend.
 TEST_P(Bend, TheCameraRendersTheBendWithoutAllocating) {
-  Scenario scenario = PipeWithBend(GetParam());
-  scenario.camera.enabled = true;
-  for (double spawn_x : {5.0, 6.8}) {  // 2 m and 0.2 m before the bend (the pipe starts at x 1)
-    scenario.robot.spawn_x = spawn_x;
-    SimRobot robot(scenario);
-    ASSERT_TRUE(robot.surfaces().has_grid());
-    ASSERT_TRUE(tools::AllocationCounter::Works());
-    tools::AllocationCounter counter;
-    const DepthCamera& camera = robot.RenderDepth();
-    EXPECT_EQ(counter.count(), 0) << spawn_x;
-    const auto& depth = camera.depth_mm();
-    EXPECT_LT(static_cast<std::size_t>(std::count(depth.begin(), depth.end(), 0)), depth.size() / 100)
-        << spawn_x;
-  }
+  ASSERT_TRUE(SimRobot(PipeWithBend(GetParam())).surfaces().has_grid());
+  ExpectDepthFramesWithoutAllocating(PipeWithBend(GetParam()), {5.0, 6.8});
 }
 
 TEST_P(Bend, HasTheFewestSegmentsThatKeepTheChordsWithinTheBound) {
