@@ -85,6 +85,8 @@ DEFAULTS = {
         "target_speed": 0.8,
         "episode_length_s": 60.0,
         "wall_friction": 0.2,
+        "spawn_yaw": 0.02,                # rad: each trial starts at a yaw drawn within +- this, so a
+                                          # row is not `trials` copies of one episode (0: identical)
     },
 }
 

@@ -44,12 +44,13 @@ def load_policy(source):
 
 
 def eval_config(cfg, rows, trials):
-    """The training config turned into an evaluation one: no randomisation, no pushes, fixed speed."""
+    """The training config turned into an evaluation one: no randomisation but the spawn yaw's
+    eval.spawn_yaw, no pushes, fixed speed."""
     out = copy.deepcopy(cfg)
     ev = cfg["eval"]
     env = out["env"]
     env["num_worlds"] = len(rows) * trials
-    env["randomisation"] = {}
+    env["randomisation"] = {"spawn_yaw": [-ev["spawn_yaw"], ev["spawn_yaw"]]} if ev["spawn_yaw"] > 0 else {}
     env["target_speed"] = [ev["target_speed"], ev["target_speed"]]
     overrides = copy.deepcopy(env["scenario_overrides"])
     overrides["pushes"] = {"interval_s": 0.0}
