@@ -98,6 +98,41 @@ void Radial(double angle, double heading, double direction[3]) {
   direction[2] = -std::cos(angle);
 }
 
+// Four obstacles of each of 500 seeds stand inside the pipe and wholly before or after its
+// transition [s0, s1] (m along the centre line: a reducer's taper, a bend), some on each side; for
+// 8 seeds a ray from the centre line toward each meets its top at the local radius less its height.
+void ExpectObstaclesOnTheWallOutside(Scenario scenario, double s0, double s1) {
+  scenario.pipe.obstacles.count = 4;
+  const PipeCentreline line(scenario.pipe);
+  int before = 0, after = 0;
+  for (std::uint64_t seed = 0; seed < 500; ++seed) {
+    for (const Obstacle& obstacle : LayOutPipe(scenario.pipe, seed).obstacles) {
+      const double s = obstacle.x - line.x_start();
+      before += s + obstacle.length / 2 <= s0;
+      after += s - obstacle.length / 2 >= s1;
+      EXPECT_GE(s - obstacle.length / 2, 0.0);
+      EXPECT_LE(s + obstacle.length / 2, scenario.pipe.length);
+    }
+  }
+  EXPECT_EQ(before + after, 500 * 4);
+  EXPECT_GT(before, 0);
+  EXPECT_GT(after, 0);
+  for (std::uint64_t seed = 0; seed < 8; ++seed) {
+    scenario.seed = seed;
+    const SimRobot robot(scenario);
+    const PipeLayout& pipe = robot.scene().pipe;
+    for (const Obstacle& obstacle : pipe.obstacles) {
+      const CentrelinePose at = line.PoseAt(obstacle.x - line.x_start());
+      double direction[3];
+      Radial(obstacle.angle, at.heading, direction);
+      const double from[3] = {at.x, at.y, pipe.axis_z};
+      EXPECT_NEAR(RayInGroup(robot, from, direction, kGroupWorldVisible).distance,
+                  pipe.RadiusAt(obstacle.x) - obstacle.height, 1e-9)
+          << "seed " << seed;
+    }
+  }
+}
+
 // Both bottom-adjacent floor angles and a few wall angles, deg.
 constexpr int kFloorAngles[] = {0, 20, -20, 40, -40};
 
@@ -366,34 +401,9 @@ TEST_P(Reducer, DuctWallsAndRoofFollowTheLocalRadius) {
 }
 
 TEST_P(Reducer, ObstaclesStandOutsideTheTransitionOnTheLocalRadius) {
-  Scenario scenario = PipeWithReducer(GetParam());
-  scenario.pipe.obstacles.count = 4;
-  int before = 0, after = 0;
-  for (std::uint64_t seed = 0; seed < 500; ++seed) {
-    const PipeLayout pipe = LayOutPipe(scenario.pipe, seed);
-    for (const Obstacle& obstacle : pipe.obstacles) {
-      before += obstacle.x + obstacle.length / 2 <= pipe.reducer_start_x;
-      after += obstacle.x - obstacle.length / 2 >= pipe.reducer_end_x;
-      EXPECT_GE(obstacle.x - obstacle.length / 2, pipe.x_start);
-      EXPECT_LE(obstacle.x + obstacle.length / 2, pipe.x_end);
-    }
-  }
-  EXPECT_EQ(before + after, 500 * 4);
-  EXPECT_GT(before, 0);
-  EXPECT_GT(after, 0);
-  for (std::uint64_t seed = 0; seed < 8; ++seed) {
-    scenario.seed = seed;
-    const SimRobot robot(scenario);
-    const PipeLayout& pipe = robot.scene().pipe;
-    for (const Obstacle& obstacle : pipe.obstacles) {
-      double direction[3];
-      Radial(obstacle.angle, direction);
-      const double from[3] = {obstacle.x, 0.0, pipe.axis_z};
-      EXPECT_NEAR(RayInGroup(robot, from, direction, kGroupWorldVisible).distance,
-                  pipe.RadiusAt(obstacle.x) - obstacle.height, 1e-9)
-          << "seed " << seed;
-    }
-  }
+  const Scenario scenario = PipeWithReducer(GetParam());
+  ExpectObstaclesOnTheWallOutside(scenario, scenario.pipe.reducer.start_m,
+                                  scenario.pipe.reducer.start_m + scenario.pipe.reducer.length_m);
 }
 
 INSTANTIATE_TEST_SUITE_P(NarrowingAndWidening, Reducer, ::testing::Values(0.3, 0.5));
@@ -616,36 +626,9 @@ TEST_P(Bend, TheExitPlatformLiesInTheExitsDirection) {
 }
 
 TEST_P(Bend, ObstaclesStandInTheStraightPartsOnTheWall) {
-  Scenario scenario = PipeWithBend(GetParam());
-  scenario.pipe.obstacles.count = 4;
+  const Scenario scenario = PipeWithBend(GetParam());
   const PipeCentreline line(scenario.pipe);
-  int before = 0, after = 0;
-  for (std::uint64_t seed = 0; seed < 500; ++seed) {
-    for (const Obstacle& obstacle : LayOutPipe(scenario.pipe, seed).obstacles) {
-      const double s = obstacle.x - line.x_start();
-      before += s + obstacle.length / 2 <= line.bend_start();
-      after += s - obstacle.length / 2 >= line.bend_end();
-      EXPECT_GE(s - obstacle.length / 2, 0.0);
-      EXPECT_LE(s + obstacle.length / 2, 16.0);
-    }
-  }
-  EXPECT_EQ(before + after, 500 * 4);
-  EXPECT_GT(before, 0);
-  EXPECT_GT(after, 0);
-  for (std::uint64_t seed = 0; seed < 8; ++seed) {
-    scenario.seed = seed;
-    const SimRobot robot(scenario);
-    const PipeLayout& pipe = robot.scene().pipe;
-    for (const Obstacle& obstacle : pipe.obstacles) {
-      const CentrelinePose at = line.PoseAt(obstacle.x - line.x_start());
-      double direction[3];
-      Radial(obstacle.angle, at.heading, direction);
-      const double from[3] = {at.x, at.y, pipe.axis_z};
-      EXPECT_NEAR(RayInGroup(robot, from, direction, kGroupWorldVisible).distance,
-                  pipe.radius - obstacle.height, 1e-9)
-          << "seed " << seed;
-    }
-  }
+  ExpectObstaclesOnTheWallOutside(scenario, line.bend_start(), line.bend_end());
 }
 
 TEST(Bend, ARadiusTooLargeForTheBendIsAnErrorNamingTheBend) {
