@@ -11,8 +11,8 @@ burrow_idl_c_sources(BURROW_DDS_GENERATED_SOURCES ${BURROW_DDS_IDL_OUT}
 
 add_library(burrow_drivers_dds
   ${BURROW_DDS_GENERATED_SOURCES}
+  counting_reader.cc
   crc.cc
-  latest_reader.h
   low_cmd.cc
   motion_switcher.cc
   participant.cc

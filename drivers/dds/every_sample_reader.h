@@ -18,7 +18,7 @@
 #include <functional>
 #include <utility>
 
-#include "drivers/dds/latest_reader.h"
+#include "drivers/dds/counting_reader.h"
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
 #include "drivers/dds/validation.h"
@@ -26,7 +26,7 @@
 namespace burrow::drivers::dds {
 
 template <typename Msg>
-class EverySampleReader {
+class EverySampleReader : public internal::CountingReader {
  public:
   using OnSample = std::function<void(const Msg&)>;
 
@@ -37,81 +37,33 @@ class EverySampleReader {
       : options_(options),
         on_sample_(std::move(on_sample)),
         topic_(participant.CreateTopic(topic_name, MessageTraits<Msg>::descriptor())) {
-    dds_listener_t* listener = dds_create_listener(this);
-    dds_lset_data_available(listener, &EverySampleReader::OnDataAvailable);
-    dds_lset_sample_lost(listener, &EverySampleReader::OnSampleLost);
-    dds_lset_sample_rejected(listener, &EverySampleReader::OnSampleRejected);
-    try {
-      reader_ = participant.CreateReader(topic_, qos, listener);
-    } catch (...) {
-      dds_delete_listener(listener);
-      throw;
-    }
-    dds_delete_listener(listener);
+    Subscribe(participant, topic_, qos, &scratch_);
   }
-  EverySampleReader(const EverySampleReader&) = delete;
-  EverySampleReader& operator=(const EverySampleReader&) = delete;
   // Deleting the reader first guarantees no callback runs into a destroyed object.
   ~EverySampleReader() {
-    reader_ = Entity();
+    Unsubscribe();
     dds_sample_free(&scratch_, MessageTraits<Msg>::descriptor(), DDS_FREE_CONTENTS);
   }
 
   // Snapshot of the counters (accepted: samples handed to the callback). Any thread.
   ReaderCounters counters() const {
-    ReaderCounters c;
-    c.received = received_.load(std::memory_order_relaxed);
+    ReaderCounters c = TakenCounters();
     c.accepted = accepted_.load(std::memory_order_relaxed);
-    c.invalid = invalid_.load(std::memory_order_relaxed);
-    c.crc_failures = crc_failures_.load(std::memory_order_relaxed);
-    c.dropped = dropped_.load(std::memory_order_relaxed);
     return c;
   }
 
-  // Writers currently matched on this topic. Any thread.
-  std::uint32_t matched_writers() const { return MatchedWriters(reader_.get()); }
-
  private:
-  static void OnDataAvailable(dds_entity_t reader, void* arg) {
-    static_cast<EverySampleReader*>(arg)->Drain(reader);
-  }
-  static void OnSampleLost(dds_entity_t, const dds_sample_lost_status_t status, void* arg) {
-    static_cast<EverySampleReader*>(arg)->dropped_.fetch_add(status.total_count_change,
-                                                             std::memory_order_relaxed);
-  }
-  static void OnSampleRejected(dds_entity_t, const dds_sample_rejected_status_t status, void* arg) {
-    static_cast<EverySampleReader*>(arg)->dropped_.fetch_add(status.total_count_change,
-                                                             std::memory_order_relaxed);
-  }
-
-  void Drain(dds_entity_t reader) {
-    void* samples[1] = {&scratch_};
-    dds_sample_info_t info[1];
-    while (dds_take(reader, samples, info, 1, 1) > 0) {
-      if (!info[0].valid_data) continue;  // a writer's dispose/unregister: no data
-      received_.fetch_add(1, std::memory_order_relaxed);
-      const SampleCheck check = CheckSample(static_cast<const Msg&>(scratch_), options_);
-      if (check == SampleCheck::kBadCrc) {
-        crc_failures_.fetch_add(1, std::memory_order_relaxed);
-      } else if (check != SampleCheck::kValid) {
-        invalid_.fetch_add(1, std::memory_order_relaxed);
-      } else {
-        accepted_.fetch_add(1, std::memory_order_relaxed);
-        on_sample_(scratch_);
-      }
-    }
+  void OnTaken() override {
+    if (!CountCheck(CheckSample(static_cast<const Msg&>(scratch_), options_))) return;
+    accepted_.fetch_add(1, std::memory_order_relaxed);
+    on_sample_(scratch_);
   }
 
   CheckOptions options_;
   OnSample on_sample_;
   Entity topic_;
   Msg scratch_{};  // receive thread only; Cyclone allocates (and reuses) its sequences' buffers
-  std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> accepted_{0};
-  std::atomic<std::uint64_t> invalid_{0};
-  std::atomic<std::uint64_t> crc_failures_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  Entity reader_;  // last: its callbacks use everything above
 };
 
 }  // namespace burrow::drivers::dds

@@ -24,6 +24,7 @@
 
 #include "common/monotonic_clock.h"
 #include "common/seqlock.h"
+#include "drivers/dds/counting_reader.h"
 #include "drivers/dds/messages.h"
 #include "drivers/dds/participant.h"
 #include "drivers/dds/validation.h"
@@ -38,41 +39,20 @@ struct Stamped {
   std::uint64_t sequence = 0;   // 1 for the first accepted sample, +1 per accepted sample
 };
 
-struct ReaderCounters {
-  std::uint64_t received = 0;      // samples taken from DDS, valid or not
-  std::uint64_t accepted = 0;      // handed to ReadLatest
-  std::uint64_t invalid = 0;       // non-finite, out of range or bad header
-  std::uint64_t crc_failures = 0;  // bad CRC
-  std::uint64_t out_of_order = 0;  // tick not newer than the last accepted one
-  std::uint64_t dropped = 0;       // lost or rejected inside DDS (Cyclone's sample lost/rejected status)
-};
-
 // Ticks are ms; a jump back by more than this is a restarted publisher, not reordering.
 inline constexpr std::uint32_t kTickRestartWindow = 1000;
 
 template <typename Msg>
-class LatestReader {
+class LatestReader : public internal::CountingReader {
  public:
   LatestReader(const Participant& participant, const char* topic_name, const CheckOptions& options = {})
       : options_(options), topic_(participant.CreateTopic(topic_name, MessageTraits<Msg>::descriptor())) {
     sem_init(&arrivals_, 0, 0);
-    dds_listener_t* listener = dds_create_listener(this);
-    dds_lset_data_available(listener, &LatestReader::OnDataAvailable);
-    dds_lset_sample_lost(listener, &LatestReader::OnSampleLost);
-    dds_lset_sample_rejected(listener, &LatestReader::OnSampleRejected);
-    try {
-      reader_ = participant.CreateReader(topic_, kStreamReaderQos, listener);
-    } catch (...) {
-      dds_delete_listener(listener);
-      throw;
-    }
-    dds_delete_listener(listener);
+    Subscribe(participant, topic_, kStreamReaderQos, &scratch_.msg);
   }
-  LatestReader(const LatestReader&) = delete;
-  LatestReader& operator=(const LatestReader&) = delete;
   // Deleting the reader first guarantees no callback runs into a destroyed object.
   ~LatestReader() {
-    reader_ = Entity();
+    Unsubscribe();
     sem_destroy(&arrivals_);
   }
 
@@ -102,51 +82,16 @@ class LatestReader {
 
   // Snapshot of the counters. Any thread, real-time safe.
   ReaderCounters counters() const {
-    ReaderCounters c;
-    c.received = received_.load(std::memory_order_relaxed);
+    ReaderCounters c = TakenCounters();
     c.accepted = latest_.version();
-    c.invalid = invalid_.load(std::memory_order_relaxed);
-    c.crc_failures = crc_failures_.load(std::memory_order_relaxed);
     c.out_of_order = out_of_order_.load(std::memory_order_relaxed);
-    c.dropped = dropped_.load(std::memory_order_relaxed);
     return c;
   }
 
-  // Writers currently matched on this topic (0: nobody publishes it on this domain/interface).
-  std::uint32_t matched_writers() const { return MatchedWriters(reader_.get()); }
-
  private:
-  static void OnDataAvailable(dds_entity_t reader, void* arg) {
-    static_cast<LatestReader*>(arg)->Drain(reader);
-  }
-  static void OnSampleLost(dds_entity_t, const dds_sample_lost_status_t status, void* arg) {
-    static_cast<LatestReader*>(arg)->dropped_.fetch_add(status.total_count_change, std::memory_order_relaxed);
-  }
-  static void OnSampleRejected(dds_entity_t, const dds_sample_rejected_status_t status, void* arg) {
-    static_cast<LatestReader*>(arg)->dropped_.fetch_add(status.total_count_change, std::memory_order_relaxed);
-  }
-
-  void Drain(dds_entity_t reader) {
-    void* samples[1] = {&scratch_.msg};
-    dds_sample_info_t info[1];
-    while (dds_take(reader, samples, info, 1, 1) > 0) {
-      if (!info[0].valid_data) continue;
-      scratch_.receive_ns = common::MonotonicNs();
-      Accept();
-    }
-  }
-
-  void Accept() {
-    received_.fetch_add(1, std::memory_order_relaxed);
-    const SampleCheck check = CheckSample(scratch_.msg, options_);
-    if (check == SampleCheck::kBadCrc) {
-      crc_failures_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    if (check != SampleCheck::kValid) {
-      invalid_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+  void OnTaken() override {
+    scratch_.receive_ns = common::MonotonicNs();
+    if (!CountCheck(CheckSample(scratch_.msg, options_))) return;
     std::uint32_t tick = 0;
     if (TickOf(scratch_.msg, &tick)) {
       const std::uint32_t behind = last_tick_ - tick;  // modulo 2^32: small means equal or older
@@ -164,17 +109,12 @@ class LatestReader {
 
   CheckOptions options_;
   Entity topic_;
-  Entity reader_;
   Stamped<Msg> scratch_;  // receive thread only
   bool has_tick_ = false;
   std::uint32_t last_tick_ = 0;
   common::SeqLock<Stamped<Msg>> latest_;
   mutable sem_t arrivals_;  // posted per accepted sample; WaitForNewer waits on it
-  std::atomic<std::uint64_t> received_{0};
-  std::atomic<std::uint64_t> invalid_{0};
-  std::atomic<std::uint64_t> crc_failures_{0};
   std::atomic<std::uint64_t> out_of_order_{0};
-  std::atomic<std::uint64_t> dropped_{0};
 };
 
 }  // namespace burrow::drivers::dds
