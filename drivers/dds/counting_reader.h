@@ -15,7 +15,7 @@ namespace burrow::drivers::dds {
 
 struct ReaderCounters {
   std::uint64_t received = 0;      // samples taken from DDS, valid or not
-  std::uint64_t accepted = 0;      // passed on (LatestReader: to ReadLatest; EverySampleReader: to its callback)
+  std::uint64_t accepted = 0;      // passed on: to ReadLatest, or to the callback
   std::uint64_t invalid = 0;       // non-finite, out of range or bad header
   std::uint64_t crc_failures = 0;  // bad CRC
   std::uint64_t out_of_order = 0;  // tick not newer than the last accepted one (LatestReader only)

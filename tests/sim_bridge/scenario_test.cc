@@ -36,6 +36,15 @@ std::string ErrorOf(Load load) {
   return "";
 }
 
+// The message of loading `text` as kInlineName; fails the test unless it is a ConfigError that names
+// the file and `key`.
+std::string ErrorNamingFileAndKey(const std::string& text, const std::string& key) {
+  const std::string message = ErrorOf([&text] { Scenario::FromString(text, kInlineName); });
+  EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
+  EXPECT_NE(message.find(key), std::string::npos) << key << ": " << message;
+  return message;
+}
+
 TEST(Scenario, ShippedPipeScenarioHasThePaperParameters) {
   const Scenario scenario = testing::PipeScenario();
   EXPECT_EQ(scenario.world, WorldType::kPipe);
@@ -58,36 +67,26 @@ TEST(Scenario, ShippedFlatScenarioUsesTrainingJointDynamics) {
 }
 
 TEST(Scenario, UnknownKeyIsAnErrorNamingFileAndKey) {
-  const std::string message =
-      ErrorOf([] { Scenario::FromString(PipeText("  frictoin_static: 0.3\n"), kInlineName); });
-  EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-  EXPECT_NE(message.find("world.frictoin_static"), std::string::npos) << message;
+  ErrorNamingFileAndKey(PipeText("  frictoin_static: 0.3\n"), "world.frictoin_static");
 }
 
 TEST(Scenario, ObstacleTallerThanThePipeIsAnError) {
-  const std::string message = ErrorOf(
-      [] { Scenario::FromString(PipeText("  obstacles: {count: 2, height: [0.2, 0.65]}\n"), kInlineName); });
-  EXPECT_NE(message.find("world.obstacles.height"), std::string::npos) << message;
+  const std::string message = ErrorNamingFileAndKey(
+      PipeText("  obstacles: {count: 2, height: [0.2, 0.65]}\n"), "world.obstacles.height");
   EXPECT_NE(message.find("taller than the pipe"), std::string::npos) << message;
 }
 
 TEST(Scenario, TooManyObstaclesIsAnError) {
-  const std::string message =
-      ErrorOf([] { Scenario::FromString(PipeText("  obstacles: {count: 5}\n"), kInlineName); });
-  EXPECT_NE(message.find("world.obstacles.count"), std::string::npos) << message;
+  ErrorNamingFileAndKey(PipeText("  obstacles: {count: 5}\n"), "world.obstacles.count");
 }
 
 TEST(Scenario, InvertedRangeIsAnError) {
-  const std::string message = ErrorOf(
-      [] { Scenario::FromString(PipeText("  obstacles: {count: 1, length: [0.5, 0.2]}\n"), kInlineName); });
-  EXPECT_NE(message.find("world.obstacles.length"), std::string::npos) << message;
+  ErrorNamingFileAndKey(PipeText("  obstacles: {count: 1, length: [0.5, 0.2]}\n"), "world.obstacles.length");
 }
 
 TEST(Scenario, DynamicFrictionAboveStaticIsAnError) {
-  const std::string message = ErrorOf([] {
-    Scenario::FromString(PipeText("  friction_static: 0.2\n  friction_dynamic: 0.3\n"), kInlineName);
-  });
-  EXPECT_NE(message.find("world.friction_dynamic"), std::string::npos) << message;
+  ErrorNamingFileAndKey(PipeText("  friction_static: 0.2\n  friction_dynamic: 0.3\n"),
+                        "world.friction_dynamic");
 }
 
 TEST(Scenario, PushesAndTheTorqueSpeedEnvelopeAreRead) {
@@ -107,11 +106,8 @@ TEST(Scenario, SolverIsConjugateGradientUnlessNewtonIsAskedFor) {
   const Scenario newton = Scenario::FromString(
       "physics: {solver: newton}\nrobot: {description: x.yaml}\nworld: {type: flat}\n", kInlineName);
   EXPECT_EQ(newton.solver, Scenario::Solver::kNewton);
-  const std::string message = ErrorOf([] {
-    Scenario::FromString("physics: {solver: pgs}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
-                         kInlineName);
-  });
-  EXPECT_NE(message.find("physics.solver"), std::string::npos) << message;
+  const std::string message = ErrorNamingFileAndKey(
+      "physics: {solver: pgs}\nrobot: {description: x.yaml}\nworld: {type: flat}\n", "physics.solver");
   EXPECT_NE(message.find("newton, cg"), std::string::npos) << message;
 }
 
@@ -121,27 +117,18 @@ TEST(Scenario, SolverToleranceIsMujocosUnlessSetAndBounded) {
       "physics: {solver: cg, tolerance: 1.0e-4}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
       kInlineName);
   EXPECT_DOUBLE_EQ(loose.solver_tolerance, 1e-4);
-  const std::string message = ErrorOf([] {
-    Scenario::FromString("physics: {tolerance: 0.5}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
-                         kInlineName);
-  });
-  EXPECT_NE(message.find("physics.tolerance"), std::string::npos) << message;
+  ErrorNamingFileAndKey("physics: {tolerance: 0.5}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+                        "physics.tolerance");
 }
 
 TEST(Scenario, UnknownWorldTypeIsAnError) {
-  const std::string message = ErrorOf(
-      [] { Scenario::FromString("robot: {description: x.yaml}\nworld: {type: maze}\n", kInlineName); });
-  EXPECT_NE(message.find("world.type"), std::string::npos) << message;
+  ErrorNamingFileAndKey("robot: {description: x.yaml}\nworld: {type: maze}\n", "world.type");
 }
 
 TEST(Scenario, CameraMaxRangeMustExceedMinRange) {
-  const std::string message = ErrorOf([] {
-    Scenario::FromString(
-        "robot: {description: x.yaml}\nworld: {type: flat}\n"
-        "camera: {min_range: 0.5, max_range: 0.4}\n",
-        kInlineName);
-  });
-  EXPECT_NE(message.find("camera.max_range"), std::string::npos) << message;
+  ErrorNamingFileAndKey(
+      "robot: {description: x.yaml}\nworld: {type: flat}\ncamera: {min_range: 0.5, max_range: 0.4}\n",
+      "camera.max_range");
 }
 
 TEST(Scenario, CameraFrameDropIsReadAndDefaultsToNone) {
@@ -154,14 +141,10 @@ TEST(Scenario, CameraFrameDropIsReadAndDefaultsToNone) {
 
 TEST(Scenario, CameraFrameDropOutsideZeroToOneIsAnErrorNamingFileAndKey) {
   for (const char* value : {"1.5", "-0.1"}) {
-    const std::string message = ErrorOf([value] {
-      Scenario::FromString(std::string("robot: {description: x.yaml}\nworld: {type: flat}\n"
-                                       "camera: {frame_drop: ") +
-                               value + "}\n",
-                           kInlineName);
-    });
-    EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-    EXPECT_NE(message.find("camera.frame_drop"), std::string::npos) << message;
+    const std::string message = ErrorNamingFileAndKey(
+        std::string("robot: {description: x.yaml}\nworld: {type: flat}\ncamera: {frame_drop: ") + value +
+            "}\n",
+        "camera.frame_drop");
     EXPECT_NE(message.find(value), std::string::npos) << message;
   }
 }
@@ -182,14 +165,10 @@ TEST(Scenario, CameraStereoHolesAreReadAndDefaultToOff) {
 
 TEST(Scenario, CameraStereoHoleOptionsOutOfRangeAreErrorsNamingFileAndKey) {
   for (const char* key_value : {"stereo_baseline: -0.01", "edge_holes: 1.5", "edge_hole_threshold: 0"}) {
-    const std::string message = ErrorOf([key_value] {
-      Scenario::FromString(
-          std::string("robot: {description: x.yaml}\nworld: {type: flat}\ncamera: {") + key_value + "}\n",
-          kInlineName);
-    });
     const std::string key = std::string(key_value).substr(0, std::string(key_value).find(':'));
-    EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-    EXPECT_NE(message.find("camera." + key), std::string::npos) << message;
+    ErrorNamingFileAndKey(
+        std::string("robot: {description: x.yaml}\nworld: {type: flat}\ncamera: {") + key_value + "}\n",
+        "camera." + key);
   }
 }
 
@@ -221,29 +200,23 @@ TEST(Scenario, LatencyImuErrorsAndTemperatureAreReadAndDefaultToNone) {
 
 // Past 5 ms the per-step motor law cannot hold the stand gains (docs/sim.md "Failure").
 TEST(Scenario, APhysicsTimestepOverFiveMillisecondsIsAnError) {
-  const auto with_timestep = [](const char* timestep) {
-    return Scenario::FromString(std::string("physics: {timestep: ") + timestep +
-                                    "}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
-                                kInlineName);
-  };
-  EXPECT_DOUBLE_EQ(with_timestep("0.005").timestep, 0.005);
-  const std::string message = ErrorOf([&] { with_timestep("0.006"); });
-  EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-  EXPECT_NE(message.find("physics.timestep"), std::string::npos) << message;
+  EXPECT_DOUBLE_EQ(
+      Scenario::FromString("physics: {timestep: 0.005}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+                           kInlineName)
+          .timestep,
+      0.005);
+  ErrorNamingFileAndKey("physics: {timestep: 0.006}\nrobot: {description: x.yaml}\nworld: {type: flat}\n",
+                        "physics.timestep");
 }
 
 // Negative, absurd (over 0.1 s) and between-steps latencies are errors naming the key.
 TEST(Scenario, LatencyMustBeAWholeNumberOfStepsUpToATenthOfASecond) {
   for (const char* value : {"-0.002", "0.2", "0.003"}) {
     for (const char* key : {"state_s", "command_s"}) {
-      const std::string message = ErrorOf([value, key] {
-        Scenario::FromString(std::string("physics: {timestep: 0.002}\nrobot:\n  description: x.yaml\n"
-                                         "  latency: {") +
-                                 key + ": " + value + "}\nworld: {type: flat}\n",
-                             kInlineName);
-      });
-      EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-      EXPECT_NE(message.find(std::string("robot.latency.") + key), std::string::npos) << message;
+      ErrorNamingFileAndKey(
+          std::string("physics: {timestep: 0.002}\nrobot:\n  description: x.yaml\n  latency: {") + key +
+              ": " + value + "}\nworld: {type: flat}\n",
+          std::string("robot.latency.") + key);
     }
   }
   // 3 ms is three steps of 1 ms.
@@ -257,10 +230,9 @@ TEST(Scenario, LatencyMustBeAWholeNumberOfStepsUpToATenthOfASecond) {
 
 TEST(Scenario, UnknownLatencyOrImuKeyIsAnError) {
   for (const char* block : {"latency: {state: 0.01}", "imu: {gyro_std: 0.01}"}) {
-    const std::string message = ErrorOf([block] {
-      Scenario::FromString(
-          std::string("robot:\n  description: x.yaml\n  ") + block + "\nworld: {type: flat}\n", kInlineName);
-    });
+    const std::string key = std::string(block).substr(0, std::string(block).find(':'));
+    const std::string message = ErrorNamingFileAndKey(
+        std::string("robot:\n  description: x.yaml\n  ") + block + "\nworld: {type: flat}\n", "robot." + key);
     EXPECT_NE(message.find("unknown key"), std::string::npos) << message;
   }
 }
@@ -312,9 +284,7 @@ TEST(Scenario, BadFrictionPatchesAndReducersAreErrorsNamingTheKey) {
        "world.obstacles.length"},
   };
   for (const auto& c : cases) {
-    const std::string message = ErrorOf([&c] { Scenario::FromString(PipeText(c.world), kInlineName); });
-    EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-    EXPECT_NE(message.find(c.key), std::string::npos) << c.key << ": " << message;
+    ErrorNamingFileAndKey(PipeText(c.world), c.key);
   }
 }
 
@@ -350,20 +320,15 @@ TEST(Scenario, BadBendsAreErrorsNamingTheKey) {
        "world.obstacles.length"},
   };
   for (const auto& c : cases) {
-    const std::string message = ErrorOf([&c] { Scenario::FromString(PipeText(c.text), kInlineName); });
-    EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
-    EXPECT_NE(message.find(c.key), std::string::npos) << c.key << ": " << message;
+    ErrorNamingFileAndKey(PipeText(c.text), c.key);
   }
   // The spawn lies on the entry straight, before the bend (x 1 + 2).
-  const std::string message = ErrorOf([] {
-    Scenario::FromString(
-        "seed: 3\n"
-        "robot: {description: ../robots/go2/robot.yaml, spawn_x: 3.5}\n"
-        "world:\n  type: pipe\n  radius: 0.3\n"
-        "  bend: {start_m: 2.0, angle_deg: 45, radius_m: 1.0}\n",
-        kInlineName);
-  });
-  EXPECT_NE(message.find("robot.spawn_x"), std::string::npos) << message;
+  ErrorNamingFileAndKey(
+      "seed: 3\n"
+      "robot: {description: ../robots/go2/robot.yaml, spawn_x: 3.5}\n"
+      "world:\n  type: pipe\n  radius: 0.3\n"
+      "  bend: {start_m: 2.0, angle_deg: 45, radius_m: 1.0}\n",
+      "robot.spawn_x");
 }
 
 }  // namespace
