@@ -17,6 +17,10 @@ using internal::MjcfNumber;
 constexpr double kPi = 3.14159265358979323846;
 // m each stave reaches past its polygon corner (GeneratePipe); more than the ~3 cm a foot sinks.
 constexpr double kStaveOverlap = 0.05;
+// The entrance's bed (kPipeBedGeom): its top this far under the inner bottom (deeper than a foot
+// sinks into the floor staves, so a foot on the floor never touches it), this long into the pipe.
+constexpr double kPipeBedBelowFloor = 0.04;
+constexpr double kPipeBedLength = 0.5;
 // Contact parameters every world geom carries: the menagerie foot's soft contact (see the header).
 constexpr const char* kWorldContact = "priority=\"2\" condim=\"6\" solimp=\"0.015 1 0.031\"";
 
@@ -228,6 +232,23 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
       << MjcfNumber(pipe.platform_length / 2) << " " << MjcfNumber(pipe.platform_width / 2)
       << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
       << "\" " << kWorldContact << " " << Friction(pipe.platform_friction) << "/>\n";
+
+  // Without the bed the wall's curved underside left a gap above the platform beside the bottom
+  // (0.025 m at |y| = 0.14 m, where the feet step, for r 0.3 m; wider as r shrinks) with nothing
+  // under the pipe beyond the platform's edge: a hind foot climbing the step slid in under the
+  // wall and the leg dropped into the void (every teacher trial at r <= 0.3 m fell so). Its top
+  // stays under the inner bottom so that the floor the feet walk on is the staves'.
+  const double bed_top = pipe.entrance_height - kPipeBedBelowFloor;
+  if (bed_top > 0.0) {
+    const double bed_half_length = std::min(kPipeBedLength, pipe.length) / 2;
+    const double bed_bottom = -0.1;  // the platform's
+    out << "<geom name=\"" << kPipeBedGeom << "\" type=\"box\" pos=\""
+        << MjcfNumber(layout.x_start + bed_half_length) << " 0 " << MjcfNumber((bed_top + bed_bottom) / 2)
+        << "\" size=\"" << MjcfNumber(bed_half_length) << " " << MjcfNumber(pipe.radius + pipe.wall_thickness)
+        << " " << MjcfNumber((bed_top - bed_bottom) / 2) << "\" group=\"" << kGroupWorldVisible
+        << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact << " "
+        << Friction(pipe.platform_friction) << "/>\n";
+  }
 
   // Beyond the exit the robot walks onto level ground, not over an edge: a trial succeeds when the
   // base passes the exit, and a robot whose front feet step off a drop falls just before that.

@@ -99,8 +99,9 @@ SimRobot::SimRobot(const Scenario& scenario)
     // A friction patch keeps its own friction when an episode varies the wall's.
     const std::size_t patch_prefix = std::strlen(kFrictionPatchGeomPrefix);
     if (name && std::strncmp(name, kFrictionPatchGeomPrefix, patch_prefix) == 0) continue;
-    const bool ground = name && (std::strcmp(name, kFloorGeom) == 0 || std::strcmp(name, kPlatformGeom) == 0 ||
-                                 std::strcmp(name, kExitPlatformGeom) == 0);
+    const bool ground =
+        name && (std::strcmp(name, kFloorGeom) == 0 || std::strcmp(name, kPlatformGeom) == 0 ||
+                 std::strcmp(name, kExitPlatformGeom) == 0 || std::strcmp(name, kPipeBedGeom) == 0);
     (ground ? ground_geoms_ : wall_geoms_).push_back(g);
   }
 

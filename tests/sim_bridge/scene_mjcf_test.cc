@@ -1,5 +1,6 @@
 #include "sim_bridge/scene_mjcf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -94,6 +95,49 @@ TEST_F(PipeWorld, BeyondTheExitLiesAPlatformLevelWithTheInnerBottom) {
   }
   const double beyond[3] = {pipe.x_end + 2.05, 0.0, 1.0};
   EXPECT_LT(RayInGroup(robot_, beyond, down, kGroupWorldVisible), 0.0);  // 2 m long, like the entry one
+}
+
+// Below the entrance ring the wall's outer underside curves up from the platform (0.025 m above it
+// at |y| = 0.14 m, where the feet step, for r 0.3 m), and nothing lay under the pipe beyond the
+// platform's edge: a hind foot slid in under the wall and dropped into the void. The entrance's bed
+// closes that: a line from the platform at any height under the inner bottom meets a face where the
+// pipe starts (the bed's or the wall's end), wherever a foot steps (|y| up to 0.2 m and 3/4 of the
+// radius) in every pipe the curriculum trains.
+TEST(PipeEntrance, AFootOnThePlatformCannotSlipUnderTheWall) {
+  for (double radius : {0.5, 0.4, 0.3, 0.25, 0.2}) {
+    Scenario scenario = testing::PipeScenario();
+    scenario.camera.enabled = false;
+    scenario.pipe.radius = radius;
+    scenario.pipe.obstacles.count = 0;
+    const SimRobot robot(scenario);
+    const auto& pipe = robot.scene().pipe;
+    const double forward[3] = {1.0, 0.0, 0.0};
+    for (double y = 0.0; y <= std::min(0.2, 0.75 * radius) + 1e-9; y += 0.01) {
+      for (double z : {0.005, 0.02, 0.04, 0.06, 0.08, 0.095}) {
+        const double from[3] = {pipe.x_start - 0.3, y, z};
+        double nearest = -1.0;
+        for (int group : {kGroupWorldVisible, kGroupPipeCollision}) {
+          const double distance = RayInGroup(robot, from, forward, group);
+          if (distance >= 0.0 && (nearest < 0.0 || distance < nearest)) nearest = distance;
+        }
+        EXPECT_NEAR(nearest, 0.3, 1e-9) << "r " << radius << " y " << y << " z " << z;
+      }
+    }
+  }
+}
+
+// The bed lies under the floor the feet walk on: the staves are the inner bottom, the bed's top
+// 4 cm lower (deeper than a foot sinks), and a flush entrance has none.
+TEST_F(PipeWorld, TheEntrancesBedLiesUnderTheFloorStaves) {
+  const auto& pipe = robot_.scene().pipe;
+  const double down[3] = {0.0, 0.0, -1.0};
+  const double from[3] = {pipe.x_start + 0.2, 0.0, pipe.axis_z};
+  EXPECT_NEAR(RayInGroup(robot_, from, down, kGroupPipeCollision), pipe.radius, 1e-9);
+  EXPECT_NEAR(RayInGroup(robot_, from, down, kGroupWorldVisible), pipe.radius + 0.04, 1e-9);
+  EXPECT_GE(mj_name2id(robot_.model(), mjOBJ_GEOM, kPipeBedGeom), 0);
+  Scenario flush = PipeScenarioWithoutCamera();
+  flush.pipe.entrance_height = 0.0;
+  EXPECT_LT(mj_name2id(SimRobot(flush).model(), mjOBJ_GEOM, kPipeBedGeom), 0);
 }
 
 TEST_F(PipeWorld, ObstaclesStandWhereTheLayoutPutsThem) {
