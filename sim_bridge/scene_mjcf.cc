@@ -236,8 +236,8 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   // Without the bed the wall's curved underside left a gap above the platform beside the bottom
   // (0.025 m at |y| = 0.14 m, where the feet step, for r 0.3 m; wider as r shrinks) with nothing
   // under the pipe beyond the platform's edge: a hind foot climbing the step slid in under the
-  // wall and the leg dropped into the void (every teacher trial at r <= 0.3 m fell so). Its top
-  // stays under the inner bottom so that the floor the feet walk on is the staves'.
+  // wall and the leg dropped into the void (15 of 16 teacher trials at r 0.3 m ended under the
+  // platform). Its top stays under the inner bottom so that the floor the feet walk on is the staves'.
   const double bed_top = pipe.entrance_height - kPipeBedBelowFloor;
   if (bed_top > 0.0) {
     const double bed_half_length = std::min(kPipeBedLength, pipe.length) / 2;

@@ -1,13 +1,11 @@
-seed: 3
-warm_start: runs/teacher_stage1
+seed: 5
+warm_start: runs/teacher_stage2
 env:
   scenario: config/scenarios/pipe.yaml
   scenario_overrides:
     physics:
-      timestep: 0.005
+      timestep: 0.002
       solver: cg
-    world:
-      wall_collision: duct
     robot:
       motors:
         velocity_limit: 30.0
@@ -71,25 +69,21 @@ curriculum:
   radius:
   - 0.5
   - 0.2
-  - 3
-  - 9
   obstacles:
   - 0
   - 4
-  - 3
+  - 6
   - 9
-  initial_max_level: 2
+  initial_max_level: 3
   up: 0.8
   down: 0.4
   wall_friction:
-  - 0.8
   - 0.2
-  - 3
+  - 0.2
   wall_friction_band: 0.05
   entrance_height:
-  - 0.0
   - 0.1
-  - 3
+  - 0.1
 rewards:
   weights:
     linear_velocity: 1.5
@@ -141,8 +135,8 @@ ppo:
   max_grad_norm: 1.0
   critic_warmup_iterations: 20
 train:
-  iterations: 1400
-  checkpoint_minutes: 5.0
+  iterations: 634
+  checkpoint_minutes: 4.0
   keep_checkpoints: 3
   torch_threads: 1
 eval:
@@ -159,3 +153,4 @@ eval:
   target_speed: 0.5
   episode_length_s: 60.0
   wall_friction: 0.2
+  spawn_yaw: 0.02
