@@ -9,12 +9,13 @@
 //   pipe: a box platform (top at z = 0) centred on the spawn point, then a pipe along +x built from
 //         box staves whose inner faces are tangent to radius r, inner bottom raised by
 //         entrance_height, then an exit platform level with the inner bottom; no plane anywhere
-//         under the pipe, but a bed under its entrance (kPipeBedGeom). Optionally a concentric reducer to another radius (tilted staves, a
-//         pyramid frustum), a horizontal bend (mitred straight segments, then a straight exit in
-//         the new direction) and floor stretches of other friction (cut floor staves). Collision is
-//         split by bitmask (measured in the project's pipe representation notes: 2.5x faster
-//         walking, identical foot contacts): floor staves (within 45 deg of the bottom) touch only
-//         the feet (kContactFoot), the other staves only trunk/head/hips/thighs (kContactBody);
+//         under the pipe, but a bed under its entrance (kPipeBedGeom). Optionally a concentric
+//         reducer to another radius (tilted staves, a pyramid frustum), a horizontal bend (mitred
+//         straight segments, then a straight exit in the new direction) and floor stretches of
+//         other friction (cut floor staves). Collision is split by bitmask (measured in the
+//         project's pipe representation notes: 2.5x faster walking, identical foot contacts):
+//         floor staves (within 45 deg of the bottom) touch only the feet (kContactFoot), the
+//         other staves only trunk/head/hips/thighs (kContactBody);
 //         obstacles touch everything. With wall_collision "duct" the upper staves are replaced by
 //         three boxes (walls at |y| = r, roof at the crown) for trunk/head/hips/thighs, the notes'
 //         fastest correct representation for centred walking. The staves are in
@@ -40,8 +41,8 @@ inline constexpr const char* kFloorGeom = "floor";
 inline constexpr const char* kPlatformGeom = "platform";
 // The pipe world's exit platform: level with the pipe's inner bottom, as long and wide as the entry one.
 inline constexpr const char* kExitPlatformGeom = "exit_platform";
-// The block the pipe's entrance rests on: from the platform up to just under the inner bottom, as
-// wide as the wall, so the entrance step is one solid face (ground, like the platforms).
+// The block the pipe's entrance rests on: from the platform up to 4 cm under the inner bottom, as
+// wide as the wall, so that nothing gets in under the wall's end (ground, like the platforms).
 inline constexpr const char* kPipeBedGeom = "pipe_bed";
 // Obstacle i's box geom is named kObstacleGeomPrefix + i.
 inline constexpr const char* kObstacleGeomPrefix = "obstacle";
