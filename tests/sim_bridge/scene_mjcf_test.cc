@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -16,12 +17,17 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Distance from `from` along the unit `direction` to the nearest geom of one group, -1 for none.
-double RayInGroup(const SimRobot& robot, const double from[3], const double direction[3], int group) {
-  mjtByte groups[mjNGROUP] = {};
-  groups[group] = 1;
+// Distance from `from` along the unit `direction` to the nearest geom of any of `groups`, -1 for none.
+double RayInGroups(const SimRobot& robot, const double from[3], const double direction[3],
+                   std::initializer_list<int> groups) {
+  mjtByte included[mjNGROUP] = {};
+  for (const int group : groups) included[group] = 1;
   int geom = -1;
-  return mj_ray(robot.model(), robot.data(), from, direction, groups, 1, -1, &geom);
+  return mj_ray(robot.model(), robot.data(), from, direction, included, 1, -1, &geom);
+}
+
+double RayInGroup(const SimRobot& robot, const double from[3], const double direction[3], int group) {
+  return RayInGroups(robot, from, direction, {group});
 }
 
 // Unit direction from the pipe axis toward `angle` (0 = bottom, positive toward +y).
@@ -115,12 +121,8 @@ TEST(PipeEntrance, AFootOnThePlatformCannotSlipUnderTheWall) {
     for (double y = 0.0; y <= std::min(0.2, 0.75 * radius) + 1e-9; y += 0.01) {
       for (double z : {0.005, 0.02, 0.04, 0.06, 0.08, 0.095}) {
         const double from[3] = {pipe.x_start - 0.3, y, z};
-        double nearest = -1.0;
-        for (int group : {kGroupWorldVisible, kGroupPipeCollision}) {
-          const double distance = RayInGroup(robot, from, forward, group);
-          if (distance >= 0.0 && (nearest < 0.0 || distance < nearest)) nearest = distance;
-        }
-        EXPECT_NEAR(nearest, 0.3, 1e-9) << "r " << radius << " y " << y << " z " << z;
+        EXPECT_NEAR(RayInGroups(robot, from, forward, {kGroupWorldVisible, kGroupPipeCollision}), 0.3, 1e-9)
+            << "r " << radius << " y " << y << " z " << z;
       }
     }
   }
