@@ -223,15 +223,24 @@ const FrictionPatch* PatchAt(const PipeOptions& pipe, double s, std::size_t* ind
   return nullptr;
 }
 
+// A box the feet stand on (the platforms, the entrance's bed): ground contact, `friction`.
+// `orientation` is a quat attribute or empty.
+void EmitGroundBox(const char* name, const std::string& pos, const std::string& orientation,
+                   const std::string& half_size, double friction, std::ostringstream& out) {
+  out << "<geom name=\"" << name << "\" type=\"box\" pos=\"" << pos << "\" "
+      << (orientation.empty() ? "" : orientation + " ") << "size=\"" << half_size << "\" group=\""
+      << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact
+      << " " << Friction(friction) << "/>\n";
+}
+
 // The pipe world: the world body's geoms into `out`; with a bend, the runs past its start as static
 // bodies into `static_bodies` (emitted after the robot's, so the robot's body ids are those of every
 // world) and their <exclude> pairs into `excludes`.
 void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstream& out,
               std::ostringstream& static_bodies, std::ostringstream& excludes) {
-  out << "<geom name=\"" << kPlatformGeom << "\" type=\"box\" pos=\"0 0 -0.05\" size=\""
-      << MjcfNumber(pipe.platform_length / 2) << " " << MjcfNumber(pipe.platform_width / 2)
-      << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
-      << "\" " << kWorldContact << " " << Friction(pipe.platform_friction) << "/>\n";
+  const std::string platform_size =
+      MjcfNumber(pipe.platform_length / 2) + " " + MjcfNumber(pipe.platform_width / 2) + " 0.05";
+  EmitGroundBox(kPlatformGeom, "0 0 -0.05", "", platform_size, pipe.platform_friction, out);
 
   // Without the bed the wall's curved underside left a gap above the platform beside the bottom
   // (0.025 m at |y| = 0.14 m, where the feet step, for r 0.3 m; wider as r shrinks) with nothing
@@ -242,12 +251,12 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   if (bed_top > 0.0) {
     const double bed_half_length = std::min(kPipeBedLength, pipe.length) / 2;
     const double bed_bottom = -0.1;  // the platform's
-    out << "<geom name=\"" << kPipeBedGeom << "\" type=\"box\" pos=\""
-        << MjcfNumber(layout.x_start + bed_half_length) << " 0 " << MjcfNumber((bed_top + bed_bottom) / 2)
-        << "\" size=\"" << MjcfNumber(bed_half_length) << " " << MjcfNumber(pipe.radius + pipe.wall_thickness)
-        << " " << MjcfNumber((bed_top - bed_bottom) / 2) << "\" group=\"" << kGroupWorldVisible
-        << "\" contype=\"0\" conaffinity=\"" << kContactDefault << "\" " << kWorldContact << " "
-        << Friction(pipe.platform_friction) << "/>\n";
+    const std::string bed_pos =
+        MjcfNumber(layout.x_start + bed_half_length) + " 0 " + MjcfNumber((bed_top + bed_bottom) / 2);
+    const std::string bed_size = MjcfNumber(bed_half_length) + " " +
+                                 MjcfNumber(pipe.radius + pipe.wall_thickness) + " " +
+                                 MjcfNumber((bed_top - bed_bottom) / 2);
+    EmitGroundBox(kPipeBedGeom, bed_pos, "", bed_size, pipe.platform_friction, out);
   }
 
   // Beyond the exit the robot walks onto level ground, not over an edge: a trial succeeds when the
@@ -259,12 +268,9 @@ void EmitPipe(const PipeOptions& pipe, const PipeLayout& layout, std::ostringstr
   const std::string exit_xy = bent ? MjcfNumber(exit.x + std::cos(exit.heading) * reach) + " " +
                                          MjcfNumber(exit.y + std::sin(exit.heading) * reach)
                                    : MjcfNumber(layout.x_end + reach) + " 0";
-  out << "<geom name=\"" << kExitPlatformGeom << "\" type=\"box\" pos=\"" << exit_xy << " "
-      << MjcfNumber(layout.axis_z - layout.exit_radius - 0.05) << "\" "
-      << (bent ? Yawed(exit.heading, {1.0, 0.0, 0.0, 0.0}, "") + " " : "") << "size=\""
-      << MjcfNumber(pipe.platform_length / 2) << " " << MjcfNumber(pipe.platform_width / 2)
-      << " 0.05\" group=\"" << kGroupWorldVisible << "\" contype=\"0\" conaffinity=\"" << kContactDefault
-      << "\" " << kWorldContact << " " << Friction(pipe.platform_friction) << "/>\n";
+  EmitGroundBox(kExitPlatformGeom, exit_xy + " " + MjcfNumber(layout.axis_z - layout.exit_radius - 0.05),
+                bent ? Yawed(exit.heading, {1.0, 0.0, 0.0, 0.0}, "") : "", platform_size,
+                pipe.platform_friction, out);
 
   // The wall's sections (straight, the reducer's taper, straight; or straight, the bend's chords,
   // straight), and the floor's pieces, also cut where a friction patch begins or ends.

@@ -49,14 +49,16 @@ TEST(StaveCount, KeepsTheChordErrorWithinTheBoundWithAsFewStavesAsPossible) {
   EXPECT_EQ(StaveCount(0.4, 0.002), 32);  // the notes' 32-stave pipe at r 0.4 (1.9 mm)
 }
 
+// pipe.yaml without its depth camera: these tests cast rays, they render nothing.
+Scenario PipeScenarioWithoutCamera() {
+  Scenario scenario = testing::PipeScenario();
+  scenario.camera.enabled = false;
+  return scenario;
+}
+
 class PipeWorld : public ::testing::Test {
  protected:
   PipeWorld() : robot_(PipeScenarioWithoutCamera()) {}
-  static Scenario PipeScenarioWithoutCamera() {
-    Scenario scenario = testing::PipeScenario();
-    scenario.camera.enabled = false;
-    return scenario;
-  }
   SimRobot robot_;
 };
 
@@ -111,8 +113,7 @@ TEST_F(PipeWorld, BeyondTheExitLiesAPlatformLevelWithTheInnerBottom) {
 // radius) in every pipe the curriculum trains.
 TEST(PipeEntrance, AFootOnThePlatformCannotSlipUnderTheWall) {
   for (double radius : {0.5, 0.4, 0.3, 0.25, 0.2}) {
-    Scenario scenario = testing::PipeScenario();
-    scenario.camera.enabled = false;
+    Scenario scenario = PipeScenarioWithoutCamera();
     scenario.pipe.radius = radius;
     scenario.pipe.obstacles.count = 0;
     const SimRobot robot(scenario);
@@ -216,9 +217,8 @@ TEST_F(PipeWorld, AFootSunkAtAStaveJunctionIsPushedBackInward) {
 }
 
 TEST(PipeLayout, DuctWallsAndRoofAreAtTheRadius) {
-  Scenario scenario = testing::PipeScenario();
+  Scenario scenario = PipeScenarioWithoutCamera();
   scenario.pipe.wall_collision = PipeOptions::WallCollision::kDuct;
-  scenario.camera.enabled = false;
   const SimRobot robot(scenario);
   const auto& pipe = robot.scene().pipe;
   const double from[3] = {(pipe.x_start + pipe.x_end) / 2, 0.0, pipe.axis_z};
