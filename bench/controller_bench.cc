@@ -97,8 +97,8 @@ std::string Scenario(const char* world, bool camera) {
   // A blind policy gets no camera: the simulator spends no core time on renders nobody reads.
   std::string s = Replace(bench::ShippedScenarioText(world, camera), "spawn_pose: stand", "spawn_pose: lie_down");
   // Late enough for the student's start-up (policy load, first depth frame) to be over.
-  s += "remote:\n  - {t: 1.5, buttons: [l2, a]}\n  - {t: 1.8}\n  - {t: 4.5, buttons: [start]}\n"
-       "  - {t: 4.8, ly: 0.5}\n";
+  s += "remote:\n  - {t: 1.5, buttons: [l2, a]}\n  - {t: 1.8}\n  - {t: 5.5, buttons: [start]}\n"
+       "  - {t: 5.8, ly: 0.5}\n";
   const std::string path = std::string("/tmp/burrow-controller-bench-") + world + ".yaml";
   std::ofstream(path) << s;
   return path;

@@ -46,6 +46,7 @@ ControlCycle::ControlCycle(const DeployConfig& config, const common::RobotModel&
       posture_(config.posture),
       limits_(robot.limits()),
       stand_pose_(robot.Pose("stand")),
+      tuck_pose_(robot.Pose("tuck")),
       lie_down_pose_(robot.Pose("lie_down")),
       policy_(policy),
       depth_required_(policy->depth_stage() != nullptr),
@@ -62,13 +63,13 @@ void ControlCycle::OnEnter(Mode mode, const CycleInputs& in) {
   if (mode == Mode::kWalk) policy_->Reset();
 }
 
-void ControlCycle::PostureCommand(const common::JointVector& pose, double duration_s, bool ramp_gains,
-                                  const CycleInputs& in, common::JointCommand* command, uint32_t* flags) {
-  const double s = (in.now_s - fsm_.entered_s()) / duration_s;
+void ControlCycle::PostureCommand(const common::JointVector& from, const common::JointVector& to, double s,
+                                  bool ramp_gains, bool last, common::JointCommand* command, uint32_t* flags,
+                                  double now_s) {
   const double blend = Ease(s);
   const double gain = ramp_gains ? std::min(1.0, std::max(0.0, s)) : 1.0;
   for (int i = 0; i < kNumJoints; ++i) {
-    double target = start_pose_[i] + (pose[i] - start_pose_[i]) * blend;
+    double target = from[i] + (to[i] - from[i]) * blend;
     const double step = target - last_target_[i];
     if (std::fabs(step) > safety_.max_target_step_rad) {
       target = last_target_[i] + std::copysign(safety_.max_target_step_rad, step);
@@ -78,7 +79,7 @@ void ControlCycle::PostureCommand(const common::JointVector& pose, double durati
     command->kp[i] = posture_.kp * gain;
     command->kd[i] = posture_.kd;
   }
-  if (s >= 1.0 && (*flags & kTargetRateLimited) == 0) fsm_.Finish(in.now_s);
+  if (last && s >= 1.0 && (*flags & kTargetRateLimited) == 0) fsm_.Finish(now_s);
 }
 
 void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, CycleRecord* record) noexcept {
@@ -174,14 +175,24 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
       command->kp.fill(0.0);
       command->kd.fill(fsm_.mode() == Mode::kDamping ? safety_.damping_kd : 0.0);
       break;
-    case Mode::kStandUp:
-      PostureCommand(stand_pose_, posture_.stand_up_s, true, in, command, &flags);
+    case Mode::kStandUp: {
+      const double t = in.now_s - fsm_.entered_s();
+      if (t < posture_.tuck_s) {
+        PostureCommand(start_pose_, tuck_pose_, t / posture_.tuck_s, true, false, command, &flags, in.now_s);
+      } else {
+        const bool tucked = posture_.tuck_s > 0.0;
+        PostureCommand(tucked ? tuck_pose_ : start_pose_, stand_pose_,
+                       (t - posture_.tuck_s) / posture_.stand_up_s, !tucked, true, command, &flags, in.now_s);
+      }
       break;
+    }
     case Mode::kStand:
-      PostureCommand(stand_pose_, posture_.stand_s, false, in, command, &flags);
+      PostureCommand(start_pose_, stand_pose_, (in.now_s - fsm_.entered_s()) / posture_.stand_s, false, true,
+                     command, &flags, in.now_s);
       break;
     case Mode::kLieDown:
-      PostureCommand(lie_down_pose_, posture_.lie_down_s, false, in, command, &flags);
+      PostureCommand(start_pose_, lie_down_pose_, (in.now_s - fsm_.entered_s()) / posture_.lie_down_s, false,
+                     true, command, &flags, in.now_s);
       break;
     case Mode::kWalk: {
       if (!in.velocity_fresh) flags |= kJoystickLost;

@@ -114,13 +114,17 @@ class ControlCycle {
 
  private:
   void OnEnter(Mode mode, const CycleInputs& in);
-  void PostureCommand(const common::JointVector& pose, double duration_s, bool ramp_gains,
-                      const CycleInputs& in, common::JointCommand* command, uint32_t* flags);
+  // Targets from `from` to `to` at progress s (0..1, eased), gains ramped with s or full; finishes
+  // the mode at s >= 1 when `last` (the mode's final segment) and the rate limit did not hold it back.
+  void PostureCommand(const common::JointVector& from, const common::JointVector& to, double s,
+                      bool ramp_gains, bool last, common::JointCommand* command, uint32_t* flags,
+                      double now_s);
 
   SafetyConfig safety_;
   PostureConfig posture_;
   std::array<common::JointLimits, common::kNumJoints> limits_;
   common::JointVector stand_pose_;
+  common::JointVector tuck_pose_;
   common::JointVector lie_down_pose_;
   policy::PolicyRuntime* policy_;
 

@@ -96,6 +96,7 @@ PostureConfig LoadPosture(const YamlReader& r) {
   PostureConfig c;
   c.kp = r.GetInRange<double>("kp", 1.0, 300.0, c.kp);
   c.kd = r.GetInRange<double>("kd", 0.0, 30.0, c.kd);
+  c.tuck_s = r.GetInRange<double>("tuck_s", 0.0, 30.0, c.tuck_s);
   c.stand_up_s = r.GetInRange<double>("stand_up_s", 0.2, 30.0, c.stand_up_s);
   c.stand_s = r.GetInRange<double>("stand_s", 0.05, 10.0, c.stand_s);
   c.lie_down_s = r.GetInRange<double>("lie_down_s", 0.2, 30.0, c.lie_down_s);

@@ -73,10 +73,17 @@ struct SafetyConfig {
 struct PostureConfig {
   double kp = 60.0;          // stiffness in StandUp (ramped up from 0), Stand, LieDown, N*m/rad
   double kd = 5.0;           // damping, N*m*s/rad
-  double stand_up_s = 2.0;   // StandUp: measured pose -> stand pose, s
+  // StandUp folds the legs first (measured pose -> the tuck pose, gains ramped from 0) while the
+  // body rests on the ground, then rises (tuck -> stand). A limp robot's legs splay as it sinks;
+  // rising from there left the rear feet pinned wide and the stand pitched. 0: no fold, rise from
+  // the measured pose with the gains ramped over stand_up_s.
+  double tuck_s = 1.0;       // StandUp's fold, s
+  double stand_up_s = 2.0;   // StandUp's rise: tuck (or measured) pose -> stand pose, s
   double stand_s = 0.5;      // entering Stand from Walk: measured pose -> stand pose, s
   double lie_down_s = 2.0;   // LieDown: measured pose -> lie_down pose, s
   double walk_exit_s = 0.5;  // leaving Walk: policy runs with a zero command this long first, s
+
+  double stand_up_total_s() const { return tuck_s + stand_up_s; }  // StandUp, fold and rise
 };
 
 struct RealtimeConfig {

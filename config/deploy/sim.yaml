@@ -40,6 +40,7 @@ safety:
 posture:                 # StandUp / Stand / LieDown outside the policy
   kp: 60.0
   kd: 5.0
+  tuck_s: 1.0            # StandUp folds the legs under the body first, then rises
   stand_up_s: 2.0
   stand_s: 0.5
   lie_down_s: 2.0

@@ -118,10 +118,10 @@ TEST(RobotModelTest, TotalMassIsAboutFifteenKilograms) {
 
 TEST(RobotModelTest, ConfigGivesNamedPosesInSdkOrder) {
   const RobotModel model = RobotModel::FromConfig(kRobotYaml);
-  EXPECT_EQ(model.PoseNames(), (std::vector<std::string>{"lie_down", "stand"}));
+  EXPECT_EQ(model.PoseNames(), (std::vector<std::string>{"lie_down", "stand", "tuck"}));
   // Reads the YAML independently and compares joint by joint through SdkIndex.
   const YamlReader poses = YamlReader::FromFile(kRobotYaml).Child("poses");
-  for (const std::string pose_name : {"lie_down", "stand"}) {
+  for (const std::string pose_name : {"lie_down", "stand", "tuck"}) {
     const YamlReader pose = poses.Child(pose_name);
     for (const auto& joint : pose.Keys()) {
       EXPECT_DOUBLE_EQ(model.Pose(pose_name)[model.SdkIndex(joint)], pose.Get<double>(joint))

@@ -63,7 +63,7 @@ class ControlCycleTest : public ::testing::Test {
   void StandUpAndSettle() {
     Step(Request::kStandUp);
     ASSERT_EQ(cycle_->mode(), Mode::kStandUp);
-    StepFor(config_.posture.stand_up_s + 0.1);
+    StepFor(config_.posture.stand_up_total_s() + 0.1);
     ASSERT_EQ(cycle_->mode(), Mode::kStand);
     state_.q = Robot().Pose("stand");  // as if the robot followed
   }
@@ -106,6 +106,8 @@ TEST_F(ControlCycleTest, StandUpIsRefusedWhileAnotherWriterIsOnLowCmd) {
 }
 
 TEST_F(ControlCycleTest, StandUpRampsGainsAndReachesTheStandPose) {
+  config_.posture.tuck_s = 0.0;
+  cycle_ = std::make_unique<ControlCycle>(config_, Robot(), policy_.get());
   Step(Request::kStandUp);
   const double first_kp = command_.kp[0];
   EXPECT_LT(first_kp, 0.05 * config_.posture.kp);  // gains start near zero
@@ -119,6 +121,33 @@ TEST_F(ControlCycleTest, StandUpRampsGainsAndReachesTheStandPose) {
   const common::JointVector& stand = Robot().Pose("stand");
   for (int i = 0; i < common::kNumJoints; ++i) EXPECT_NEAR(command_.q[i], stand[i], 1e-6) << "joint " << i;
   EXPECT_DOUBLE_EQ(command_.kp[0], config_.posture.kp);
+}
+
+// A limp robot's legs splay as it sinks (burrow-sim: rear hips +-1 rad); StandUp folds them under
+// the body (tuck) with the gains ramping, and only then rises to the stand pose at full gains.
+TEST_F(ControlCycleTest, StandUpFoldsTheLegsUnderTheBodyBeforeItRises) {
+  state_.q[6] = -1.0;  // RR hip, splayed
+  state_.q[9] = 1.0;   // RL hip
+  Step(Request::kStandUp);
+  EXPECT_LT(command_.kp[0], 0.05 * config_.posture.kp);
+  EXPECT_NEAR(command_.q[6], -1.0, 1e-9);  // from measured
+  StepFor(config_.posture.tuck_s / 2);
+  EXPECT_GT(command_.kp[0], 0.4 * config_.posture.kp);
+  EXPECT_LT(command_.kp[0], 0.6 * config_.posture.kp);
+  StepFor(config_.posture.tuck_s / 2);
+  ASSERT_EQ(cycle_->mode(), Mode::kStandUp);
+  const common::JointVector& tuck = Robot().Pose("tuck");
+  for (int i = 0; i < common::kNumJoints; ++i) EXPECT_NEAR(command_.q[i], tuck[i], 1e-3) << "joint " << i;
+  EXPECT_DOUBLE_EQ(command_.kp[0], config_.posture.kp);
+  EXPECT_DOUBLE_EQ(tuck[6], 0.0);  // the rear hips come in before the legs bear the weight
+  StepFor(config_.posture.stand_up_s / 2);
+  EXPECT_EQ(cycle_->mode(), Mode::kStandUp);
+  EXPECT_DOUBLE_EQ(command_.kp[0], config_.posture.kp);  // full gains through the rise
+  EXPECT_LT(command_.q[1], tuck[1] - 0.1);               // thighs on their way to the stand pose
+  StepFor(config_.posture.stand_up_s / 2 + 0.1);
+  EXPECT_EQ(cycle_->mode(), Mode::kStand);
+  const common::JointVector& stand = Robot().Pose("stand");
+  for (int i = 0; i < common::kNumJoints; ++i) EXPECT_NEAR(command_.q[i], stand[i], 1e-6) << "joint " << i;
 }
 
 TEST_F(ControlCycleTest, PostureTargetsAreRateLimited) {
@@ -276,7 +305,7 @@ TEST_F(ControlCycleTest, TargetsBeyondJointLimitsAreClamped) {
 TEST_F(ControlCycleTest, StepDoesNotAllocateInAnyMode) {
   tools::AllocationCounter counter;
   Step(Request::kStandUp);
-  StepFor(config_.posture.stand_up_s + 0.1);
+  StepFor(config_.posture.stand_up_total_s() + 0.1);
   in_.velocity = {0.5, 0.0, 0.0};
   Step(Request::kWalk);
   StepFor(1.0);

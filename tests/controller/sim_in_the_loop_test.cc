@@ -165,12 +165,13 @@ TEST(SimInTheLoopTest, StandUpThenStandHoldsTenSeconds) {
   EXPECT_FALSE(r.sim["fell"].get<bool>());
   ASSERT_FALSE(r.log.empty()) << r.controller_stderr;
   EXPECT_EQ(r.log.back().mode, static_cast<std::uint8_t>(Mode::kDamping));  // stopped by SIGTERM at the end
-  // Stand from ~3 s (stand-up takes 2 s) to 13 s: the base stays within 3 cm of its height at 3.5 s.
-  const double reference = TruthHeightAt(r.truth, 3.5);
+  // Stand from ~3.5 s (the stand-up's fold and rise take 3 s) to 13 s: the base stays within 3 cm
+  // of its height at 4 s.
+  const double reference = TruthHeightAt(r.truth, 4.0);
   ASSERT_TRUE(std::isfinite(reference)) << "no truth samples";
   EXPECT_GT(reference, 0.25);  // standing, not lying (lying is ~0.1 m)
   for (const auto& s : r.truth) {
-    if (s.time_s < 3.5 || s.time_s > 13.0) continue;
+    if (s.time_s < 4.0 || s.time_s > 13.0) continue;
     EXPECT_NEAR(s.height, reference, 0.03) << "t=" << s.time_s;
   }
   int standing = 0;

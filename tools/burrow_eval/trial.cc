@@ -118,7 +118,7 @@ OperatorPlan PlanFor(const TrialSpec& spec) {
   const common::RobotModel robot = common::RobotModel::FromConfig(config.robot_description);
   const policy::PolicyBundle bundle = policy::LoadPolicyBundle(spec.row->policy, robot);
   OperatorPlan plan;
-  plan.walk_at_s = 0.8 + config.posture.stand_up_s + kSettleS;
+  plan.walk_at_s = 0.8 + config.posture.stand_up_total_s() + kSettleS;
   plan.vx_range = bundle.command_ranges.vx;
   plan.vy_range = bundle.command_ranges.vy;
   plan.wz_range = bundle.command_ranges.wz;
