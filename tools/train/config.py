@@ -87,6 +87,9 @@ DEFAULTS = {
         "wall_friction": 0.2,
         "spawn_yaw": 0.02,                # rad: each trial starts at a yaw drawn within +- this, so a
                                           # row is not `trials` copies of one episode (0: identical)
+        "spawn_jitter": [0.1, 0.02],      # m: and its spawn within +- x, y of the scenario's, as
+                                          # config/eval/table3_radii.yaml's (the step meets each trial's
+                                          # gait at another phase)
     },
 }
 

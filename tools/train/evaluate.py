@@ -44,8 +44,8 @@ def load_policy(source):
 
 
 def eval_config(cfg, rows, trials):
-    """The training config turned into an evaluation one: no randomisation but the spawn yaw's
-    eval.spawn_yaw, no pushes, fixed speed."""
+    """The training config turned into an evaluation one: no randomisation but the spawn's
+    (eval.spawn_yaw, eval.spawn_jitter), no pushes, fixed speed."""
     out = copy.deepcopy(cfg)
     ev = cfg["eval"]
     env = out["env"]
@@ -54,6 +54,10 @@ def eval_config(cfg, rows, trials):
     env["target_speed"] = [ev["target_speed"], ev["target_speed"]]
     overrides = copy.deepcopy(env["scenario_overrides"])
     overrides["pushes"] = {"interval_s": 0.0}
+    jitter = ev["spawn_jitter"]
+    if len(jitter) != 2 or not all(isinstance(v, (int, float)) and v >= 0 for v in jitter):
+        raise config_module.ConfigError(f"eval.spawn_jitter: expected [x, y] in m, both >= 0, got {jitter!r}")
+    overrides.setdefault("robot", {})["spawn_jitter"] = {"x": float(jitter[0]), "y": float(jitter[1])}
     world = overrides.setdefault("world", {})
     world["friction_static"] = ev["wall_friction"]
     world["friction_dynamic"] = min(ev["wall_friction"], world.get("friction_dynamic", 0.1))
