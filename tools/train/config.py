@@ -54,6 +54,9 @@ DEFAULTS = {
         "critic_hidden": [512, 256, 128],
         "init_std": 0.2,
         "warm_start": True,               # start the actor from the warm_start bundle's weights
+        "initial_weights": None,          # a run dir (its newest checkpoint) or checkpoint file: every
+                                          # network and the action std start from it instead; the
+                                          # optimiser, curriculum and episodes start fresh
     },
     "ppo": {
         "steps_per_iteration": 24,

@@ -35,8 +35,11 @@ def cmd_train(args):
     from train import trainer
     if not args.config and not args.resume:
         raise SystemExit("teacher train: --config is required (unless --resume)")
-    path = trainer.train(_load_config(args.config), args.out, resume=args.resume, sim_module=args.sim_module,
-                         stop_at=args.stop_at, quiet=args.quiet)
+    try:
+        path = trainer.train(_load_config(args.config), args.out, resume=args.resume, sim_module=args.sim_module,
+                             stop_at=args.stop_at, quiet=args.quiet)
+    except config_module.ConfigError as e:  # found while building the run (model.initial_weights)
+        raise SystemExit(f"teacher: {e}")
     print(f"teacher: checkpoint {path}", file=sys.stderr)
 
 
@@ -49,7 +52,11 @@ def cmd_export(args):
 def cmd_eval(args):
     from train import evaluate
     cfg = _load_config(args.config)
-    results = evaluate.evaluate(args.source, cfg, sim_module=args.sim_module, trials=args.trials, quiet=args.quiet)
+    try:
+        results = evaluate.evaluate(args.source, cfg, sim_module=args.sim_module, trials=args.trials,
+                                    quiet=args.quiet)
+    except config_module.ConfigError as e:  # found while setting up the trials (eval.spawn_jitter)
+        raise SystemExit(f"teacher: {e}")
     speed = (cfg or evaluate.load_policy(args.source)[3])["eval"]["target_speed"]
     text = evaluate.table(results, speed)
     print(text)

@@ -10,6 +10,7 @@ import torch
 
 from . import bundle as bundle_module
 from . import checkpoint
+from . import config as config_module
 from . import training_log
 from .env import TeacherEnv, import_batch_env
 from .model import Teacher, warm_start
@@ -36,10 +37,27 @@ def build(cfg, sim_module=None):
     if env.observation.size != bundle_module.PROPRIO + bundle_module.privileged_size(cfg):
         raise RuntimeError(f"observation has {env.observation.size} values, the teacher expects "
                            f"{bundle_module.PROPRIO} + {bundle_module.privileged_size(cfg)}")
-    if cfg["model"]["warm_start"]:
+    if cfg["model"]["initial_weights"]:
+        load_initial_weights(model, config_module.repo_path(cfg["model"]["initial_weights"]))
+    elif cfg["model"]["warm_start"]:
         bundle_module.check_warm_start_prefix(base, spec)
         warm_start(model, os.path.join(base["dir"], base["stages"][0]["model"]))
     return base, spec, env, model, rng, generator
+
+
+def load_initial_weights(model, source):
+    """model.initial_weights: the networks of a run's newest checkpoint (or of a checkpoint file), to
+    fine-tune a run where --resume refuses (another world, another config)."""
+    path = source if os.path.isfile(source) else checkpoint.latest(source)
+    if path is None:
+        raise config_module.ConfigError(f"model.initial_weights: {source}: neither a checkpoint file nor a run "
+                                        "directory with checkpoints/")
+    try:
+        model.load_state_dict(checkpoint.load(path)["model"])
+    except RuntimeError as e:
+        first = str(e).strip().splitlines()
+        raise config_module.ConfigError(f"model.initial_weights: {path}: its networks do not fit this config's "
+                                        f"model ({first[1].strip() if len(first) > 1 else first[0]})") from e
 
 
 def _episode_stats(episodes_list):
