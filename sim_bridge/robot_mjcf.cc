@@ -174,8 +174,15 @@ class Generator {
       }
       case urdf::Geometry::CYLINDER: {
         const auto& cylinder = static_cast<const urdf::Cylinder&>(geometry);
-        return "type=\"cylinder\" size=\"" + MjcfNumber(cylinder.radius) + " " +
-               MjcfNumber(cylinder.length / 2) + "\"";
+        // MuJoCo 2.2 collides a cylinder with a box through libccd's MPR, which measures the
+        // penetration along the line between the centres: a hip beside a 16 m pipe stave got a
+        // 0.34 m "penetration" toward the stave's far-off end and a 5 kN push back out of the pipe.
+        // Capsules and boxes have exact routines against boxes, planes and spheres. Both keep the
+        // cylinder's radius and axial extent; a disc (shorter than wide, the hips) becomes its
+        // bounding box, a rod (the calves) the capsule.
+        const double r = cylinder.radius, half = cylinder.length / 2;
+        if (half >= r) return "type=\"capsule\" size=\"" + MjcfNumber(r) + " " + MjcfNumber(half - r) + "\"";
+        return "type=\"box\" size=\"" + MjcfNumber(r) + " " + MjcfNumber(r) + " " + MjcfNumber(half) + "\"";
       }
       case urdf::Geometry::MESH:
         break;

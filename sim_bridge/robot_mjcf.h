@@ -9,7 +9,10 @@
 //                           frictionloss from JointDynamics), plus a motor actuator
 //   fixed joint, massive -> welded child body (the feet)
 //   fixed joint, empty   -> site on the parent (imu, head_camera)
-//   <collision> sphere/box/cylinder -> geom of the same shape (group kGroupRobot)
+//   <collision> sphere/box      -> geom of the same shape (group kGroupRobot)
+//   <collision> cylinder        -> capsule (at least as long as wide) or box (a disc) of the same
+//                                  radius and axial extent: MuJoCo 2.2's cylinder-box contact is
+//                                  wrong beside long boxes (robot_mjcf.cc)
 // Actuators are emitted in SDK order, so actuator i drives SDK motor i; joints keep the URDF's
 // body order and are mapped to SDK order by name (common::JointOrder) by whoever reads qpos.
 //

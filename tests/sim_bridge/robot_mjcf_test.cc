@@ -105,6 +105,61 @@ TEST(RobotMjcf, OnlyTrunkHipsAndThighsCarryTheWallBit) {
   }
 }
 
+TEST(RobotMjcf, UrdfCylindersBecomeCapsulesOrBoxesOfTheSameExtent) {
+  const auto model = CompileFlatScene(JointDynamics{});
+  for (int g = 0; g < model->ngeom; ++g) {
+    if (model->geom_bodyid[g] == 0) continue;  // the floor
+    EXPECT_NE(model->geom_type[g], mjGEOM_CYLINDER) << mj_id2name(model.get(), mjOBJ_GEOM, g);
+  }
+  // Shank, upper part: cylinder r 0.012 m, 0.12 m long -> capsule r 0.012, half-length 0.06 - 0.012.
+  const int shank = mj_name2id(model.get(), mjOBJ_GEOM, "FL_calf_0");
+  ASSERT_GE(shank, 0);
+  EXPECT_EQ(model->geom_type[shank], mjGEOM_CAPSULE);
+  EXPECT_DOUBLE_EQ(model->geom_size[3 * shank + 0], 0.012);
+  EXPECT_NEAR(model->geom_size[3 * shank + 1], 0.048, 1e-12);
+  // Hip: a disc, r 0.046 m, 0.04 m thick -> its bounding box.
+  const int hip = mj_name2id(model.get(), mjOBJ_GEOM, "FL_hip_0");
+  ASSERT_GE(hip, 0);
+  EXPECT_EQ(model->geom_type[hip], mjGEOM_BOX);
+  EXPECT_DOUBLE_EQ(model->geom_size[3 * hip + 0], 0.046);
+  EXPECT_DOUBLE_EQ(model->geom_size[3 * hip + 1], 0.046);
+  EXPECT_DOUBLE_EQ(model->geom_size[3 * hip + 2], 0.02);
+}
+
+// The state, 2 ms before a robot was thrown back out of the pipe at 2.5 m/s (burrow-eval, the
+// teacher of 2026-12-24, r 0.3 m, seed 300, t 8.674 s; qpos captured from burrow-sim): its front
+// left hip against a wall stave just inside the entrance. As URDF cylinders, MuJoCo measured that
+// hip 0.34 m deep in the stave (toward the stave's far-off end) and pushed with 5 kN; the real
+// overlap is millimetres.
+TEST(RobotMjcf, AHipAgainstAStaveAtTheEntranceOverlapsItByMillimetres) {
+  Scenario scenario = testing::PipeScenario();
+  scenario.pipe.radius = 0.3;
+  scenario.pipe.obstacles.count = 0;
+  const auto robot = common::RobotModel::FromConfig(kRobotYaml);
+  const auto model = internal::CompileMjcf(GenerateSceneMjcf(scenario, robot).xml, "robot_mjcf_test");
+  const double qpos[] = {
+      1.1715780503559057,   0.11372712097427104,  0.29311109366554516,  0.97673836646030809,
+      0.020644869230449964, -0.19565787034410143, 0.085287458816156708, 0.16500785705520729,
+      1.3014285042498048,   -1.3513763976073254,  -0.42296705240736648, 0.8178628922753749,
+      -2.4279049447957086,  0.02697943851997368,  1.23185949910449,     -1.9420813116697804,
+      -0.10077034322744971, 1.3122072727233387,   -1.7414773590210377};
+  ASSERT_EQ(model->nq, static_cast<int>(sizeof(qpos) / sizeof(qpos[0])));
+  mjData* data = mj_makeData(model.get());
+  for (int i = 0; i < model->nq; ++i) data->qpos[i] = qpos[i];
+  mj_forward(model.get(), data);
+  const int hip = mj_name2id(model.get(), mjOBJ_GEOM, "FL_hip_0");
+  int hip_contacts = 0;
+  for (int c = 0; c < data->ncon; ++c) {
+    const mjContact& contact = data->contact[c];
+    const int other = contact.geom1 == hip ? contact.geom2 : contact.geom2 == hip ? contact.geom1 : -1;
+    if (other < 0) continue;
+    ++hip_contacts;
+    EXPECT_GT(contact.dist, -0.02) << "FL_hip_0 - " << mj_id2name(model.get(), mjOBJ_GEOM, other);
+  }
+  EXPECT_GT(hip_contacts, 0);  // it does touch the wall
+  mj_deleteData(data);
+}
+
 TEST(RobotMjcf, MeshGeometryIsRejectedNamingTheUrdf) {
   const std::string path = std::string(BURROW_BINARY_DIR) + "/robot_mjcf_test_mesh.urdf";
   std::ifstream original(std::string(BURROW_SOURCE_DIR) + "/config/robots/go2/go2.urdf");
