@@ -126,11 +126,11 @@ TEST(RobotMjcf, UrdfCylindersBecomeCapsulesOrBoxesOfTheSameExtent) {
   EXPECT_DOUBLE_EQ(model->geom_size[3 * hip + 2], 0.02);
 }
 
-// The state, 2 ms before a robot was thrown back out of the pipe at 2.5 m/s (burrow-eval, the
-// teacher of 2026-12-24, r 0.3 m, seed 300, t 8.674 s; qpos captured from burrow-sim): its front
-// left hip against a wall stave just inside the entrance. As URDF cylinders, MuJoCo measured that
-// hip 0.34 m deep in the stave (toward the stave's far-off end) and pushed with 5 kN; the real
-// overlap is millimetres.
+// The state from which MuJoCo computed the contact that threw a robot back out of the pipe at
+// 2.5 m/s (burrow-eval, the teacher of 2026-12-24, r 0.3 m, seed 300, t 8.674 s, qpos captured
+// from burrow-sim): its front left hip against a wall stave just inside the entrance. As URDF
+// cylinders, MuJoCo measured that hip 0.34 m deep in the stave (toward the stave's far-off end)
+// and pushed with 5 kN; the real overlap is millimetres.
 TEST(RobotMjcf, AHipAgainstAStaveAtTheEntranceOverlapsItByMillimetres) {
   Scenario scenario = testing::PipeScenario();
   scenario.pipe.radius = 0.3;
@@ -144,9 +144,9 @@ TEST(RobotMjcf, AHipAgainstAStaveAtTheEntranceOverlapsItByMillimetres) {
       -2.4279049447957086,  0.02697943851997368,  1.23185949910449,     -1.9420813116697804,
       -0.10077034322744971, 1.3122072727233387,   -1.7414773590210377};
   ASSERT_EQ(model->nq, static_cast<int>(sizeof(qpos) / sizeof(qpos[0])));
-  mjData* data = mj_makeData(model.get());
+  const internal::DataPtr data(mj_makeData(model.get()));
   for (int i = 0; i < model->nq; ++i) data->qpos[i] = qpos[i];
-  mj_forward(model.get(), data);
+  mj_forward(model.get(), data.get());
   const int hip = mj_name2id(model.get(), mjOBJ_GEOM, "FL_hip_0");
   int hip_contacts = 0;
   for (int c = 0; c < data->ncon; ++c) {
@@ -157,7 +157,6 @@ TEST(RobotMjcf, AHipAgainstAStaveAtTheEntranceOverlapsItByMillimetres) {
     EXPECT_GT(contact.dist, -0.02) << "FL_hip_0 - " << mj_id2name(model.get(), mjOBJ_GEOM, other);
   }
   EXPECT_GT(hip_contacts, 0);  // it does touch the wall
-  mj_deleteData(data);
 }
 
 TEST(RobotMjcf, MeshGeometryIsRejectedNamingTheUrdf) {
