@@ -174,9 +174,9 @@ class Generator {
       }
       case urdf::Geometry::CYLINDER: {
         const auto& cylinder = static_cast<const urdf::Cylinder&>(geometry);
-        // MuJoCo 2.2 collides a cylinder with a box through libccd's MPR, which measures the
-        // penetration along the line between the centres: a hip beside a 16 m pipe stave got a
-        // 0.34 m "penetration" toward the stave's far-off end and a 5 kN push back out of the pipe.
+        // MuJoCo 2.2 collides a cylinder with a box through libccd's MPR, whose penetration
+        // search starts on the line between the centres and can end there: a hip beside a 16 m
+        // pipe stave got a 0.34 m "penetration" along the pipe and a 5 kN push back out of it.
         // Capsules and boxes have exact routines against boxes, planes and spheres. Both keep the
         // cylinder's radius and axial extent; a disc (shorter than wide, the hips) becomes its
         // bounding box, a rod (the calves) the capsule.
