@@ -25,21 +25,15 @@ from train import cli, config as config_module  # noqa: E402
 
 
 def _load_config(path):
-    try:
-        return config_module.load(path) if path else None
-    except config_module.ConfigError as e:
-        raise SystemExit(f"teacher: {e}")
+    return config_module.load(path) if path else None
 
 
 def cmd_train(args):
     from train import trainer
     if not args.config and not args.resume:
         raise SystemExit("teacher train: --config is required (unless --resume)")
-    try:
-        path = trainer.train(_load_config(args.config), args.out, resume=args.resume, sim_module=args.sim_module,
-                             stop_at=args.stop_at, quiet=args.quiet)
-    except config_module.ConfigError as e:  # found while building the run (model.initial_weights)
-        raise SystemExit(f"teacher: {e}")
+    path = trainer.train(_load_config(args.config), args.out, resume=args.resume, sim_module=args.sim_module,
+                         stop_at=args.stop_at, quiet=args.quiet)
     print(f"teacher: checkpoint {path}", file=sys.stderr)
 
 
@@ -52,11 +46,7 @@ def cmd_export(args):
 def cmd_eval(args):
     from train import evaluate
     cfg = _load_config(args.config)
-    try:
-        results = evaluate.evaluate(args.source, cfg, sim_module=args.sim_module, trials=args.trials,
-                                    quiet=args.quiet)
-    except config_module.ConfigError as e:  # found while setting up the trials (eval.spawn_jitter)
-        raise SystemExit(f"teacher: {e}")
+    results = evaluate.evaluate(args.source, cfg, sim_module=args.sim_module, trials=args.trials, quiet=args.quiet)
     speed = (cfg or evaluate.load_policy(args.source)[3])["eval"]["target_speed"]
     text = evaluate.table(results, speed)
     print(text)
@@ -77,7 +67,10 @@ def main():
     ev.add_argument("--config", help="config whose physics and eval rows to use (default: the run's)")
 
     args = parser.parse_args()
-    args.func(args)
+    try:
+        args.func(args)
+    except config_module.ConfigError as e:  # loading a config, or building a run or its eval from it
+        raise SystemExit(f"teacher: {e}")
 
 
 if __name__ == "__main__":
