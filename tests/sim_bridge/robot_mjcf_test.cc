@@ -17,11 +17,15 @@ namespace {
 
 const std::string kRobotYaml = std::string(BURROW_SOURCE_DIR) + "/config/robots/go2/robot.yaml";
 
+internal::ModelPtr CompileScene(const Scenario& scenario) {
+  const auto robot = common::RobotModel::FromConfig(kRobotYaml);
+  return internal::CompileMjcf(GenerateSceneMjcf(scenario, robot).xml, "robot_mjcf_test");
+}
+
 internal::ModelPtr CompileFlatScene(const JointDynamics& joints) {
   Scenario scenario = testing::FlatScenario();
   scenario.robot.joints = joints;
-  const auto robot = common::RobotModel::FromConfig(kRobotYaml);
-  return internal::CompileMjcf(GenerateSceneMjcf(scenario, robot).xml, "robot_mjcf_test");
+  return CompileScene(scenario);
 }
 
 TEST(RobotMjcf, HasTwelveHingesWithTheUrdfLimitsAndTheGivenDynamics) {
@@ -135,8 +139,7 @@ TEST(RobotMjcf, AHipAgainstAStaveAtTheEntranceOverlapsItByMillimetres) {
   Scenario scenario = testing::PipeScenario();
   scenario.pipe.radius = 0.3;
   scenario.pipe.obstacles.count = 0;
-  const auto robot = common::RobotModel::FromConfig(kRobotYaml);
-  const auto model = internal::CompileMjcf(GenerateSceneMjcf(scenario, robot).xml, "robot_mjcf_test");
+  const auto model = CompileScene(scenario);
   const double qpos[] = {
       1.1715780503559057,   0.11372712097427104,  0.29311109366554516,  0.97673836646030809,
       0.020644869230449964, -0.19565787034410143, 0.085287458816156708, 0.16500785705520729,
