@@ -145,8 +145,13 @@ def _merge(defaults, values, path, where):
 
 def load(path, defaults=None):
     """The config at `path` over `defaults` (the teacher's DEFAULTS unless given, e.g. dagger.DEFAULTS)."""
-    with open(path) as f:
-        values = yaml.safe_load(f) or {}
+    try:
+        with open(path) as f:
+            values = yaml.safe_load(f) or {}
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read ({e.strerror})") from e
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not YAML ({e})") from e
     return _merge(defaults or DEFAULTS, values, (), path)
 
 

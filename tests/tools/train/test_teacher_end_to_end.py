@@ -76,6 +76,18 @@ class TeacherEndToEnd(unittest.TestCase):
                 support.teacher("train", "--config", bad, "--out", support.fresh_dir("bad"), "--quiet")
             self.assertIn(message, str(failure.exception))
 
+    def test_an_unreadable_config_is_named(self):
+        missing = os.path.join(support.WORK, "no-such-config.yaml")
+        broken = os.path.join(support.WORK, "broken.yaml")
+        with open(broken, "w") as f:
+            f.write("ppo: {epochs: [\n")
+        for path, message in ((missing, "no-such-config.yaml: cannot read (No such file or directory)"),
+                              (broken, "broken.yaml: not YAML")):
+            with self.assertRaises(AssertionError) as failure:
+                support.teacher("train", "--config", path, "--out", support.fresh_dir("bad"), "--quiet")
+            self.assertIn(message, str(failure.exception))
+            self.assertNotIn("Traceback", str(failure.exception))
+
     def test_export_matches_torch_in_burrows_engine(self):
         out = support.fresh_dir("bundle")
         support.teacher("export", self.run_dir, "--out", out, "--infer", support.INFER)
