@@ -20,6 +20,7 @@ DEFAULTS = {
         "threads": 2,
         "episode_length_s": 20.0,
         "target_speed": [0.4, 0.8],       # m/s, drawn per episode
+        "stand_share": 0.0,               # of the episodes, commanded 0 m/s instead: the robot stands
         "heading": 0.0,                   # rad, the pipe's axis
         "randomisation": {},              # BatchEnv's randomisation dict (docs/sim.md)
         "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],

@@ -68,6 +68,9 @@ class TeacherEnv:
         self.flat = yaml.safe_load(text)["world"]["type"] == "flat"  # no pipe: radius and obstacles unused
         self.rng = rng
         self.speed_range = env_cfg["target_speed"]
+        self.stand_share = float(env_cfg["stand_share"])
+        if not 0.0 <= self.stand_share <= 1.0:
+            raise config_module.ConfigError(f"env.stand_share: expected a share in [0, 1], got {self.stand_share}")
         self.heading = float(env_cfg["heading"])
         self.action = ActionMapping(bundle, n, self.env.joint_position_limits, env_cfg["joint_limit_margin_rad"])
         self.env.kp[:] = self.action.kp
@@ -111,7 +114,10 @@ class TeacherEnv:
             if friction is not None:
                 self.wall_friction[worlds] = friction
         lo, hi = self.speed_range
-        self.target_speed[worlds] = self.rng.uniform(lo, hi, size=count).astype(np.float32)
+        speed = self.rng.uniform(lo, hi, size=count).astype(np.float32)
+        if self.stand_share > 0:  # drawn only then: a config without standing episodes draws as before
+            speed[self.rng.random(count) < self.stand_share] = 0.0
+        self.target_speed[worlds] = speed
 
     def _reset_worlds(self, worlds):
         """Resets `worlds` to the episodes recorded for them (draw_episodes or a checkpoint)."""
@@ -174,11 +180,16 @@ class TeacherEnv:
         if len(done) == 0 or not auto_reset:
             return obs, reward, terminal, ended, final_obs, None
         walked = self.env.progress[done].astype(np.float64) - self.start_progress[done]
+        speed = self.target_speed[done].astype(np.float64)
+        moving = speed > 0
         episodes = {"radius": self.radius[done].copy(), "obstacles": self.obstacles[done].copy(),
                     "walked": walked, "reason": reason.copy(), "steps": self.age[done].copy(),
-                    "level": self.curriculum.level[done].copy()}
-        episodes["success"] = self.curriculum.update(done, walked, self.target_speed[done].astype(np.float64),
-                                                     self.episode_length_s, reason == DONE_PASSED_EXIT, self.rng)
+                    "level": self.curriculum.level[done].copy(), "standing": ~moving}
+        # A standing episode succeeds by lasting and leaves its world's level where it is.
+        success = reason == DONE_TIMEOUT
+        success[moving] = self.curriculum.update(done[moving], walked[moving], speed[moving], self.episode_length_s,
+                                                 (reason == DONE_PASSED_EXIT)[moving], self.rng)
+        episodes["success"] = success
         self._new_episodes(done)
         return self.build_observation(), reward, terminal, ended, final_obs, episodes
 

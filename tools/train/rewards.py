@@ -15,6 +15,9 @@ ENV_TERMS = ["linear_velocity", "yaw_rate", "torque", "torque_change", "joint_ac
 # Regularisers computed here.
 EXTRA_TERMS = ["lin_vel_z", "ang_vel_xy", "orientation", "action_rate", "joint_deviation"]
 TERMS = ENV_TERMS + EXTRA_TERMS
+# Standing episodes (target speed 0), where the env's linear_velocity, min(v, s) / (s + 1e-5), is
+# ill-conditioned: exp(-|v_xy|^2 / sigma) instead, 1 standing still, as the yaw_rate term's form.
+STANDING_SIGMA = 0.25  # (m/s)^2
 
 
 class Reward:
@@ -30,6 +33,9 @@ class Reward:
         """[N, len(TERMS)] float64 raw terms after a step; actions are the clipped raw policy actions."""
         env_terms = env.rewards.astype(np.float64)
         lin_vel = env.base_lin_vel.astype(np.float64)
+        standing = env.target_speed == 0
+        if standing.any():
+            env_terms[standing, 0] = np.exp(-np.sum(lin_vel[standing, :2] ** 2, axis=1) / STANDING_SIGMA)
         gyro = env.imu_gyroscope.astype(np.float64)
         gravity = projected_gravity(env.imu_quaternion)
         extra = np.stack([

@@ -61,19 +61,25 @@ def load_initial_weights(model, source):
 
 
 def _episode_stats(episodes_list):
-    """Ended episodes as [ended, succeeded, fell] per pipe radius and per curriculum level."""
+    """Ended episodes as [ended, succeeded, fell] per pipe radius and per curriculum level (walking
+    episodes), and of the standing ones."""
     by_radius, by_level = {}, {}
-    total = [0, 0, 0]
+    total, standing = [0, 0, 0], [0, 0, 0]
     for ep in episodes_list:
-        for radius, level, success, reason in zip(ep["radius"], ep["level"], ep["success"], ep["reason"]):
+        for radius, level, success, reason, stood in zip(ep["radius"], ep["level"], ep["success"], ep["reason"],
+                                                         ep["standing"]):
             counts = (1, int(success), int(reason == 1))
+            if stood:
+                for k in range(3):
+                    standing[k] += counts[k]
+                continue
             for table, key in ((by_radius, f"{radius:.2f}"), (by_level, str(int(level)))):
                 entry = table.setdefault(key, [0, 0, 0])
                 for k in range(3):
                     entry[k] += counts[k]
             for k in range(3):
                 total[k] += counts[k]
-    return {"episodes": total[0], "success": total[1], "fell": total[2],
+    return {"episodes": total[0], "success": total[1], "fell": total[2], "standing_episodes": standing,
             "episodes_by_radius": dict(sorted(by_radius.items())),
             "episodes_by_level": dict(sorted(by_level.items(), key=lambda item: int(item[0])))}
 
