@@ -44,6 +44,8 @@ DEFAULTS = {
     "rewards": {
         "weights": {},                    # term -> weight; see rewards.py TERMS
         "scale_by_dt": True,              # per-step reward = control period x sum(weight x term)
+        "only_positive": False,           # each step's total clipped at 0 (legged_gym's
+                                          # only_positive_rewards): costs above the gains make a fall pay
     },
     "observation": {
         "privileged_scales": {},          # quantity -> scale

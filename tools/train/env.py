@@ -77,7 +77,8 @@ class TeacherEnv:
         self.env.kd[:] = self.action.kd
         self.observation = Observation(observation_spec, bundle, len(env_cfg["scan_x"]) * len(env_cfg["scan_y"]))
         self.reward = Reward(cfg["rewards"]["weights"], cfg["rewards"]["scale_by_dt"], self.env.control_period,
-                             self.action.default_pose[np.argsort(self.action.sdk_index)])
+                             self.action.default_pose[np.argsort(self.action.sdk_index)],
+                             cfg["rewards"]["only_positive"])
         self.curriculum = Curriculum(cfg["curriculum"], n, rng) if curriculum else None
         self.max_steps = int(round(self.episode_length_s / self.env.control_period)) + 1
         # How each world's current episode began, and the targets since: what a resume replays.

@@ -21,13 +21,14 @@ STANDING_SIGMA = 0.25  # (m/s)^2
 
 
 class Reward:
-    def __init__(self, weights, scale_by_dt, control_period, default_pose_sdk):
+    def __init__(self, weights, scale_by_dt, control_period, default_pose_sdk, only_positive=False):
         unknown = sorted(set(weights) - set(TERMS))
         if unknown:
             raise ValueError(f"rewards.weights: unknown term(s) {unknown} (known: {TERMS})")
         self.weights = np.array([float(weights.get(t, 0.0)) for t in TERMS])
         self.factor = control_period if scale_by_dt else 1.0
         self.default_pose_sdk = np.asarray(default_pose_sdk, np.float64)
+        self.only_positive = bool(only_positive)
 
     def terms(self, env, action, previous_action):
         """[N, len(TERMS)] float64 raw terms after a step; actions are the clipped raw policy actions."""
@@ -48,5 +49,7 @@ class Reward:
         return np.concatenate([env_terms, extra], axis=1)
 
     def total(self, terms):
-        """Per-world reward of one step from terms()."""
-        return self.factor * (terms @ self.weights)
+        """Per-world reward of one step from terms(); with only_positive never below 0, so that ending
+        an episode by falling never pays more than living on (the fall itself is terminal)."""
+        total = self.factor * (terms @ self.weights)
+        return np.maximum(total, 0.0) if self.only_positive else total

@@ -13,7 +13,8 @@ set(BURROW_TRAIN_TESTS
   action_mapping       # targets clamped to the joint limits as burrow-controller clamps them
   curriculum           # per-level forms (all levels, until, from..until), level moves
   teacher_eval         # eval trials start at jittered yaws and places (eval.spawn_yaw, spawn_jitter), identical at 0
-  standing_episodes)   # env.stand_share: commanded 0, their own velocity term, levels untouched, counted apart
+  standing_episodes    # env.stand_share: commanded 0, their own velocity term, levels untouched, counted apart
+  rewards)             # the weighted total, and rewards.only_positive's clip at 0
 foreach(name ${BURROW_TRAIN_TESTS})
   add_test(NAME train_${name}
     COMMAND ${BURROW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py $<TARGET_FILE_DIR:burrow_sim_py>
@@ -21,6 +22,6 @@ foreach(name ${BURROW_TRAIN_TESTS})
 endforeach()
 set_tests_properties(train_teacher_end_to_end train_teacher_resume train_student_end_to_end train_student_resume
   train_student_depth_input train_action_mapping train_curriculum train_teacher_eval train_teacher_initial_weights
-  train_standing_episodes
+  train_standing_episodes train_rewards
   PROPERTIES LABELS integration TIMEOUT 300)
 set_tests_properties(train_teacher_warm_start PROPERTIES LABELS golden TIMEOUT 120)
