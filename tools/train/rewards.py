@@ -36,7 +36,8 @@ class Reward:
         lin_vel = env.base_lin_vel.astype(np.float64)
         standing = env.target_speed == 0
         if standing.any():
-            env_terms[standing, 0] = np.exp(-np.sum(lin_vel[standing, :2] ** 2, axis=1) / STANDING_SIGMA)
+            speed_squared = np.sum(lin_vel[standing, :2] ** 2, axis=1)
+            env_terms[standing, ENV_TERMS.index("linear_velocity")] = np.exp(-speed_squared / STANDING_SIGMA)
         gyro = env.imu_gyroscope.astype(np.float64)
         gravity = projected_gravity(env.imu_quaternion)
         extra = np.stack([
