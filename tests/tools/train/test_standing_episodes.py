@@ -14,7 +14,7 @@ import numpy as np
 import support
 from train import bundle, config
 from train.env import DONE_TIMEOUT, TeacherEnv, import_batch_env
-from train.rewards import STANDING_SIGMA
+from train.rewards import STANDING_SIGMA, TERMS
 from train.trainer import _episode_stats
 
 
@@ -50,18 +50,19 @@ class StandingEpisodesTest(unittest.TestCase):
         n = env.num_worlds
         standing = env.target_speed == 0
         hold = np.zeros((n, 12), np.float32)  # raw action 0: the default pose
-        first_end = {}  # world -> (success, reason, level after) of its first episode
+        velocity = TERMS.index("linear_velocity")
+        first_end = {}  # world -> (success, reason, level after, standing) of its first episode
         episodes_seen = []
         for step in range(env.max_steps + 1):
             _, _, _, ended, _, episodes = env.step(hold)
             if step == 0:
                 v = np.asarray(env.env.base_lin_vel, np.float64)[standing, :2]
                 expected = np.exp(-np.sum(v ** 2, axis=1) / STANDING_SIGMA)
-                np.testing.assert_allclose(env.last_terms[standing, 0], expected, rtol=1e-12)
+                np.testing.assert_allclose(env.last_terms[standing, velocity], expected, rtol=1e-12)
                 self.assertTrue(np.all((expected > 0) & (expected <= 1)))
                 # The walking worlds keep the env's own term.
-                np.testing.assert_array_equal(env.last_terms[~standing, 0],
-                                              np.asarray(env.env.rewards, np.float64)[~standing, 0])
+                np.testing.assert_array_equal(env.last_terms[~standing, velocity],
+                                              np.asarray(env.env.rewards, np.float64)[~standing, velocity])
             if episodes is None:
                 continue
             episodes_seen.append(episodes)
