@@ -40,6 +40,7 @@ const BatchOptions& Checked(const Scenario& scenario, const BatchOptions& o) {
   if (!(o.episode_length_s > 0.0)) fail("episode_length_s must be positive");
   if (o.scan.x.empty() || o.scan.y.empty()) fail("the height-scan grid needs at least one point per axis");
   if (!(o.scan.range > 0.0)) fail("scan_range must be positive");
+  if (!(o.settle_kp >= 0.0 && o.settle_kd >= 0.0)) fail("settle_kp and settle_kd must be >= 0");
   if (o.depth && !scenario.camera.enabled) fail("depth needs the scenario's camera (camera.enabled)");
   const DomainRandomisation& r = o.randomisation;
   const bool pipe = scenario.world == WorldType::kPipe;
@@ -348,6 +349,10 @@ void BatchEnv::Reset(int index, std::uint64_t seed, const EpisodeOverrides& over
   check("obstacle_count", overrides.obstacle_count, 0, 4);
   check("entrance_height", overrides.entrance_height, 0.0, 1.0);  // scenario.cc's range
   check("wall_friction", overrides.wall_friction, 0.0, 5.0);
+  if (!(overrides.settle_s >= 0.0 && overrides.settle_s <= 10.0)) {
+    throw std::invalid_argument("BatchEnv::Reset: settle_s " + std::to_string(overrides.settle_s) +
+                                " outside [0, 10]");
+  }
   const Scenario episode = EpisodeScenario(seed, overrides.radius.value_or(drawn_radius),
                                            overrides.obstacle_count.value_or(drawn_count),
                                            overrides.entrance_height.value_or(scenario_.pipe.entrance_height));
@@ -383,6 +388,7 @@ void BatchEnv::Reset(int index, std::uint64_t seed, const EpisodeOverrides& over
   variation.camera_pitch_offset = draw(r.camera_pitch, 0.0);
   variation.camera_noise_per_m2 = draw(r.camera_noise_per_m2, variation.camera_noise_per_m2);
   w.robot->Reset(variation);
+  if (overrides.settle_s > 0.0) Settle(w, overrides.settle_s);
 
   ++w.episodes;
   w.fall = FallDetector{options_.fall_height, options_.fall_tilt};
@@ -398,6 +404,26 @@ void BatchEnv::Reset(int index, std::uint64_t seed, const EpisodeOverrides& over
     motor_strength_[index * kNumJoints + j] = static_cast<float>(variation.motor_strength[j]);
   }
   Publish(index, false);
+}
+
+void BatchEnv::Settle(World& w, double seconds) {
+  SimRobot& robot = *w.robot;
+  const common::JointVector& pose = robot.robot().Pose(options_.settle_pose);
+  MotorCommand hold;  // float32 fields, as the controller's LowCmd carries them
+  for (int j = 0; j < kNumJoints; ++j) {
+    hold.mode[j] = 1;
+    hold.target.q[j] = static_cast<float>(pose[j]);
+    hold.target.kp[j] = static_cast<float>(options_.settle_kp);
+    hold.target.kd[j] = static_cast<float>(options_.settle_kd);
+  }
+  if (robot.RejectedMotor(hold) >= 0) {
+    throw std::invalid_argument("BatchEnv::Reset: the settle command (pose " + options_.settle_pose +
+                                ", kp " + std::to_string(options_.settle_kp) + ", kd " +
+                                std::to_string(options_.settle_kd) +
+                                ") is outside the scenario's robot.motors bounds");
+  }
+  robot.SetCommand(hold);
+  robot.Step(physics_steps_ * static_cast<int>(std::lround(seconds / control_period_)));
 }
 
 StepError BatchEnv::Step(const float* q_des) {

@@ -71,6 +71,10 @@ struct EpisodeOverrides {
   std::optional<int> obstacle_count;      // pipe obstacles, 0-4 (rebuilds)
   std::optional<double> entrance_height;  // m, pipe inner bottom above the platform (rebuilds)
   std::optional<double> wall_friction;    // sliding coefficient of the staves, duct and obstacles
+  // s before the first step in which the robot holds BatchOptions::settle_pose under settle_kp /
+  // settle_kd, as burrow-controller's Stand does before Walk: the episode (its step 0, timeout,
+  // start progress) begins from that stance. 0: from the spawn, under the caller's first command.
+  double settle_s = 0.0;
 };
 
 struct BatchOptions {
@@ -94,6 +98,11 @@ struct BatchOptions {
   double yaw_rate_sigma = 0.25;  // (rad/s)²
   std::uint64_t seed = 0;        // episode k of world i has seed + i + num_worlds * k by default
   DomainRandomisation randomisation;
+  // The stance of EpisodeOverrides::settle_s: a pose of the robot description under the deploy
+  // configs' posture gains (config/deploy/*.yaml posture.kp / kd).
+  std::string settle_pose = "stand";
+  double settle_kp = 60.0;  // N*m/rad
+  double settle_kd = 5.0;   // N*m*s/rad
 };
 
 // Reward terms, raw (unweighted), index into the rewards array.
@@ -184,6 +193,8 @@ class BatchEnv {
   struct World;
   static void StepTask(void* env, int world);
   void StepWorld(int index);
+  // Holds options_.settle_pose under the settle gains for `seconds` (EpisodeOverrides::settle_s).
+  void Settle(World& w, double seconds);
   // Writes world `index`'s outputs from its current state; `stepped`: after a control step (else a reset).
   void Publish(int index, bool stepped);
   void MeasureContacts(int index, int* pressing_bodies);

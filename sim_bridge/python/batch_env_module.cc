@@ -148,7 +148,8 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
                                   double control_hz, double episode_length_s, bool privileged, bool depth,
                                   std::uint64_t seed, const py::dict& randomisation,
                                   const std::optional<std::vector<double>>& scan_x,
-                                  const std::optional<std::vector<double>>& scan_y, double scan_range) {
+                                  const std::optional<std::vector<double>>& scan_y, double scan_range,
+                                  const std::string& settle_pose, double settle_kp, double settle_kd) {
   if (scenario_file.has_value() == scenario_yaml.has_value()) {
     throw py::value_error("BatchEnv: give exactly one of scenario_file and scenario_yaml");
   }
@@ -166,6 +167,9 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
   if (scan_x) options.scan.x = *scan_x;
   if (scan_y) options.scan.y = *scan_y;
   options.scan.range = scan_range;
+  options.settle_pose = settle_pose;
+  options.settle_kp = settle_kp;
+  options.settle_kd = settle_kd;
   return std::make_unique<BatchEnv>(scenario, options);
 }
 
@@ -238,9 +242,11 @@ PYBIND11_MODULE(burrow_sim_py, module) {
           py::arg("num_worlds") = 16, py::arg("threads") = 1, py::arg("control_hz") = 50.0,
           py::arg("episode_length_s") = 20.0, py::arg("privileged") = true, py::arg("depth") = false,
           py::arg("seed") = 0, py::arg("randomisation") = py::dict(), py::arg("scan_x") = py::none(),
-          py::arg("scan_y") = py::none(), py::arg("scan_range") = 1.0,
+          py::arg("scan_y") = py::none(), py::arg("scan_range") = 1.0, py::arg("settle_pose") = "stand",
+          py::arg("settle_kp") = 60.0, py::arg("settle_kd") = 5.0,
           "Builds num_worlds worlds from a scenario file (or YAML text, relative paths resolved against "
-          "scenario_name) and resets each. randomisation: dict of ranges, see docs/sim.md.");
+          "scenario_name) and resets each. randomisation: dict of ranges, see docs/sim.md. settle_*: the "
+          "stance reset(settle_s=...) holds (a robot description pose, N*m/rad, N*m*s/rad).");
   env.def(
       "step",
       [](BatchEnv& self, py::array_t<float, py::array::c_style | py::array::forcecast> q_des) {
@@ -266,7 +272,8 @@ PYBIND11_MODULE(burrow_sim_py, module) {
   env.def(
       "reset",
       [](BatchEnv& self, const py::object& indices, const py::object& seeds, const py::object& radius,
-         const py::object& obstacle_count, const py::object& entrance_height, const py::object& wall_friction) {
+         const py::object& obstacle_count, const py::object& entrance_height, const py::object& wall_friction,
+         const py::object& settle_s) {
         std::vector<int> worlds;
         if (indices.is_none()) {
           for (int i = 0; i < self.num_worlds(); ++i) worlds.push_back(i);
@@ -286,14 +293,16 @@ PYBIND11_MODULE(burrow_sim_py, module) {
         const auto count = burrow::sim::PerIndex<int>(obstacle_count, worlds.size(), "obstacle_count");
         const auto entrance = burrow::sim::PerIndex<double>(entrance_height, worlds.size(), "entrance_height");
         const auto wall = burrow::sim::PerIndex<double>(wall_friction, worlds.size(), "wall_friction");
+        const auto settle = burrow::sim::PerIndex<double>(settle_s, worlds.size(), "settle_s");
         if (seeds.is_none() && !(radius.is_none() && obstacle_count.is_none() && entrance_height.is_none() &&
-                                 wall_friction.is_none())) {
-          throw py::value_error("reset: radius / obstacle_count / entrance_height / wall_friction need seeds");
+                                 wall_friction.is_none() && settle_s.is_none())) {
+          throw py::value_error(
+              "reset: radius / obstacle_count / entrance_height / wall_friction / settle_s need seeds");
         }
         py::gil_scoped_release release;
         for (std::size_t k = 0; k < worlds.size(); ++k) {
           if (seed[k]) {
-            self.Reset(worlds[k], *seed[k], {r[k], count[k], entrance[k], wall[k]});
+            self.Reset(worlds[k], *seed[k], {r[k], count[k], entrance[k], wall[k], settle[k].value_or(0.0)});
           } else {
             self.Reset(worlds[k]);
           }
@@ -301,10 +310,11 @@ PYBIND11_MODULE(burrow_sim_py, module) {
       },
       py::arg("indices") = py::none(), py::arg("seeds") = py::none(), py::arg("radius") = py::none(),
       py::arg("obstacle_count") = py::none(), py::arg("entrance_height") = py::none(),
-      py::arg("wall_friction") = py::none(),
+      py::arg("wall_friction") = py::none(), py::arg("settle_s") = py::none(),
       "New episodes for the given worlds (all by default), drawn from their seeds (default: seed + world + "
       "N * episode); radius, obstacle_count, entrance_height (m) and wall_friction (scalar or per index) "
-      "override the randomisation's draws and the scenario's values.");
+      "override the randomisation's draws and the scenario's values; settle_s (s, scalar or per index) holds "
+      "the settle stance first, as burrow-controller's Stand before Walk.");
 
   const auto& catalogue = BatchEnv::ArrayCatalogue();
   for (std::size_t k = 0; k < catalogue.size(); ++k) {

@@ -69,6 +69,19 @@ std::string WorldBytes(const BatchEnv& env, int world) {
   return bytes;
 }
 
+// A float32 array's values of one world.
+std::vector<float> WorldFloats(const BatchEnv& env, const char* name, int world) {
+  const ArrayView* view = env.FindArray(name);
+  if (view == nullptr) {
+    ADD_FAILURE() << "no array " << name;
+    return {};
+  }
+  std::size_t per_world = 1;
+  for (const int extent : view->shape) per_world *= extent;
+  const float* first = static_cast<const float*>(view->data) + world * per_world;
+  return std::vector<float>(first, first + per_world);
+}
+
 std::string AllBytes(const BatchEnv& env) {
   std::string bytes;
   for (int i = 0; i < env.num_worlds(); ++i) bytes += WorldBytes(env, i);
@@ -672,6 +685,71 @@ TEST(BatchEnv, RandomisationDrawsWithinRangesAndRebuildsOnlyForANewPipe) {
   EXPECT_EQ(env.world(2).variation().wall_friction, 0.3);
   EXPECT_THROW(env.Reset(2, 1, Level(0.25, 0, -0.1)), std::invalid_argument);
   EXPECT_THROW(env.Reset(2, 1, Level(0.25, 5)), std::invalid_argument);
+}
+
+// A settle is the controller's Stand before Walk: the stand pose held at the posture gains. It
+// leaves the world where holding that pose through Step() would, with the episode at step 0.
+TEST(BatchEnv, ASettleHoldsTheStandPoseBeforeTheEpisodeStarts) {
+  BatchOptions options;
+  options.num_worlds = 1;
+  options.settle_kp = 60.0;
+  options.settle_kd = 5.0;
+  BatchEnv settled(testing::FlatScenario(), options);
+  BatchEnv stepped(testing::FlatScenario(), options);
+  EpisodeOverrides settle;
+  settle.settle_s = 1.5;
+  settled.Reset(0, 5, settle);
+  stepped.Reset(0, 5);
+  const std::vector<float> spawn = WorldFloats(stepped, "q", 0);
+  SetGains(stepped, 60.0f, 5.0f);
+  Hold(stepped, 75);  // 1.5 s of 0.02 s control periods
+  for (const char* name : {"q", "dq", "imu_quaternion", "imu_gyroscope", "base_lin_vel", "progress"}) {
+    EXPECT_EQ(WorldFloats(settled, name, 0), WorldFloats(stepped, name, 0)) << name;
+  }
+  EXPECT_EQ(static_cast<const std::int32_t*>(settled.FindArray("episode_step")->data)[0], 0);
+  EXPECT_EQ(Bytes(settled, "done")[0], 0);
+  // Standing on its feet, at rest, near the pose: not the spawn's airborne state.
+  const JointVector& stand = settled.world(0).robot().Pose("stand");
+  EXPECT_NE(WorldFloats(settled, "q", 0), spawn);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_NEAR(Floats(settled, "q")[j], stand[j], 0.1) << j;
+    EXPECT_LT(std::abs(Floats(settled, "dq")[j]), 0.2f) << j;
+  }
+  for (int foot = 0; foot < kNumFeet; ++foot) EXPECT_GT(Floats(settled, "foot_force")[foot], 0.0f) << foot;
+}
+
+TEST(BatchEnv, ABadSettleIsRefusedNamingIt) {
+  BatchOptions options;
+  options.num_worlds = 1;
+  EpisodeOverrides settle;
+  settle.settle_s = 11.0;
+  BatchEnv env(testing::FlatScenario(), options);
+  try {
+    env.Reset(0, 1, settle);
+    FAIL();
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("settle_s"), std::string::npos) << error.what();
+  }
+  options.settle_pose = "crouch";
+  BatchEnv no_pose(testing::FlatScenario(), options);
+  settle.settle_s = 1.0;
+  try {
+    no_pose.Reset(0, 1, settle);
+    FAIL();
+  } catch (const common::ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("poses.crouch"), std::string::npos) << error.what();
+  }
+  options.settle_pose = "stand";
+  options.settle_kp = 1e6;  // beyond robot.motors' gain bound
+  BatchEnv too_stiff(testing::FlatScenario(), options);
+  try {
+    too_stiff.Reset(0, 1, settle);
+    FAIL();
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("robot.motors"), std::string::npos) << error.what();
+  }
+  options.settle_kp = -1.0;
+  EXPECT_THROW(BatchEnv(testing::FlatScenario(), options), std::invalid_argument);
 }
 
 TEST(BatchEnv, BadOptionsAreRejectedNamingTheOption) {

@@ -173,6 +173,14 @@ class BatchEnvModule(unittest.TestCase):
         env.reset(np.int64(2))
         env.reset()
         self.assertTrue(np.all(env.episode_step == 0))
+        # A settled reset stands on its feet (foot sensors loaded) at step 0; settle_s is checked.
+        env.reset([0, 1], seeds=[5, 5], settle_s=[1.0, 0.0])
+        self.assertEqual(list(env.episode_step[:2]), [0, 0])
+        self.assertTrue(np.all(env.foot_force[0] > 0) and np.all(env.foot_force[1] == 0), env.foot_force[:2])
+        with self.assertRaisesRegex(ValueError, "settle_s -1.* outside"):
+            env.reset([0], seeds=[5], settle_s=-1.0)
+        with self.assertRaisesRegex(ValueError, "settle_s has 1 values for 2 worlds"):
+            env.reset([0, 1], seeds=[5, 6], settle_s=[1.0])
 
     def test_same_seed_same_arrays(self):
         first = self.make(seed=5, randomisation={"motor_strength": (0.9, 1.1)})

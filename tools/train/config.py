@@ -21,6 +21,12 @@ DEFAULTS = {
         "episode_length_s": 20.0,
         "target_speed": [0.4, 0.8],       # m/s, drawn per episode
         "stand_share": 0.0,               # of the episodes, commanded 0 m/s instead: the robot stands
+        "settle": {                       # episodes that start as burrow-controller's Walk does: from
+            "share": 0.0,                 # the robot description's stand pose held under the posture
+            "seconds": [1.0, 2.0],        # gains (deploy configs' posture.kp / kd) for a drawn time,
+            "kp": 60.0,                   # then the policy from a zero last action
+            "kd": 5.0,
+        },
         "heading": 0.0,                   # rad, the pipe's axis
         "randomisation": {},              # BatchEnv's randomisation dict (docs/sim.md)
         "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],
@@ -96,6 +102,8 @@ DEFAULTS = {
         "spawn_jitter": [0.1, 0.02],      # m: and its spawn within +- x, y of the scenario's, as
                                           # config/eval/table3_radii.yaml's (the step meets each trial's
                                           # gait at another phase)
+        "settle_s": 1.5,                  # s of env.settle's stance before each trial, as burrow-eval's
+                                          # trials walk off burrow-controller's Stand (0: from the spawn)
     },
 }
 

@@ -61,7 +61,8 @@ class TeacherEnv:
                                 episode_length_s=self.episode_length_s, privileged=True, depth=depth,
                                 seed=cfg["seed"], randomisation=env_cfg["randomisation"],
                                 scan_x=env_cfg["scan_x"], scan_y=env_cfg["scan_y"],
-                                scan_range=env_cfg["scan_range"])
+                                scan_range=env_cfg["scan_range"], settle_kp=env_cfg["settle"]["kp"],
+                                settle_kd=env_cfg["settle"]["kd"])
         if list(self.env.reward_names) != ENV_TERMS:
             raise RuntimeError(f"the batch environment's reward terms are {self.env.reward_names}, not {ENV_TERMS}")
         n = self.num_worlds = self.env.num_worlds
@@ -71,6 +72,14 @@ class TeacherEnv:
         self.stand_share = float(env_cfg["stand_share"])
         if not 0.0 <= self.stand_share <= 1.0:
             raise config_module.ConfigError(f"env.stand_share: expected a share in [0, 1], got {self.stand_share}")
+        settle = env_cfg["settle"]
+        self.settle_share = float(settle["share"])
+        self.settle_range = [float(v) for v in settle["seconds"]]
+        if not 0.0 <= self.settle_share <= 1.0:
+            raise config_module.ConfigError(f"env.settle.share: expected a share in [0, 1], got {self.settle_share}")
+        if len(self.settle_range) != 2 or not 0.0 <= self.settle_range[0] <= self.settle_range[1] <= 10.0:
+            raise config_module.ConfigError(f"env.settle.seconds: expected [lo, hi] within [0, 10] s, "
+                                            f"got {settle['seconds']}")
         self.heading = float(env_cfg["heading"])
         self.action = ActionMapping(bundle, n, self.env.joint_position_limits, env_cfg["joint_limit_margin_rad"])
         self.env.kp[:] = self.action.kp
@@ -88,6 +97,7 @@ class TeacherEnv:
         self.entrance_height = np.full(n, np.nan)  # nan: the scenario's
         self.wall_friction = np.full(n, np.nan)    # nan: drawn by the env
         self.target_speed = np.zeros(n, np.float32)
+        self.settle_s = np.zeros(n, np.float64)
         self.age = np.zeros(n, np.int64)
         self.targets = np.zeros((n, self.max_steps, 12), np.float32)
         # Episode statistics.
@@ -119,6 +129,9 @@ class TeacherEnv:
         if self.stand_share > 0:  # drawn only then: a config without standing episodes draws as before
             speed[self.rng.random(count) < self.stand_share] = 0.0
         self.target_speed[worlds] = speed
+        if self.settle_share > 0:  # as stand_share: drawn only then
+            settles = self.rng.random(count) < self.settle_share
+            self.settle_s[worlds] = np.where(settles, self.rng.uniform(*self.settle_range, size=count), 0.0)
 
     def _reset_worlds(self, worlds):
         """Resets `worlds` to the episodes recorded for them (draw_episodes or a checkpoint)."""
@@ -127,14 +140,15 @@ class TeacherEnv:
         self.env.target_speed[worlds] = self.target_speed[worlds]
         self.env.heading[worlds] = self.heading
         seeds = [int(s) for s in self.reset_seed[worlds]]
+        settle_s = [float(s) for s in self.settle_s[worlds]]
         if self.flat:
-            self.env.reset(worlds, seeds=seeds)
+            self.env.reset(worlds, seeds=seeds, settle_s=settle_s)
         else:
             optional = lambda values: None if np.isnan(values).all() else [float(v) for v in values]  # noqa: E731
             self.env.reset(worlds, seeds=seeds, radius=[float(r) for r in self.radius[worlds]],
                            obstacle_count=[int(c) for c in self.obstacles[worlds]],
                            entrance_height=optional(self.entrance_height[worlds]),
-                           wall_friction=optional(self.wall_friction[worlds]))
+                           wall_friction=optional(self.wall_friction[worlds]), settle_s=settle_s)
         self.action.reset(worlds)
         self.age[worlds] = 0
         self.start_progress[worlds] = self.env.progress[worlds]
@@ -200,7 +214,7 @@ class TeacherEnv:
         return {
             "reset_seed": self.reset_seed.copy(), "radius": self.radius.copy(), "obstacles": self.obstacles.copy(),
             "entrance_height": self.entrance_height.copy(), "wall_friction": self.wall_friction.copy(),
-            "target_speed": self.target_speed.copy(), "age": self.age.copy(),
+            "target_speed": self.target_speed.copy(), "settle_s": self.settle_s.copy(), "age": self.age.copy(),
             "targets": [self.targets[i, :self.age[i]].copy() for i in range(self.num_worlds)],
             "last_action": self.action.last_action.copy(), "filtered": self.action.filtered.copy(),
             "start_progress": self.start_progress.copy(),
@@ -216,6 +230,7 @@ class TeacherEnv:
         self.entrance_height[:] = state["entrance_height"]
         self.wall_friction[:] = state["wall_friction"]
         self.target_speed[:] = state["target_speed"]
+        self.settle_s[:] = state.get("settle_s", 0.0)  # checkpoints from before env.settle: none
         age = np.asarray(state["age"], np.int64)
         longest = int(age.max())
         hold = np.tile(self.action.default_pose[np.argsort(self.action.sdk_index)].astype(np.float32),

@@ -4,7 +4,7 @@
 # module cannot load into python3). Each test trains the tiny configuration (seconds).
 set(BURROW_TRAIN_TESTS
   teacher_end_to_end   # train, log, plots, eval, export; ONNX in burrow's engine vs torch
-  teacher_resume       # N straight == N/2, stop, resume, N/2, bit for bit; the episode replay
+  teacher_resume       # N straight == N/2, stop, resume, N/2, bit for bit; the episode replay (settled too)
   teacher_warm_start   # iteration 0 acts as the blind walker
   teacher_initial_weights  # a new run starts every network from another run's checkpoint
   student_end_to_end   # tiny teacher, DAgger with depth, log, learning, export vs torch in burrow's engine, eval
@@ -14,6 +14,7 @@ set(BURROW_TRAIN_TESTS
   curriculum           # per-level forms (all levels, until, from..until), level moves
   teacher_eval         # eval trials start at jittered yaws and places (eval.spawn_yaw, spawn_jitter), identical at 0
   standing_episodes    # env.stand_share: commanded 0, their own velocity term, levels untouched, counted apart
+  settle_episodes      # env.settle: a share starts from the controller's Stand stance; the eval settles all
   rewards)             # the weighted total, and rewards.only_positive's clip at 0
 foreach(name ${BURROW_TRAIN_TESTS})
   add_test(NAME train_${name}
@@ -22,6 +23,6 @@ foreach(name ${BURROW_TRAIN_TESTS})
 endforeach()
 set_tests_properties(train_teacher_end_to_end train_teacher_resume train_student_end_to_end train_student_resume
   train_student_depth_input train_action_mapping train_curriculum train_teacher_eval train_teacher_initial_weights
-  train_standing_episodes train_rewards
+  train_standing_episodes train_settle_episodes train_rewards
   PROPERTIES LABELS integration TIMEOUT 300)
 set_tests_properties(train_teacher_warm_start PROPERTIES LABELS golden TIMEOUT 120)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Checkpoints resume bit for bit: N iterations straight equal N/2, stop, resume, N/2 (networks,
 optimiser, random states, environment episodes and the log, timing fields aside); and the
-environment's replay restores worlds whose episodes started at different steps exactly.
+environment's replay restores worlds whose episodes started at different steps, settled or not, exactly.
 
 Usage: test_teacher_resume.py MODULE_DIR BURROW_INFER WORK_DIR
 """
@@ -71,6 +71,7 @@ class Resume(unittest.TestCase):
     def test_replay_restores_staggered_episodes_exactly(self):
         cfg = support.tiny_config()
         cfg["env"]["episode_length_s"] = 4.0
+        cfg["env"]["settle"]["share"] = 0.5  # the replay settles the episodes that began settled
         sim = import_batch_env(support.MODULE_DIR)
         base = bundle.load_bundle(cfg["warm_start"])
         spec = bundle.observation_spec(cfg)
@@ -84,6 +85,7 @@ class Resume(unittest.TestCase):
                 env._new_episodes(np.flatnonzero(actions.random(n) < 0.4))
         ages = env.age.copy()
         self.assertGreater(len(set(ages.tolist())), 2)
+        self.assertTrue(0 < np.count_nonzero(env.settle_s) < n, env.settle_s)
         state = env.state_dict()
         replayed = TeacherEnv(cfg, base, spec, np.random.default_rng(99), sim)
         replayed.rng.bit_generator.state = env.rng.bit_generator.state
