@@ -27,6 +27,9 @@ DEFAULTS = {
             "kp": 60.0,                   # then the policy from a zero last action
             "kd": 5.0,
         },
+        "command_accel": 0.0,             # m/s^2: each episode's speed command ramps up from 0 at this
+                                          # rate, as burrow-controller's command shaper does at Walk's
+                                          # start (joystick max_accel_vx, 1.0); 0: the speed from step 0
         "heading": 0.0,                   # rad, the pipe's axis
         "randomisation": {},              # BatchEnv's randomisation dict (docs/sim.md)
         "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],
@@ -104,6 +107,8 @@ DEFAULTS = {
                                           # gait at another phase)
         "settle_s": 1.5,                  # s of env.settle's stance before each trial, as burrow-eval's
                                           # trials walk off burrow-controller's Stand (0: from the spawn)
+        "command_accel": 1.0,             # m/s^2: env.command_accel of the trials, burrow-controller's
+                                          # ramp (0: the speed from the first step)
     },
 }
 

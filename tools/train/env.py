@@ -80,6 +80,9 @@ class TeacherEnv:
         if len(self.settle_range) != 2 or not 0.0 <= self.settle_range[0] <= self.settle_range[1] <= 10.0:
             raise config_module.ConfigError(f"env.settle.seconds: expected [lo, hi] within [0, 10] s, "
                                             f"got {settle['seconds']}")
+        self.command_accel = float(env_cfg["command_accel"])
+        if not self.command_accel >= 0.0:
+            raise config_module.ConfigError(f"env.command_accel: expected >= 0 m/s^2, got {self.command_accel}")
         self.heading = float(env_cfg["heading"])
         self.action = ActionMapping(bundle, n, self.env.joint_position_limits, env_cfg["joint_limit_margin_rad"])
         self.env.kp[:] = self.action.kp
@@ -137,7 +140,8 @@ class TeacherEnv:
         """Resets `worlds` to the episodes recorded for them (draw_episodes or a checkpoint)."""
         if len(worlds) == 0:
             return
-        self.env.target_speed[worlds] = self.target_speed[worlds]
+        self.age[worlds] = 0
+        self.env.target_speed[worlds] = self._commanded_speed(worlds)  # before the reset's observation
         self.env.heading[worlds] = self.heading
         seeds = [int(s) for s in self.reset_seed[worlds]]
         settle_s = [float(s) for s in self.settle_s[worlds]]
@@ -150,8 +154,17 @@ class TeacherEnv:
                            entrance_height=optional(self.entrance_height[worlds]),
                            wall_friction=optional(self.wall_friction[worlds]), settle_s=settle_s)
         self.action.reset(worlds)
-        self.age[worlds] = 0
         self.start_progress[worlds] = self.env.progress[worlds]
+
+    def _commanded_speed(self, worlds):
+        """The speed command of `worlds` for the observation of their next step: burrow-controller's
+        shaper ramps it from 0 by command_accel x the control period a cycle (the first Walk cycle
+        already one increment up). Set before each step, it is also the one the step's reward and
+        the observation after it are computed with."""
+        if self.command_accel == 0.0:
+            return self.target_speed[worlds]
+        ramp = self.command_accel * self.env.control_period * (self.age[worlds] + 1)
+        return np.minimum(self.target_speed[worlds], ramp).astype(np.float32)
 
     def _new_episodes(self, worlds, radius=None, obstacles=None):
         self.draw_episodes(worlds, radius, obstacles)
@@ -179,8 +192,9 @@ class TeacherEnv:
         q_des = self.action.targets(raw_action)
         rows = np.arange(self.num_worlds)
         self.targets[rows, np.minimum(self.age, self.max_steps - 1)] = q_des
-        self.env.step(q_des)
         self.age += 1
+        self.env.target_speed[:] = self._commanded_speed(rows)
+        self.env.step(q_des)
         terms = self.reward.terms(self.env, self.action.last_action, previous)
         reward = self.reward.total(terms)
         self.last_terms = terms
@@ -244,8 +258,9 @@ class TeacherEnv:
             q_des = hold.copy()
             for i in np.flatnonzero(longest - age <= k):
                 q_des[i] = state["targets"][i][k - (longest - age[i])]
-            self.env.step(q_des)
             self.age += 1
+            self.env.target_speed[:] = self._commanded_speed(np.arange(self.num_worlds))
+            self.env.step(q_des)
         self.age[:] = age
         if not np.array_equal(self.env.episode_step, age):
             raise RuntimeError("resume: the replayed episodes are not at the checkpoint's steps")

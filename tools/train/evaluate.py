@@ -1,7 +1,8 @@
 """Pipe-crossing evaluation in the batch environment: for every (radius, obstacle count) row, `trials`
 episodes from the platform through the whole pipe at a fixed target speed, with the policy's mean
-action after eval.settle_s in burrow-controller's Stand stance (env.settle), no randomisation and no
-pushes, wall friction as configured (0.2: the seed's Table III).
+action after eval.settle_s in burrow-controller's Stand stance (env.settle), the command ramped up as
+the controller's shaper does (eval.command_accel), no randomisation and no pushes, wall friction as
+configured (0.2: the seed's Table III).
 Success = the base passed the pipe's exit before the time limit; crossing time = episode time at
 that instant. This is the training-side check; the acceptance numbers come from burrow-eval with
 the real controller in the loop (docs/eval.md).
@@ -53,6 +54,7 @@ def eval_config(cfg, rows, trials):
     env["num_worlds"] = len(rows) * trials
     env["randomisation"] = {"spawn_yaw": [-ev["spawn_yaw"], ev["spawn_yaw"]]} if ev["spawn_yaw"] > 0 else {}
     env["target_speed"] = [ev["target_speed"], ev["target_speed"]]
+    env["command_accel"] = ev["command_accel"]
     if not 0.0 <= ev["settle_s"] <= 10.0:
         raise config_module.ConfigError(f"eval.settle_s: expected 0-10 s, got {ev['settle_s']}")
     env["settle"] = dict(env["settle"], share=1.0 if ev["settle_s"] > 0 else 0.0, seconds=[ev["settle_s"]] * 2)

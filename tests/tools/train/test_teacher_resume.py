@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Checkpoints resume bit for bit: N iterations straight equal N/2, stop, resume, N/2 (networks,
 optimiser, random states, environment episodes and the log, timing fields aside); and the
-environment's replay restores worlds whose episodes started at different steps, settled or not, exactly.
+environment's replay restores worlds whose episodes started at different steps, settled or not and
+with ramped commands, exactly.
 
 Usage: test_teacher_resume.py MODULE_DIR BURROW_INFER WORK_DIR
 """
@@ -72,6 +73,7 @@ class Resume(unittest.TestCase):
         cfg = support.tiny_config()
         cfg["env"]["episode_length_s"] = 4.0
         cfg["env"]["settle"]["share"] = 0.5  # the replay settles the episodes that began settled
+        cfg["env"]["command_accel"] = 1.0    # and ramps their commands as they were
         sim = import_batch_env(support.MODULE_DIR)
         base = bundle.load_bundle(cfg["warm_start"])
         spec = bundle.observation_spec(cfg)
