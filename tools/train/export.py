@@ -65,7 +65,10 @@ def _readme(cfg, state, records, name, worst, cases, eval_table):
                              for k, v in sorted(by_radius.items()))
     scans = f"2 x {len(env['scan_x'])} x {len(env['scan_y'])}"
     base = bundle_module.load_bundle(cfg["warm_start"])
-    if not model["warm_start"]:
+    if model["initial_weights"]:
+        warm = (f"every network and the action std from `{model['initial_weights']}` (model.initial_weights); "
+                f"action mapping and gains from `{cfg['warm_start']}`")
+    elif not model["warm_start"]:
         warm = "none (actor from scratch)"
     elif any(t["type"] == "privileged" for t in base["observations"][0]["terms"]):
         warm = f"encoder and actor from the teacher `{cfg['warm_start']}` ({base.get('description', '').strip()})"
@@ -78,7 +81,8 @@ def _readme(cfg, state, records, name, worst, cases, eval_table):
                  f"{'-'.join(map(str, model['actor_hidden']))} ELU -> 12 actions"),
         ("runs", "**in simulation only**: the privileged terms come from burrow-sim; a real robot has none"),
         ("trained with", "`tools/train/teacher.py train` (PPO, docs/training.md) in burrow-sim's batch environment"),
-        ("warm start", f"{warm}, fresh critic, initial action std {model['init_std']}"),
+        ("warm start", warm if model["initial_weights"] else
+                       f"{warm}, fresh critic, initial action std {model['init_std']}"),
         ("iterations", f"{state['iteration']} ({state['env_steps']} environment steps, {env['num_worlds']} worlds x "
                        f"{cfg['ppo']['steps_per_iteration']} steps per iteration)"),
         ("wall time", f"{state['wall_s'] / 3600.0:.2f} h on {_cpu_model()} ({os.cpu_count()} cores), "

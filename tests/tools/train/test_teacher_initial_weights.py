@@ -46,6 +46,13 @@ class InitialWeights(unittest.TestCase):
             f.write(config.dump(cfg))
         support.teacher("train", "--config", cfg_path, "--out", run, "--quiet")
         self.assertEqual(checkpoint.load(checkpoint.latest(run))["iteration"], 2)
+        # Its bundle's README says where the networks came from, not "fresh critic".
+        bundle = support.fresh_dir("fine_tuned_bundle")
+        support.teacher("export", run, "--out", bundle, "--infer", support.INFER)
+        with open(os.path.join(bundle, "README.md")) as f:
+            warm = next(line for line in f if line.startswith("| warm start |"))
+        self.assertIn(f"every network and the action std from `{self.source}`", warm)
+        self.assertNotIn("fresh critic", warm)
 
     def test_networks_of_another_shape_name_the_key_and_the_checkpoint(self):
         cfg = copy.deepcopy(support.tiny_config())
