@@ -1,8 +1,8 @@
 # Written by tools/train/teacher.py export; format: docs/policy-bundles.md, training: docs/training.md.
 name: go2_pipe_teacher
 description: >-
-  Pipe teacher trained by tools/train/teacher.py (stage three: 634 PPO iterations of narrowing,
-  warm-started from stage two, see README.md). Privileged inputs: simulation only.
+  Pipe teacher trained by tools/train/teacher.py (stage six: 138 PPO iterations with settled starts
+  and a ramped command, from stage five, see README.md). Privileged inputs: simulation only.
 control_hz: 50
 
 joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint,
