@@ -21,7 +21,16 @@ sys.path.insert(0, MODULE_DIR)
 os.environ["BURROW_SIM_PY"] = MODULE_DIR
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from train import config  # noqa: E402
+import numpy as np  # noqa: E402
+
+from train import bundle, config  # noqa: E402
+from train.env import TeacherEnv, import_batch_env  # noqa: E402
+
+
+def teacher_env(cfg, rng_seed):
+    """A TeacherEnv of `cfg` (not yet reset) on the built batch environment, its draws from rng_seed."""
+    return TeacherEnv(cfg, bundle.load_bundle(cfg["warm_start"]), bundle.observation_spec(cfg),
+                      np.random.default_rng(rng_seed), import_batch_env(MODULE_DIR))
 
 
 def fresh_dir(name):

@@ -13,8 +13,7 @@ import unittest
 import numpy as np
 
 import support
-from train import bundle, config, evaluate
-from train.env import TeacherEnv, import_batch_env
+from train import config, evaluate
 
 
 def ramp_env(accel, stand_share=0.0):
@@ -22,8 +21,7 @@ def ramp_env(accel, stand_share=0.0):
     cfg["env"]["command_accel"] = accel
     cfg["env"]["stand_share"] = stand_share
     cfg["env"]["episode_length_s"] = 2.0
-    env = TeacherEnv(cfg, bundle.load_bundle(cfg["warm_start"]), bundle.observation_spec(cfg),
-                     np.random.default_rng(5), import_batch_env(support.MODULE_DIR))
+    env = support.teacher_env(cfg, 5)
     env.reset_all()
     return env
 

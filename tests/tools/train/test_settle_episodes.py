@@ -12,8 +12,7 @@ import unittest
 import numpy as np
 
 import support
-from train import bundle, config, evaluate
-from train.env import TeacherEnv, import_batch_env
+from train import config, evaluate
 
 STAND = np.array([0.0, 0.67, -1.3] * 4)  # config/robots/go2/robot.yaml poses.stand, SDK order
 
@@ -23,8 +22,7 @@ def settle_env(share, seconds=(1.0, 2.0), worlds=8, cfg=None):
     cfg["env"]["num_worlds"] = worlds
     cfg["env"]["settle"]["share"] = share
     cfg["env"]["settle"]["seconds"] = list(seconds)
-    env = TeacherEnv(cfg, bundle.load_bundle(cfg["warm_start"]), bundle.observation_spec(cfg),
-                     np.random.default_rng(7), import_batch_env(support.MODULE_DIR))
+    env = support.teacher_env(cfg, 7)
     env.reset_all()
     return env
 

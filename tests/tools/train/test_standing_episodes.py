@@ -12,8 +12,8 @@ import unittest
 import numpy as np
 
 import support
-from train import bundle, config
-from train.env import DONE_TIMEOUT, TeacherEnv, import_batch_env
+from train import config
+from train.env import DONE_TIMEOUT
 from train.rewards import STANDING_SIGMA, TERMS
 from train.trainer import _episode_stats
 
@@ -22,8 +22,7 @@ def standing_env(share, level=2):
     cfg = copy.deepcopy(support.tiny_config())
     cfg["env"]["num_worlds"] = 8
     cfg["env"]["stand_share"] = share
-    env = TeacherEnv(cfg, bundle.load_bundle(cfg["warm_start"]), bundle.observation_spec(cfg),
-                     np.random.default_rng(4), import_batch_env(support.MODULE_DIR))
+    env = support.teacher_env(cfg, 4)
     env.curriculum.level[:] = level
     env.reset_all()
     return env
