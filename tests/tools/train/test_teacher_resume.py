@@ -14,8 +14,7 @@ import numpy as np
 import torch
 
 import support
-from train import bundle, checkpoint, training_log
-from train.env import TeacherEnv, import_batch_env
+from train import checkpoint, training_log
 
 
 def without_timing(records):
@@ -74,10 +73,7 @@ class Resume(unittest.TestCase):
         cfg["env"]["episode_length_s"] = 4.0
         cfg["env"]["settle"]["share"] = 0.5  # the replay settles the episodes that began settled
         cfg["env"]["command_accel"] = 1.0    # and ramps their commands as they were
-        sim = import_batch_env(support.MODULE_DIR)
-        base = bundle.load_bundle(cfg["warm_start"])
-        spec = bundle.observation_spec(cfg)
-        env = TeacherEnv(cfg, base, spec, np.random.default_rng(1), sim)
+        env = support.teacher_env(cfg, 1)
         env.reset_all()
         actions = np.random.default_rng(2)
         n = env.num_worlds
@@ -89,7 +85,7 @@ class Resume(unittest.TestCase):
         self.assertGreater(len(set(ages.tolist())), 2)
         self.assertTrue(0 < np.count_nonzero(env.settle_s) < n, env.settle_s)
         state = env.state_dict()
-        replayed = TeacherEnv(cfg, base, spec, np.random.default_rng(99), sim)
+        replayed = support.teacher_env(cfg, 99)
         replayed.rng.bit_generator.state = env.rng.bit_generator.state
         obs = replayed.load_state_dict(state)  # raises if the replay's observation bits differ
         self.assertEqual(obs.tobytes(), env.obs.tobytes())
