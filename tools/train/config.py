@@ -1,6 +1,9 @@
 """The teacher's training configuration: YAML over the defaults below, strict (an unknown key or a
 value of the wrong kind is an error naming the file and key path). Relative paths are relative to
 the repository root. Every key is described in docs/training.md.
+
+A file may start from another: `extends: OTHER.yaml` (relative to the file's own directory) loads
+OTHER first and merges this file's keys over it, so a stage's config says only what it changes.
 """
 
 import copy
@@ -121,6 +124,15 @@ class ConfigError(Exception):
     pass
 
 
+def deep_merge(base, overrides):
+    """`base` with `overrides` merged in, mapping by mapping (neither argument is modified)."""
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = deep_merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) \
+            else value
+    return out
+
+
 def _merge(defaults, values, path, where):
     out = copy.deepcopy(defaults)
     if not isinstance(values, dict):
@@ -133,7 +145,7 @@ def _merge(defaults, values, path, where):
         if key_path in FREE_KEYS:
             if not isinstance(value, dict):
                 raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a mapping")
-            out[key] = value
+            out[key] = deep_merge(default, value)  # over an extended file's (DEFAULTS' are empty)
         elif isinstance(default, dict):
             out[key] = _merge(default, value, key_path, where)
         elif isinstance(default, bool) or isinstance(value, bool):
@@ -161,6 +173,13 @@ def _merge(defaults, values, path, where):
 
 def load(path, defaults=None):
     """The config at `path` over `defaults` (the teacher's DEFAULTS unless given, e.g. dagger.DEFAULTS)."""
+    return _load(path, defaults or DEFAULTS, ())
+
+
+def _load(path, defaults, chain):
+    """`chain`: the files that extend this one, outermost first (a cycle is an error naming them)."""
+    if os.path.abspath(path) in chain:
+        raise ConfigError(f"{path}: extends itself ({' -> '.join(chain + (os.path.abspath(path),))})")
     try:
         with open(path) as f:
             values = yaml.safe_load(f) or {}
@@ -168,7 +187,14 @@ def load(path, defaults=None):
         raise ConfigError(f"{path}: cannot read ({e.strerror})") from e
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: not YAML ({e})") from e
-    return _merge(defaults or DEFAULTS, values, (), path)
+    if isinstance(values, dict) and "extends" in values:
+        values = dict(values)
+        base = values.pop("extends")
+        if not isinstance(base, str):
+            raise ConfigError(f"{path}: extends: expected a file name, got {base!r}")
+        defaults = _load(os.path.join(os.path.dirname(os.path.abspath(path)), base), defaults,
+                         chain + (os.path.abspath(path),))
+    return _merge(defaults, values, (), path)
 
 
 def from_text(text, where, defaults=None):

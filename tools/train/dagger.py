@@ -35,7 +35,7 @@ from . import checkpoint
 from . import config as config_module
 from . import evaluate
 from . import training_log
-from .env import TeacherEnv, _deep_merge, import_batch_env
+from .env import TeacherEnv, import_batch_env
 from .student_agent import StudentAgent
 from .trainer import _episode_stats, configure_torch
 
@@ -133,8 +133,8 @@ def env_config(teacher_cfg, cfg):
     for key in ("num_worlds", "threads", "episode_length_s", "joint_limit_margin_rad"):
         env[key] = s[key]
     camera = {"enabled": True, "width": s["camera"]["width"], "height": s["camera"]["height"]}
-    env["scenario_overrides"] = _deep_merge(_deep_merge(env["scenario_overrides"], {"camera": camera}),
-                                            s["scenario_overrides"])
+    merge = config_module.deep_merge
+    env["scenario_overrides"] = merge(merge(env["scenario_overrides"], {"camera": camera}), s["scenario_overrides"])
     env["randomisation"] = dict(env["randomisation"], **s["randomisation"])
     level = cfg["curriculum"]["initial_max_level"]
     out["curriculum"]["initial_max_level"] = out["curriculum"]["levels"] - 1 if level < 0 else level

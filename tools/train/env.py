@@ -35,20 +35,12 @@ def import_batch_env(module_dir=None):
     return burrow_sim_py
 
 
-def _deep_merge(base, overrides):
-    out = dict(base)
-    for key, value in overrides.items():
-        out[key] = _deep_merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) \
-            else value
-    return out
-
-
 def scenario_text(env_cfg):
     """The scenario file with the config's overrides merged in, as YAML text."""
     path = config_module.repo_path(env_cfg["scenario"])
     with open(path) as f:
         scenario = yaml.safe_load(f)
-    return yaml.safe_dump(_deep_merge(scenario, env_cfg["scenario_overrides"]), sort_keys=False), path
+    return yaml.safe_dump(config_module.deep_merge(scenario, env_cfg["scenario_overrides"]), sort_keys=False), path
 
 
 class TeacherEnv:
