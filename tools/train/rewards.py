@@ -13,7 +13,7 @@ from .policy_io import projected_gravity
 ENV_TERMS = ["linear_velocity", "yaw_rate", "torque", "torque_change", "joint_acceleration", "collision",
              "centre_line"]
 # Regularisers computed here.
-EXTRA_TERMS = ["lin_vel_z", "ang_vel_xy", "orientation", "action_rate", "joint_deviation"]
+EXTRA_TERMS = ["lin_vel_z", "ang_vel_xy", "orientation", "action_rate", "joint_deviation", "overspeed"]
 TERMS = ENV_TERMS + EXTRA_TERMS
 # Standing episodes (target speed 0), where the env's linear_velocity, min(v, s) / (s + 1e-5), is
 # ill-conditioned: exp(-|v_xy|^2 / sigma) instead, 1 standing still, as the yaw_rate term's form.
@@ -46,6 +46,9 @@ class Reward:
             gravity[:, 0] ** 2 + gravity[:, 1] ** 2,                          # orientation: tilt, -
             np.sum((action.astype(np.float64) - previous_action) ** 2, axis=1),  # action_rate
             np.sum((env.q.astype(np.float64) - self.default_pose_sdk) ** 2, axis=1),  # joint_deviation, rad^2
+            # overspeed, (m/s)^2: linear_velocity saturates at the command, so without this a policy
+            # told 0.5 m/s may run at 1 and meet the entrance step at that speed
+            np.maximum(lin_vel[:, 0] - env.target_speed.astype(np.float64), 0.0) ** 2,
         ], axis=1)
         return np.concatenate([env_terms, extra], axis=1)
 
