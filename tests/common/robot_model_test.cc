@@ -11,9 +11,12 @@
 #include <gtest/gtest.h>
 
 #include "common/yaml_reader.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::common {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 const std::string kRobotYaml = BURROW_SOURCE_DIR "/config/robots/go2/robot.yaml";
 const std::string kUrdf = BURROW_SOURCE_DIR "/config/robots/go2/go2.urdf";
@@ -22,14 +25,7 @@ const std::string kDataDir = BURROW_SOURCE_DIR "/tests/common/data/";
 // Limits are transcribed decimals, so they must come back as the same doubles.
 constexpr double kLimitTolerance = 1e-9;
 
-std::string ErrorOf(const std::function<void()>& load) {
-  try {
-    load();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no ConfigError)";
-}
+std::string ErrorOf(const std::function<void()>& load) { return ThrownMessage<ConfigError>(load); }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream file(path);

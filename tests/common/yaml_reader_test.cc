@@ -8,17 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/thrown_message.h"
+
 namespace burrow::common {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no ConfigError)";
-}
+using ::burrow::test_support::ThrownMessage;
+
+std::string ErrorOf(const std::function<void()>& f) { return ThrownMessage<ConfigError>(f); }
 
 YamlReader Parse(const std::string& text) { return YamlReader::FromString(text, "t.yaml"); }
 

@@ -11,9 +11,12 @@
 #include <unistd.h>
 
 #include "controller/control_cycle.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::controller {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 std::string SocketPath() {
   return ::testing::TempDir() + "/ctl_" + std::to_string(getpid()) + "_" +
@@ -102,12 +105,9 @@ TEST(ControlSocketTest, StatusWithEveryFlagCountedFitsTheReply) {
 }
 
 TEST(ControlSocketTest, NobodyListeningIsAClearError) {
-  try {
-    SendControlCommand(SocketPath() + ".absent", "status", 200);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(".absent"), std::string::npos) << e.what();
-  }
+  const std::string message =
+      ThrownMessage<std::runtime_error>([] { SendControlCommand(SocketPath() + ".absent", "status", 200); });
+  EXPECT_NE(message.find(".absent"), std::string::npos) << message;
 }
 
 TEST(ControlSocketTest, StatusLineShowsModeDepthAndInterventions) {

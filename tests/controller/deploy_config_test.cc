@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "common/yaml_reader.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::controller {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 const std::string kConfigDir = std::string(BURROW_SOURCE_DIR) + "/config/deploy";
 
@@ -35,16 +38,11 @@ class TempConfig {
   std::string path_;
 };
 
-// Loads `text` and returns the ConfigError message (empty if it loaded).
+// Loads `text` and returns the ConfigError message (a test failure, and empty, if it loaded).
 std::string LoadError(const std::string& text, std::string* path_out = nullptr) {
   TempConfig file(text);
   if (path_out) *path_out = file.path();
-  try {
-    LoadDeployConfig(file.path());
-  } catch (const common::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return ThrownMessage<common::ConfigError>([&] { LoadDeployConfig(file.path()); });
 }
 
 TEST(DeployConfigTest, SimConfigLoadsForLoopback) {
@@ -94,12 +92,9 @@ TEST(DeployConfigTest, DdsReceivePriorityFollowsTheLoopUnlessSet) {
 }
 
 TEST(DeployConfigTest, MissingFileIsNamed) {
-  try {
-    LoadDeployConfig("/nonexistent/deploy.yaml");
-    FAIL() << "expected ConfigError";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/deploy.yaml"), std::string::npos) << e.what();
-  }
+  const std::string message =
+      ThrownMessage<common::ConfigError>([] { LoadDeployConfig("/nonexistent/deploy.yaml"); });
+  EXPECT_NE(message.find("/nonexistent/deploy.yaml"), std::string::npos) << message;
 }
 
 TEST(DeployConfigTest, UnknownTopLevelKeyIsNamedWithFile) {

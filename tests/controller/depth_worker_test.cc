@@ -18,12 +18,14 @@
 #include "policy/policy_runtime.h"
 #include "tests/drivers/camera/temp_dir.h"
 #include "tests/policy/probe_bundles.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::controller {
 namespace {
 
 namespace camera = drivers::camera;
 
+using ::burrow::test_support::ThrownMessage;
 using policy::testing::Robot;
 
 // The depth probe bundle of probe_bundles.h (10 Hz, a 12 x 8 camera) with a 63 deg field of view:
@@ -97,24 +99,15 @@ TEST_F(DepthWorkerTest, FirstFramePublishesASnapshot) {
 
 TEST_F(DepthWorkerTest, ACameraOfAnotherFieldOfViewIsRefusedAtStart) {
   Replay({0.0}, Camera(12, 8, 87.0));
-  try {
-    worker_->WaitFirstFrame(2.0);
-    FAIL() << "accepted";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("replay"), std::string::npos) << what;  // names the source
-    EXPECT_NE(what.find("field of view"), std::string::npos) << what;
-  }
+  const std::string what = ThrownMessage<std::runtime_error>([&] { worker_->WaitFirstFrame(2.0); });
+  EXPECT_NE(what.find("replay"), std::string::npos) << what;  // names the source
+  EXPECT_NE(what.find("field of view"), std::string::npos) << what;
 }
 
 TEST_F(DepthWorkerTest, NoFrameIsAClearStartError) {
   Replay({}, Camera(12, 8, 63.0));
-  try {
-    worker_->WaitFirstFrame(0.5);
-    FAIL() << "started without a frame";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("no depth frame"), std::string::npos) << e.what();
-  }
+  const std::string message = ThrownMessage<std::runtime_error>([&] { worker_->WaitFirstFrame(0.5); });
+  EXPECT_NE(message.find("no depth frame"), std::string::npos) << message;
 }
 
 TEST_F(DepthWorkerTest, FramesFasterThanTheStageRateAreCountedNotProcessed) {

@@ -11,8 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
 
+#include "tests/support/thrown_message.h"
+
 namespace burrow::controller {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 std::string FreshDirectory() {
   const std::string dir =
@@ -133,12 +137,8 @@ TEST(RunLogTest, RotatesAtTheFileSizeAndCapsTheTotal) {
 TEST(RunLogTest, UnwritableDirectoryIsNamed) {
   LoggingConfig config;
   config.directory = "/proc/burrow-cannot-be-here";
-  try {
-    RunLog log(config, "{}");
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/proc/burrow-cannot-be-here"), std::string::npos) << e.what();
-  }
+  const std::string message = ThrownMessage<std::runtime_error>([&] { RunLog log(config, "{}"); });
+  EXPECT_NE(message.find("/proc/burrow-cannot-be-here"), std::string::npos) << message;
 }
 
 }  // namespace

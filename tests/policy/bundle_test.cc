@@ -9,12 +9,14 @@
 
 #include "common/yaml_reader.h"
 #include "tests/policy/probe_bundles.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::policy {
 namespace {
 
 const std::string kSource = BURROW_SOURCE_DIR;
 
+using ::burrow::test_support::ThrownMessage;
 using testing::Robot;
 
 // A small valid bundle; each error test replaces one piece of it.
@@ -61,12 +63,7 @@ std::string WriteBundle(const std::string& yaml) {
 }
 
 std::string LoadError(const std::string& yaml) {
-  try {
-    LoadPolicyBundle(WriteBundle(yaml), Robot());
-  } catch (const common::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return ThrownMessage<common::ConfigError>([&] { LoadPolicyBundle(WriteBundle(yaml), Robot()); });
 }
 
 TEST(BundleTest, ValidBundleLoads) {

@@ -9,10 +9,13 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kUnit = 0.001;  // m per count, the D435 default
@@ -74,14 +77,10 @@ class DepthSpecValidation : public ::testing::TestWithParam<BadSpec> {};
 TEST_P(DepthSpecValidation, ThrowsNamingFieldAndValue) {
   DepthSpec spec = SameSizeSpec(424, 240);
   GetParam().change(spec);
-  try {
-    DepthPreprocessor pre(spec);
-    FAIL() << "accepted " << GetParam().what;
-  } catch (const std::invalid_argument& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(GetParam().field), std::string::npos) << message;
-    EXPECT_NE(message.find(GetParam().value), std::string::npos) << message;
-  }
+  SCOPED_TRACE(GetParam().what);  // the test's name has only the case's index
+  const std::string message = ThrownMessage<std::invalid_argument>([&] { DepthPreprocessor pre(spec); });
+  EXPECT_NE(message.find(GetParam().field), std::string::npos) << message;
+  EXPECT_NE(message.find(GetParam().value), std::string::npos) << message;
 }
 
 const BadSpec kBadSpecs[] = {

@@ -13,6 +13,7 @@
 #include "policy/bundle.h"
 #include "policy/policy_runtime.h"
 #include "tests/policy/probe_bundles.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy {
@@ -28,6 +29,8 @@ using testing::DepthProbeStages;
 using testing::kDepthProbeObservations;
 using testing::kProbeFixtures;
 
+using ::burrow::test_support::ThrownMessage;
+
 // A probe bundle with `body` after the shared header and the action line.
 std::string WriteBundle(const std::string& body) {
   return testing::WriteProbeBundle("depth_", "action: {from: actor.actions, scale: 1.0, clip: 100}\n" + body);
@@ -37,12 +40,7 @@ std::string WriteBundle(const std::string& body) {
 std::string LoadBundleDir() { return testing::WriteProbeBundle("depth_", testing::DepthProbeBody(1.0)); }
 
 std::string LoadError(const std::string& body) {
-  try {
-    LoadPolicyBundle(WriteBundle(body), Robot());
-  } catch (const common::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return ThrownMessage<common::ConfigError>([&] { LoadPolicyBundle(WriteBundle(body), Robot()); });
 }
 
 // A frame of `metres` everywhere (mm counts), as the camera delivers it.
@@ -98,14 +96,9 @@ TEST(DepthBundleTest, TheActionMustComeFromALoopStage) {
   const std::string dir = testing::WriteProbeBundle(
       "depth_", "action: {from: encoder.pixels, scale: 1.0, clip: 100}\n" + DepthProbeBlock() +
                     kDepthProbeObservations + DepthProbeStages());
-  try {
-    LoadPolicyBundle(dir, Robot());
-    FAIL() << "loaded";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("action.from: stage 'encoder' runs on the depth thread"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string message = ThrownMessage<common::ConfigError>([&] { LoadPolicyBundle(dir, Robot()); });
+  EXPECT_NE(message.find("action.from: stage 'encoder' runs on the depth thread"), std::string::npos)
+      << message;
 }
 
 TEST(DepthBundleTest, DepthBlockMistakesNameTheKey) {

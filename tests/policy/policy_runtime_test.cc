@@ -13,6 +13,7 @@
 
 #include "common/yaml_reader.h"
 #include "tests/policy/probe_bundles.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy {
@@ -21,6 +22,7 @@ namespace {
 const std::string kSource = BURROW_SOURCE_DIR;
 const std::string kRobotLab = kSource + "/config/policies/go2_robot_lab";
 
+using ::burrow::test_support::ThrownMessage;
 using testing::kProbeFixtures;
 using testing::Robot;
 
@@ -133,28 +135,19 @@ TEST(PolicyRuntimeTest, UnboundRecurrentInputIsALoadError) {
   const std::string dir = WriteProbeBundle(
       kRecurrentObservation,
       "    model: " + kProbeFixtures + "/recurrent_probe.onnx\n    inputs: {x: observation.policy}\n");
-  try {
-    LoadRuntime(dir);
-    FAIL() << "expected a ConfigError";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("graph input 'h_in' is not bound"), std::string::npos) << e.what();
-  }
+  const std::string message = ThrownMessage<common::ConfigError>([&] { LoadRuntime(dir); });
+  EXPECT_NE(message.find("graph input 'h_in' is not bound"), std::string::npos) << message;
 }
 
 TEST(PolicyRuntimeTest, ObservationSizeDisagreeingWithGraphIsALoadError) {
   const std::string dir = WriteProbeBundle(
       HistoryObservation("{length: 1}"),
       "    model: " + kProbeFixtures + "/slice_probe_45.onnx\n    inputs: {obs: observation.policy}\n");
-  try {
-    LoadRuntime(dir);
-    FAIL() << "expected a ConfigError";
-  } catch (const common::ConfigError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("policy.yaml"), std::string::npos) << message;
-    EXPECT_NE(message.find("observation 'policy' has 15 values but graph input 'obs'"), std::string::npos)
-        << message;
-    EXPECT_NE(message.find("expects 45"), std::string::npos) << message;
-  }
+  const std::string message = ThrownMessage<common::ConfigError>([&] { LoadRuntime(dir); });
+  EXPECT_NE(message.find("policy.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("observation 'policy' has 15 values but graph input 'obs'"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("expects 45"), std::string::npos) << message;
 }
 
 TEST(PolicyRuntimeTest, NonFiniteStateIsReportedAndCommandUntouched) {

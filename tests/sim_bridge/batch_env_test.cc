@@ -15,10 +15,13 @@
 #include "drivers/dds/state_conversion.h"
 #include "shipped_scenarios.h"
 #include "sim_bridge/privileged_observation.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -724,30 +727,18 @@ TEST(BatchEnv, ABadSettleIsRefusedNamingIt) {
   EpisodeOverrides settle;
   settle.settle_s = 11.0;
   BatchEnv env(testing::FlatScenario(), options);
-  try {
-    env.Reset(0, 1, settle);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("settle_s"), std::string::npos) << error.what();
-  }
+  const std::string too_long = ThrownMessage<std::invalid_argument>([&] { env.Reset(0, 1, settle); });
+  EXPECT_NE(too_long.find("settle_s"), std::string::npos) << too_long;
   options.settle_pose = "crouch";
   BatchEnv no_pose(testing::FlatScenario(), options);
   settle.settle_s = 1.0;
-  try {
-    no_pose.Reset(0, 1, settle);
-    FAIL();
-  } catch (const common::ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("poses.crouch"), std::string::npos) << error.what();
-  }
+  const std::string unknown_pose = ThrownMessage<common::ConfigError>([&] { no_pose.Reset(0, 1, settle); });
+  EXPECT_NE(unknown_pose.find("poses.crouch"), std::string::npos) << unknown_pose;
   options.settle_pose = "stand";
   options.settle_kp = 1e6;  // beyond robot.motors' gain bound
   BatchEnv too_stiff(testing::FlatScenario(), options);
-  try {
-    too_stiff.Reset(0, 1, settle);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("robot.motors"), std::string::npos) << error.what();
-  }
+  const std::string stiff = ThrownMessage<std::invalid_argument>([&] { too_stiff.Reset(0, 1, settle); });
+  EXPECT_NE(stiff.find("robot.motors"), std::string::npos) << stiff;
   options.settle_kp = -1.0;
   EXPECT_THROW(BatchEnv(testing::FlatScenario(), options), std::invalid_argument);
 }
@@ -758,22 +749,17 @@ TEST(BatchEnv, BadOptionsAreRejectedNamingTheOption) {
   EXPECT_THROW(BatchEnv(testing::FlatScenario(), options), std::invalid_argument);
   options = BatchOptions{};
   options.control_hz = 300.0;  // 1 / (300 * 0.002) is not whole
-  try {
-    BatchEnv env(testing::FlatScenario(), options);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("control_hz"), std::string::npos) << error.what();
-  }
+  const std::string rate =
+      ThrownMessage<std::invalid_argument>([&] { BatchEnv env(testing::FlatScenario(), options); });
+  EXPECT_NE(rate.find("control_hz"), std::string::npos) << rate;
   options = BatchOptions{};
   options.randomisation.radius = Range{0.1, 0.4};  // obstacles up to 0.3 m in a 0.2 m pipe
   EXPECT_THROW(BatchEnv(testing::PipeScenario(), options), std::invalid_argument);
   options.randomisation.obstacle_count = std::array<int, 2>{0, 0};
-  try {
-    BatchEnv env(testing::PipeScenario(), options);  // r 0.1 < the robot's 0.183
-    FAIL();
-  } catch (const common::ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("randomisation.radius"), std::string::npos) << error.what();
-  }
+  // r 0.1 < the robot's 0.183
+  const std::string narrow =
+      ThrownMessage<common::ConfigError>([&] { BatchEnv env(testing::PipeScenario(), options); });
+  EXPECT_NE(narrow.find("randomisation.radius"), std::string::npos) << narrow;
 }
 
 TEST(BatchEnv, BadInputIsRefusedAndNothingAdvances) {

@@ -18,10 +18,13 @@
 #include "sim_bridge/scene_mjcf.h"
 #include "sim_bridge/sim_robot.h"
 #include "stand_command.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::sim {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kChordError = 0.002;  // pipe.yaml's max_chord_error
@@ -409,12 +412,9 @@ TEST_P(Reducer, ObstaclesStandOutsideTheTransitionOnTheLocalRadius) {
 INSTANTIATE_TEST_SUITE_P(NarrowingAndWidening, Reducer, ::testing::Values(0.3, 0.5));
 
 TEST(Reducer, ARobotThatDoesNotFitTheExitRadiusIsAnErrorNamingTheReducer) {
-  try {
-    SimRobot robot(PipeWithReducer(0.12));
-    FAIL() << "no ConfigError";
-  } catch (const common::ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("world.reducer.radius"), std::string::npos) << error.what();
-  }
+  const std::string message =
+      ThrownMessage<common::ConfigError>([] { SimRobot robot(PipeWithReducer(0.12)); });
+  EXPECT_NE(message.find("world.reducer.radius"), std::string::npos) << message;
 }
 
 class Bend : public ::testing::TestWithParam<double> {};
@@ -634,12 +634,8 @@ TEST_P(Bend, ObstaclesStandInTheStraightPartsOnTheWall) {
 TEST(Bend, ARadiusTooLargeForTheBendIsAnErrorNamingTheBend) {
   Scenario scenario = PipeWithBend(90.0);
   scenario.pipe.radius = 0.61;  // 1.2 m is under two such radii
-  try {
-    SimRobot robot(scenario);
-    FAIL() << "no ConfigError";
-  } catch (const common::ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("world.bend.radius_m"), std::string::npos) << error.what();
-  }
+  const std::string message = ThrownMessage<common::ConfigError>([&] { SimRobot robot(scenario); });
+  EXPECT_NE(message.find("world.bend.radius_m"), std::string::npos) << message;
 }
 
 INSTANTIATE_TEST_SUITE_P(LeftAndRight, Bend, ::testing::Values(90.0, -90.0, 30.0));

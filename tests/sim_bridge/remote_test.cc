@@ -8,9 +8,12 @@
 #include "common/yaml_reader.h"
 #include "drivers/input/command_shaper.h"
 #include "drivers/input/go2_remote.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::sim {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 Scenario WithRemote(const std::string& remote) {
   return Scenario::FromString("robot:\n  description: " BURROW_SOURCE_DIR
@@ -64,25 +67,16 @@ TEST(RemoteScript, EncodingDecodesBackThroughTheControllersDecoders) {
 
 TEST(RemoteScript, ScenarioErrorsNameTheKey) {
   EXPECT_THROW(WithRemote("  - {t: 1.0, buttons: [turbo]}\n"), common::ConfigError);
-  try {
-    WithRemote("  - {t: 1.0}\n  - {t: 1.0, ly: 1}\n");
-    FAIL() << "non-increasing times accepted";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("remote.yaml"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(".t"), std::string::npos) << e.what();
-  }
-  try {
-    WithRemote("  - {t: 1.0, ly: 1.5}\n");
-    FAIL() << "stick beyond 1 accepted";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("ly"), std::string::npos) << e.what();
-  }
-  try {
-    WithRemote("  - {t: 1.0, lj: 0.5}\n");
-    FAIL() << "unknown key accepted";
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("lj"), std::string::npos) << e.what();
-  }
+  const std::string non_increasing =
+      ThrownMessage<common::ConfigError>([] { WithRemote("  - {t: 1.0}\n  - {t: 1.0, ly: 1}\n"); });
+  EXPECT_NE(non_increasing.find("remote.yaml"), std::string::npos) << non_increasing;
+  EXPECT_NE(non_increasing.find(".t"), std::string::npos) << non_increasing;
+  const std::string beyond_one =
+      ThrownMessage<common::ConfigError>([] { WithRemote("  - {t: 1.0, ly: 1.5}\n"); });
+  EXPECT_NE(beyond_one.find("ly"), std::string::npos) << beyond_one;
+  const std::string unknown_key =
+      ThrownMessage<common::ConfigError>([] { WithRemote("  - {t: 1.0, lj: 0.5}\n"); });
+  EXPECT_NE(unknown_key.find("lj"), std::string::npos) << unknown_key;
 }
 
 // The operator as burrow-eval writes it: the controller's stick shaping (asymmetric ranges, a
@@ -170,12 +164,8 @@ TEST(RemoteScript, OperatorMistakesAreNamed) {
   const std::string base = "robot:\n  description: " BURROW_SOURCE_DIR
                            "/config/robots/go2/robot.yaml\nworld:\n  type: flat\n";
   const auto error = [&](const std::string& op) {
-    try {
-      Scenario::FromString(base + "operator:\n" + op, "bad.yaml");
-    } catch (const common::ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return ThrownMessage<common::ConfigError>(
+        [&] { Scenario::FromString(base + "operator:\n" + op, "bad.yaml"); });
   };
   const std::string shaping = "  shaping: {vx: [-1, 1], vy: [-1, 1], wz: [-1, 1]}\n";
   EXPECT_NE(error("  start_s: 1\n  profile: [{t: 1, vx: 0.5}]\n" + shaping).find("operator.profile[0].t"),

@@ -11,9 +11,12 @@
 #include "shipped_scenarios.h"
 #include "sim_bridge/internal/mujoco_model.h"
 #include "sim_bridge/scene_mjcf.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::sim {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 const std::string kRobotYaml = std::string(BURROW_SOURCE_DIR) + "/config/robots/go2/robot.yaml";
 
@@ -171,13 +174,10 @@ TEST(RobotMjcf, MeshGeometryIsRejectedNamingTheUrdf) {
   urdf.replace(urdf.find(trunk), trunk.size(), "<mesh filename=\"trunk.stl\"/>");
   std::ofstream(path) << urdf;
   const auto robot = common::RobotModel::FromUrdfFile(path);
-  try {
-    GenerateRobotMjcf(robot, JointDynamics{});
-    FAIL() << "no ConfigError";
-  } catch (const common::ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
-    EXPECT_NE(std::string(error.what()).find("mesh"), std::string::npos) << error.what();
-  }
+  const std::string message =
+      ThrownMessage<common::ConfigError>([&] { GenerateRobotMjcf(robot, JointDynamics{}); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("mesh"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -6,10 +6,12 @@
 
 #include "common/yaml_reader.h"
 #include "shipped_scenarios.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::sim {
 namespace {
 
+using ::burrow::test_support::ThrownMessage;
 using common::ConfigError;
 
 // A scenario written beside the shipped ones, so its relative robot path resolves.
@@ -24,22 +26,11 @@ std::string PipeText(const std::string& world_extra) {
          world_extra;
 }
 
-// The message of the ConfigError `load` throws; fails the test if it throws nothing.
-template <typename Load>
-std::string ErrorOf(Load load) {
-  try {
-    load();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no ConfigError";
-  return "";
-}
-
 // The message of loading `text` as kInlineName; fails the test unless it is a ConfigError that names
 // the file and `key`.
 std::string ErrorNamingFileAndKey(const std::string& text, const std::string& key) {
-  const std::string message = ErrorOf([&text] { Scenario::FromString(text, kInlineName); });
+  const std::string message =
+      ThrownMessage<ConfigError>([&text] { Scenario::FromString(text, kInlineName); });
   EXPECT_NE(message.find(kInlineName), std::string::npos) << message;
   EXPECT_NE(message.find(key), std::string::npos) << key << ": " << message;
   return message;

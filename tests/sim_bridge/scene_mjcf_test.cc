@@ -11,9 +11,12 @@
 #include "shipped_scenarios.h"
 #include "sim_bridge/robot_mjcf.h"
 #include "sim_bridge/sim_robot.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::sim {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -259,14 +262,9 @@ TEST(PipeLayout, RadiusTooSmallForTheRobotIsAnError) {
   Scenario scenario = testing::PipeScenario();
   scenario.pipe.radius = 0.12;
   scenario.pipe.obstacles.count = 0;
-  try {
-    SimRobot robot(scenario);
-    FAIL() << "no ConfigError";
-  } catch (const common::ConfigError& error) {
-    const std::string message = error.what();
-    EXPECT_NE(message.find(scenario.source), std::string::npos) << message;
-    EXPECT_NE(message.find("world.radius"), std::string::npos) << message;
-  }
+  const std::string message = ThrownMessage<common::ConfigError>([&] { SimRobot robot(scenario); });
+  EXPECT_NE(message.find(scenario.source), std::string::npos) << message;
+  EXPECT_NE(message.find("world.radius"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -17,11 +17,13 @@
 #include "common/monotonic_clock.h"
 #include "common/yaml_reader.h"
 #include "tests/drivers/camera/temp_dir.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::drivers::camera {
 namespace {
 
+using ::burrow::test_support::ThrownMessage;
 using testing::ScopedTempDir;
 
 // A 16:9 camera with irrational focal lengths, so camera.yaml must keep every digit.
@@ -231,12 +233,9 @@ TEST(DepthRecording, FramesOfAnotherCameraAreRefusedAndCounted) {
 TEST(DepthRecording, RefusesADirectoryThatHoldsARecording) {
   ScopedTempDir dir;
   { DepthRecorder first(dir.path(), kCamera, 0.001, ""); }
-  try {
-    DepthRecorder second(dir.path(), kCamera, 0.001, "");
-    FAIL() << "overwrote a recording";
-  } catch (const CameraError& e) {
-    EXPECT_NE(std::string(e.what()).find("already holds a recording"), std::string::npos) << e.what();
-  }
+  const std::string message =
+      ThrownMessage<CameraError>([&] { DepthRecorder second(dir.path(), kCamera, 0.001, ""); });
+  EXPECT_NE(message.find("already holds a recording"), std::string::npos) << message;
 }
 
 TEST(DepthRecording, UndecodablePngIsSkippedAndCounted) {
@@ -268,13 +267,8 @@ class MalformedRecording : public ::testing::Test {
   // The CameraError message LoadRecording throws for this index text.
   std::string IndexError(const std::string& index) {
     WriteFile(dir_ / "index.csv", index);
-    try {
-      LoadRecording(dir_.path());
-    } catch (const CameraError& e) {
-      return e.what();
-    }
-    ADD_FAILURE() << "accepted:\n" << index;
-    return "";
+    SCOPED_TRACE("index.csv:\n" + index);  // names the index should it be accepted
+    return ThrownMessage<CameraError>([&] { LoadRecording(dir_.path()); });
   }
   std::string Header() const { return std::string(kRecordingIndexHeader) + "\n"; }
 
@@ -319,23 +313,14 @@ TEST_F(MalformedRecording, CameraFileErrorsNameTheFileAndKey) {
   WriteFile(dir_ / "index.csv", Header());
   WriteFile(dir_ / "camera.yaml",
             "format: 1\nwidth: 32\nheight: 18\nfx: 0\nfy: 16\ncx: 16\ncy: 9\ndepth_unit_m: 0.001\n");
-  try {
-    LoadRecording(dir_.path());
-    FAIL();
-  } catch (const CameraError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              dir_ / "camera.yaml" + ": fx = 0, fy = 16 px are not finite positive focal lengths");
-  }
+  EXPECT_EQ(ThrownMessage<CameraError>([&] { LoadRecording(dir_.path()); }),
+            dir_ / "camera.yaml" + ": fx = 0, fy = 16 px are not finite positive focal lengths");
   WriteFile(
       dir_ / "camera.yaml",
       "format: 1\nwidth: 32\nheight: 18\nfx: 16\nfy: 16\ncx: 16\ncy: 9\ndepth_unit_m: 0.001\nfocal: 3\n");
-  try {
-    LoadRecording(dir_.path());
-    FAIL();
-  } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("camera.yaml"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("focal"), std::string::npos) << e.what();
-  }
+  const std::string unknown_key = ThrownMessage<common::ConfigError>([&] { LoadRecording(dir_.path()); });
+  EXPECT_NE(unknown_key.find("camera.yaml"), std::string::npos) << unknown_key;
+  EXPECT_NE(unknown_key.find("focal"), std::string::npos) << unknown_key;
   EXPECT_THROW(LoadRecording(dir_ / "nothing_here"), common::ConfigError);
 }
 

@@ -10,22 +10,18 @@
 #include <gtest/gtest.h>
 
 #include "tests/drivers/camera/temp_dir.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::drivers::camera {
 namespace {
 
+using ::burrow::test_support::ThrownMessage;
 using testing::ScopedTempDir;
 
 constexpr double kPi = 3.14159265358979323846;
 
 std::string ErrorOf(const V4l2Options& options) {
-  try {
-    V4l2DepthSource source(options);
-  } catch (const CameraError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no CameraError";
-  return "";
+  return ThrownMessage<CameraError>([&] { V4l2DepthSource source(options); });
 }
 
 TEST(D435DefaultIntrinsics, SixteenByNineModesSeeTheFull87DegreesWithSquarePixels) {
@@ -44,15 +40,11 @@ TEST(D435DefaultIntrinsics, SixteenByNineModesSeeTheFull87DegreesWithSquarePixel
 }
 
 TEST(D435DefaultIntrinsics, FourByThreeModesMustBeConfigured) {
-  try {
-    D435DefaultIntrinsics(640, 480);
-    FAIL() << "640x480 has no derivable default";
-  } catch (const CameraError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("640x480 is not a 16:9"), std::string::npos) << message;
-    EXPECT_NE(message.find("narrower"), std::string::npos) << message;
-    EXPECT_NE(message.find("intrinsics"), std::string::npos) << message;
-  }
+  // 640x480 has no derivable default.
+  const std::string message = ThrownMessage<CameraError>([] { D435DefaultIntrinsics(640, 480); });
+  EXPECT_NE(message.find("640x480 is not a 16:9"), std::string::npos) << message;
+  EXPECT_NE(message.find("narrower"), std::string::npos) << message;
+  EXPECT_NE(message.find("intrinsics"), std::string::npos) << message;
 }
 
 TEST(V4l2DepthSource, MissingDeviceErrorListsEveryNodeTriedAndWhy) {

@@ -12,11 +12,13 @@
 #include <gtest/gtest.h>
 
 #include "tests/drivers/dds/peer_process.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::drivers::dds {
 namespace {
 
 using namespace std::chrono_literals;
+using ::burrow::test_support::ThrownMessage;
 
 // Answers CheckMode with the current mode name and clears it after `releases_needed` ReleaseMode
 // calls (never if negative), the way the Go2's service behaves per notes §3.
@@ -132,48 +134,30 @@ TEST_F(MotionSwitcherTest, ReleaseSequenceIsQueryReleaseRequery) {
 TEST_F(MotionSwitcherTest, ModeThatNeverReleasesIsAClearError) {
   FakeMotionSwitcher responder(participant_, {"advanced", -1, 0, false});
   MotionSwitcherClient client(participant_);
-  try {
-    client.ReleaseSportMode(FastOptions());
-    FAIL() << "expected DdsError";
-  } catch (const DdsError& e) {
-    EXPECT_STREQ(e.what(), "sport mode still active: advanced");
-  }
+  EXPECT_EQ(ThrownMessage<DdsError>([&] { client.ReleaseSportMode(FastOptions()); }),
+            "sport mode still active: advanced");
 }
 
 TEST_F(MotionSwitcherTest, SilentServiceTimesOut) {
   FakeMotionSwitcher responder(participant_, {"normal", 1, 0, true});
   MotionSwitcherClient client(participant_);
   const auto start = std::chrono::steady_clock::now();
-  try {
-    client.CheckMode(300ms);
-    FAIL() << "expected DdsError";
-  } catch (const DdsError& e) {
-    EXPECT_NE(std::string(e.what()).find("CheckMode: no response within 300 ms"), std::string::npos)
-        << e.what();
-  }
+  const std::string message = ThrownMessage<DdsError>([&] { client.CheckMode(300ms); });
+  EXPECT_NE(message.find("CheckMode: no response within 300 ms"), std::string::npos) << message;
   EXPECT_LT(std::chrono::steady_clock::now() - start, 10s) << "must not hang";
 }
 
 TEST_F(MotionSwitcherTest, NoServiceAtAllIsReportedAsSuch) {
   MotionSwitcherClient client(participant_);
-  try {
-    client.CheckMode(200ms);
-    FAIL() << "expected DdsError";
-  } catch (const DdsError& e) {
-    EXPECT_NE(std::string(e.what()).find("no motion_switcher service found"), std::string::npos) << e.what();
-  }
+  const std::string message = ThrownMessage<DdsError>([&] { client.CheckMode(200ms); });
+  EXPECT_NE(message.find("no motion_switcher service found"), std::string::npos) << message;
 }
 
 TEST_F(MotionSwitcherTest, ErrorStatusCodeIsReported) {
   FakeMotionSwitcher responder(participant_, {"normal", 1, 3203, false});
   MotionSwitcherClient client(participant_);
-  try {
-    client.ReleaseMode(2000ms);
-    FAIL() << "expected DdsError";
-  } catch (const DdsError& e) {
-    EXPECT_NE(std::string(e.what()).find("ReleaseMode failed with status code 3203"), std::string::npos)
-        << e.what();
-  }
+  const std::string message = ThrownMessage<DdsError>([&] { client.ReleaseMode(2000ms); });
+  EXPECT_NE(message.find("ReleaseMode failed with status code 3203"), std::string::npos) << message;
 }
 
 }  // namespace

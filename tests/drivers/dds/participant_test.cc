@@ -12,9 +12,12 @@
 
 #include "common/domain_lease.h"
 #include "common/thread_priority.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::drivers::dds {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 TEST(ParticipantConfigTest, XmlNamesInterfaceLikeUnitreeSdk) {
   const std::string xml = CycloneConfigXml(ParticipantConfig{1, "lo"});
@@ -128,14 +131,9 @@ TEST(ParticipantConfigTest, CycloneLogReachesStderrLessTheLoopbackNote) {
 }
 
 TEST(ParticipantConfigTest, MissingInterfaceIsAClearErrorListingAlternatives) {
-  try {
-    CheckNetworkInterface("burrow-no-such-if0");
-    FAIL() << "expected DdsError";
-  } catch (const DdsError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("'burrow-no-such-if0' does not exist"), std::string::npos) << message;
-    EXPECT_NE(message.find(" lo"), std::string::npos) << "should list the loopback interface: " << message;
-  }
+  const std::string message = ThrownMessage<DdsError>([] { CheckNetworkInterface("burrow-no-such-if0"); });
+  EXPECT_NE(message.find("'burrow-no-such-if0' does not exist"), std::string::npos) << message;
+  EXPECT_NE(message.find(" lo"), std::string::npos) << "should list the loopback interface: " << message;
 }
 
 TEST(ParticipantConfigTest, UnknownAddressIsRejected) {

@@ -7,21 +7,18 @@
 #include <gtest/gtest.h>
 
 #include "tests/policy/engine/test_models.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::policy::engine {
 namespace {
 
+using ::burrow::test_support::ThrownMessage;
 using test_models::GraphBuilder;
 using test_models::SetInt;
 using test_models::SetString;
 
 std::string LoadErrorOf(const std::string& bytes) {
-  try {
-    Model::FromBytes(bytes);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
+  return ThrownMessage<LoadError>([&] { Model::FromBytes(bytes); });
 }
 
 TEST(Model, ReportsStaticShapesWithDynamicBatchFixedToOne) {
@@ -159,12 +156,8 @@ TEST(Model, GarbageBytesAreALoadError) {
 }
 
 TEST(Model, MissingFileIsALoadError) {
-  try {
-    Model::Load("/nonexistent/model.onnx");
-    FAIL() << "no error";
-  } catch (const LoadError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/model.onnx"), std::string::npos);
-  }
+  const std::string message = ThrownMessage<LoadError>([] { Model::Load("/nonexistent/model.onnx"); });
+  EXPECT_NE(message.find("/nonexistent/model.onnx"), std::string::npos) << message;
 }
 
 TEST(Model, LoadsFromFile) {

@@ -9,10 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "tests/policy/engine/test_models.h"
+#include "tests/support/thrown_message.h"
 #include "tools/allocation_counter/allocation_counter.h"
 
 namespace burrow::policy::engine {
 namespace {
+
+using ::burrow::test_support::ThrownMessage;
 
 struct Buffers {
   std::vector<std::vector<float>> inputs, outputs;
@@ -64,18 +67,14 @@ TEST(Session, BindingRejectsUnknownNamesAndWrongSizes) {
   const Model model = Model::FromBytes(test_models::TinyGemmReluModel());
   Session session(model);
   float buffer[8] = {};
-  try {
+  const std::string unknown = ThrownMessage<std::invalid_argument>([&] {
     session.BindInput("obs", {buffer, 4});
-    FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'obs'"), std::string::npos) << e.what();
-  }
-  try {
+  });
+  EXPECT_NE(unknown.find("'obs'"), std::string::npos) << unknown;
+  const std::string wrong_size = ThrownMessage<std::invalid_argument>([&] {
     session.BindOutput("y", {buffer, 8});
-    FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("output 'y' needs 3 floats, got 8"), std::string::npos) << e.what();
-  }
+  });
+  EXPECT_NE(wrong_size.find("output 'y' needs 3 floats, got 8"), std::string::npos) << wrong_size;
 }
 
 TEST(Session, KitchenSinkModelRunsAndKeepsStateOutputsFinite) {

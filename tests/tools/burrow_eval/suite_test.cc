@@ -7,10 +7,12 @@
 #include "common/yaml_reader.h"
 #include "drivers/input/gamepad.h"
 #include "sim_bridge/scenario.h"
+#include "tests/support/thrown_message.h"
 
 namespace burrow::eval {
 namespace {
 
+using ::burrow::test_support::ThrownMessage;
 using common::ConfigError;
 
 // Relative paths in a suite resolve against its file's directory: pretend it lives in config/eval.
@@ -36,12 +38,7 @@ rows:
 )";
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    Suite::FromString(text, kName);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return ThrownMessage<ConfigError>([&] { Suite::FromString(text, kName); });
 }
 
 TEST(SuiteTest, RowsTakeDefaultsUnlessTheySetTheirOwn) {
@@ -205,12 +202,10 @@ TEST(SuiteTest, MissingPolicyNamesFileRowAndWhereItCameFrom) {
   EXPECT_NE(error.find("rows[0].policy: row 'narrow'"), std::string::npos) << error;
   EXPECT_NE(error.find("config/eval (defaults.policy): it has no policy.yaml"), std::string::npos) << error;
 
-  try {
+  error = ThrownMessage<ConfigError>([] {
     Suite::FromString(kSuite, kName, {BURROW_SOURCE_DIR "/config/eval", 0});
-    ADD_FAILURE() << "expected an error";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("(--policy): it has no policy.yaml"), std::string::npos) << e.what();
-  }
+  });
+  EXPECT_NE(error.find("(--policy): it has no policy.yaml"), std::string::npos) << error;
 }
 
 TEST(SuiteTest, CameraOverridesGoIntoTheTrialScenario) {
