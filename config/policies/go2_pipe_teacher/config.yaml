@@ -1,9 +1,8 @@
-# Stage six of the pipe teacher, the shipped one (docs/training.md, "Settled training, and the command
-# ramp"): stage five's networks (its iteration 618, the run's last), settled starts and the speed
-# command ramped at 1 m/s^2 as burrow-controller's command shaper ramps it (env.command_accel).
-#   tools/train/teacher.py train --config tools/train/configs/teacher_ramp.yaml --out RUN
-#   tools/train/teacher.py export RUN --out config/policies/go2_pipe_teacher
-seed: 17
+# Stage seven of the pipe teacher, as run (resolved; the repository's form is
+# tools/train/configs/teacher_overspeed.yaml, which extends teacher_ramp.yaml): `warm_start` is stage
+# three's export, `initial_weights` stage six's run (its last checkpoint, iteration 138); the run was
+# set to 1500 iterations and its iteration 609 is this bundle.
+seed: 19
 warm_start: runs/teacher_stage3
 env:
   scenario: config/scenarios/pipe.yaml
@@ -28,6 +27,16 @@ env:
   target_speed:
   - 0.4
   - 0.8
+  stand_share: 0.15
+  settle:
+    share: 0.8
+    seconds:
+    - 1.0
+    - 2.0
+    kp: 60.0
+    kd: 5.0
+  command_accel: 1.0
+  heading: 0.0
   randomisation:
     ground_friction:
     - 0.6
@@ -44,27 +53,50 @@ env:
     wall_friction:
     - 0.2
     - 0.8
-  stand_share: 0.15
-  command_accel: 1.0
-  settle:
-    share: 0.8
-    seconds: [1.0, 2.0]
+  scan_x:
+  - -0.45
+  - -0.3
+  - -0.15
+  - 0.0
+  - 0.15
+  - 0.3
+  - 0.45
+  - 0.6
+  - 0.75
+  - 0.9
+  - 1.05
+  - 1.2
+  scan_y:
+  - -0.5
+  - -0.4
+  - -0.3
+  - -0.2
+  - -0.1
+  - 0.0
+  - 0.1
+  - 0.2
+  - 0.3
+  - 0.4
+  - 0.5
+  scan_range: 1.0
+  joint_limit_margin_rad: 0.05
 curriculum:
   levels: 10
   radius:
-  - 0.4
+  - 0.5
   - 0.2
   obstacles:
   - 0
   - 4
   - 6
   - 9
-  initial_max_level: 4
+  initial_max_level: 6
   up: 0.8
   down: 0.4
   wall_friction:
   - 0.2
   - 0.2
+  wall_friction_band: 0.05
   entrance_height:
   - 0.1
   - 0.1
@@ -82,6 +114,7 @@ rewards:
     orientation: -1.0
     action_rate: -0.01
     joint_deviation: -0.04
+    overspeed: -2.0
   scale_by_dt: true
   only_positive: true
 observation:
@@ -102,19 +135,28 @@ model:
   - 256
   - 128
   init_std: 0.2
-  initial_weights: runs/teacher_stage5_run
+  warm_start: true
+  initial_weights: runs/teacher_stage6_run
 ppo:
   steps_per_iteration: 32
   epochs: 5
   minibatches: 4
+  clip: 0.2
+  gamma: 0.99
+  lam: 0.95
   learning_rate: 1.0e-05
+  schedule: adaptive
+  desired_kl: 0.01
   min_learning_rate: 1.0e-06
   max_learning_rate: 0.001
+  value_coef: 1.0
+  entropy_coef: 0.0
+  max_grad_norm: 1.0
   critic_warmup_iterations: 20
 train:
-  iterations: 138
-  checkpoint_minutes: 4.0
-  keep_checkpoints: 3
+  iterations: 609
+  checkpoint_minutes: 3.0
+  keep_checkpoints: 1000
   torch_threads: 1
 eval:
   radii:
@@ -129,3 +171,10 @@ eval:
   trials: 16
   target_speed: 0.5
   episode_length_s: 60.0
+  wall_friction: 0.2
+  spawn_yaw: 0.02
+  spawn_jitter:
+  - 0.1
+  - 0.02
+  settle_s: 1.5
+  command_accel: 1.0

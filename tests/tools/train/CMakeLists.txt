@@ -16,7 +16,7 @@ set(BURROW_TRAIN_TESTS
   standing_episodes    # env.stand_share: commanded 0, their own velocity term, levels untouched, counted apart
   settle_episodes      # env.settle: a share starts from the controller's Stand stance; the eval settles all
   command_ramp         # env.command_accel: the speed command ramps up as the controller's shaper ramps it
-  config               # `extends`: merged over the named file, errors name the file; stage six = the shipped config
+  config               # `extends`: merged over the named file, errors name the file; stage seven = the shipped config
   rewards)             # the weighted total, and rewards.only_positive's clip at 0
 foreach(name ${BURROW_TRAIN_TESTS})
   add_test(NAME train_${name}

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """The training configuration's `extends`: a file merged over the one it names, free mappings key by
-key, errors naming the file at fault; and the shipped stage configs resolve to the runs they record.
+key, errors naming the file at fault; and the shipped teacher's stage config resolves to the run it
+records.
 
 Usage: test_config.py MODULE_DIR BURROW_INFER WORK_DIR
 """
@@ -102,12 +103,12 @@ class ShippedConfigsTest(unittest.TestCase):
         for path in students:
             dagger.load_config(path)
 
-    def test_stage_six_resolves_to_the_shipped_teachers_config(self):
-        """teacher_ramp.yaml extends stage five, four and three: resolved, it is the run config the
-        shipped bundle records (what a rerun of the README's commands trains)."""
+    def test_stage_seven_resolves_to_the_shipped_teachers_config(self):
+        """teacher_overspeed.yaml extends stages six, five, four and three: resolved, it is the run
+        config the shipped bundle records (what a rerun of the README's commands trains)."""
         with open(os.path.join(support.REPO, "config", "policies", "go2_pipe_teacher", "config.yaml")) as f:
             shipped = config.complete(yaml.safe_load(f), "go2_pipe_teacher/config.yaml")
-        self.assertEqual(config.load(os.path.join(CONFIGS, "teacher_ramp.yaml")), shipped)
+        self.assertEqual(config.load(os.path.join(CONFIGS, "teacher_overspeed.yaml")), shipped)
 
 
 if __name__ == "__main__":
