@@ -145,7 +145,7 @@ def _merge(defaults, values, path, where):
         if key_path in FREE_KEYS:
             if not isinstance(value, dict):
                 raise ConfigError(f"{where}: {'.'.join(key_path)}: expected a mapping")
-            out[key] = deep_merge(default, value)  # over an extended file's (DEFAULTS' are empty)
+            out[key] = deep_merge(out[key], value)  # over an extended file's (DEFAULTS' are empty)
         elif isinstance(default, dict):
             out[key] = _merge(default, value, key_path, where)
         elif isinstance(default, bool) or isinstance(value, bool):
