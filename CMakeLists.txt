@@ -66,11 +66,15 @@ foreach(_burrow_dir BINDIR DATADIR DOCDIR)
     set(_burrow_install_${_burrow_dir} "\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_${_burrow_dir}}")
   endif()
 endforeach()
+# Each prefix gets its own staged copy: two installs at once (the install test's cases run in
+# parallel) would otherwise write the same file under each other.
 install(CODE "
   set(BURROW_BIN_DIR \"${_burrow_install_BINDIR}\")
   set(BURROW_CONFIG_DIR \"${_burrow_install_DATADIR}/burrow/config\")
   set(BURROW_DOC_DIR \"${_burrow_install_DOCDIR}\")
-  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/config/systemd/burrow.service.in\"
-                 \"${CMAKE_BINARY_DIR}/systemd/burrow.service\" @ONLY)
+  string(MD5 _burrow_prefix_id \"\${CMAKE_INSTALL_PREFIX}\")
+  set(_burrow_unit \"${CMAKE_BINARY_DIR}/systemd/\${_burrow_prefix_id}/burrow.service\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/config/systemd/burrow.service.in\" \"\${_burrow_unit}\" @ONLY)
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\" TYPE FILE FILES \"\${_burrow_unit}\")
+  file(REMOVE_RECURSE \"${CMAKE_BINARY_DIR}/systemd/\${_burrow_prefix_id}\")
 ")
-install(FILES ${CMAKE_BINARY_DIR}/systemd/burrow.service DESTINATION lib/systemd/system)
