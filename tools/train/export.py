@@ -52,7 +52,22 @@ def _verify(graph, onnx_path, observations, infer):
     return worst, len(cases)
 
 
-def _readme(cfg, state, records, name, worst, cases, eval_table):
+def _warm_start(cfg, base):
+    """The README's "warm start" row: where the run's networks came from (`base`: its warm_start bundle)."""
+    model = cfg["model"]
+    if model["initial_weights"]:
+        return (f"every network and the action std from `{model['initial_weights']}` (model.initial_weights); "
+                f"action mapping and gains from `{cfg['warm_start']}`")
+    if not model["warm_start"]:
+        start = "none (actor from scratch)"
+    elif any(t["type"] == "privileged" for t in base["observations"][0]["terms"]):
+        start = f"encoder and actor from the teacher `{cfg['warm_start']}` ({base.get('description', '').strip()})"
+    else:
+        start = f"actor from `{cfg['warm_start']}` (first layer widened with zero columns)"
+    return f"{start}, fresh critic, initial action std {model['init_std']}"
+
+
+def _readme(cfg, base, state, records, name, worst, cases, eval_table):
     env, model, curriculum = cfg["env"], cfg["model"], cfg["curriculum"]
     recent = records[-50:]
     by_radius = {}
@@ -64,16 +79,6 @@ def _readme(cfg, state, records, name, worst, cases, eval_table):
     episode_rows = "\n".join(f"| {k} | {v[0]} | {v[1] / max(1, v[0]):.2f} | {v[2] / max(1, v[0]):.2f} |"
                              for k, v in sorted(by_radius.items()))
     scans = f"2 x {len(env['scan_x'])} x {len(env['scan_y'])}"
-    base = bundle_module.load_bundle(cfg["warm_start"])
-    if model["initial_weights"]:
-        warm = (f"every network and the action std from `{model['initial_weights']}` (model.initial_weights); "
-                f"action mapping and gains from `{cfg['warm_start']}`")
-    elif not model["warm_start"]:
-        warm = "none (actor from scratch)"
-    elif any(t["type"] == "privileged" for t in base["observations"][0]["terms"]):
-        warm = f"encoder and actor from the teacher `{cfg['warm_start']}` ({base.get('description', '').strip()})"
-    else:
-        warm = f"actor from `{cfg['warm_start']}` (first layer widened with zero columns)"
     facts = [
         ("what", f"the seed paper's stage-one teacher: proprioception ({bundle_module.PROPRIO}) + privileged vector "
                  f"({bundle_module.privileged_size(cfg)}: bidirectional height scans {scans}, base velocity, friction, "
@@ -81,8 +86,7 @@ def _readme(cfg, state, records, name, worst, cases, eval_table):
                  f"{'-'.join(map(str, model['actor_hidden']))} ELU -> 12 actions"),
         ("runs", "**in simulation only**: the privileged terms come from burrow-sim; a real robot has none"),
         ("trained with", "`tools/train/teacher.py train` (PPO, docs/training.md) in burrow-sim's batch environment"),
-        ("warm start", warm if model["initial_weights"] else
-                       f"{warm}, fresh critic, initial action std {model['init_std']}"),
+        ("warm start", _warm_start(cfg, base)),
         ("iterations", f"{state['iteration']} ({state['env_steps']} environment steps, {env['num_worlds']} worlds x "
                        f"{cfg['ppo']['steps_per_iteration']} steps per iteration)"),
         ("wall time", f"{state['wall_s'] / 3600.0:.2f} h on {_cpu_model()} ({os.cpu_count()} cores), "
@@ -155,7 +159,7 @@ def export(run_dir, out_dir, infer, name="go2_pipe_teacher", description=None):
         with open(eval_md) as f:
             eval_table = f.read()
     with open(os.path.join(out_dir, "README.md"), "w") as f:
-        f.write(_readme(cfg, state, training_log.read(run_dir), name, worst, cases, eval_table))
+        f.write(_readme(cfg, base, state, training_log.read(run_dir), name, worst, cases, eval_table))
     for licence in glob.glob(os.path.join(base["dir"], "LICENSE*")):
         shutil.copyfile(licence, os.path.join(out_dir, os.path.basename(licence)))
     return out_dir, worst
