@@ -33,6 +33,10 @@ DEFAULTS = {
         "command_accel": 0.0,             # m/s^2: each episode's speed command ramps up from 0 at this
                                           # rate, as burrow-controller's command shaper does at Walk's
                                           # start (joystick max_accel_vx, 1.0); 0: the speed from step 0
+        "stuck": {                        # a walking episode that made no `distance` m of progress along
+            "seconds": 0.0,               # the pipe for `seconds` ends there, with no future (as a fall):
+            "distance": 0.1,              # burrow-eval's stuck rule (stuck_s); 0 s: never
+        },
         "heading": 0.0,                   # rad, the pipe's axis
         "randomisation": {},              # BatchEnv's randomisation dict (docs/sim.md)
         "scan_x": [-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2],

@@ -19,7 +19,8 @@ from .curriculum import Curriculum
 from .policy_io import ActionMapping, Observation
 from .rewards import ENV_TERMS, Reward
 
-DONE_FELL, DONE_TIMEOUT, DONE_PASSED_EXIT, DONE_SIM_FAILURE = 1, 2, 3, 4
+DONE_FELL, DONE_TIMEOUT, DONE_PASSED_EXIT, DONE_SIM_FAILURE = 1, 2, 3, 4  # BatchEnv::DoneReason
+DONE_STUCK = 5  # env.stuck: ended here, not by the batch environment
 
 
 def import_batch_env(module_dir=None):
@@ -94,6 +95,14 @@ class TeacherEnv:
         self.target_speed = np.zeros(n, np.float32)
         self.settle_s = np.zeros(n, np.float64)
         self.age = np.zeros(n, np.int64)
+        # env.stuck: the progress of the last `distance` made, and the step it was made at.
+        self.stuck_steps = int(round(float(env_cfg["stuck"]["seconds"]) / self.env.control_period))
+        self.stuck_distance = float(env_cfg["stuck"]["distance"])
+        if self.stuck_steps < 0 or not self.stuck_distance > 0:
+            raise config_module.ConfigError(f"env.stuck: expected seconds >= 0 and distance > 0 m, "
+                                            f"got {env_cfg['stuck']}")
+        self.stuck_progress = np.zeros(n, np.float64)
+        self.stuck_age = np.zeros(n, np.int64)
         self.targets = np.zeros((n, self.max_steps, 12), np.float32)
         # Episode statistics.
         self.start_progress = np.zeros(n, np.float64)
@@ -147,6 +156,8 @@ class TeacherEnv:
                            wall_friction=optional(self.wall_friction[worlds]), settle_s=settle_s)
         self.action.reset(worlds)
         self.start_progress[worlds] = self.env.progress[worlds]
+        self.stuck_progress[worlds] = self.start_progress[worlds]
+        self.stuck_age[worlds] = 0
 
     def _commanded_speed(self, worlds):
         """The speed command of `worlds` for the observation of their next step: burrow-controller's
@@ -157,6 +168,16 @@ class TeacherEnv:
             return self.target_speed[worlds]
         ramp = self.command_accel * self.env.control_period * (self.age[worlds] + 1)
         return np.minimum(self.target_speed[worlds], ramp).astype(np.float32)
+
+    def _stuck(self):
+        """The walking worlds that made no stuck_distance of progress in the last stuck_steps (env.stuck)."""
+        progress = self.env.progress.astype(np.float64)
+        moved = progress >= self.stuck_progress + self.stuck_distance
+        self.stuck_progress[moved] = progress[moved]
+        self.stuck_age[moved] = self.age[moved]
+        if self.stuck_steps == 0:
+            return np.zeros(self.num_worlds, bool)
+        return (self.target_speed > 0) & (self.age - self.stuck_age >= self.stuck_steps)
 
     def _new_episodes(self, worlds, radius=None, obstacles=None):
         self.draw_episodes(worlds, radius, obstacles)
@@ -191,10 +212,11 @@ class TeacherEnv:
         reward = self.reward.total(terms)
         self.last_terms = terms
         obs = self.build_observation()
-        done = np.flatnonzero(self.env.done)
-        reason = self.env.done_reason[done]
+        stuck = self._stuck() if auto_reset else np.zeros(self.num_worlds, bool)
+        done = np.flatnonzero(self.env.done | stuck)
+        reason = np.where(stuck[done] & ~self.env.done[done], DONE_STUCK, self.env.done_reason[done])
         terminal = np.zeros(self.num_worlds, bool)
-        terminal[done] = (reason == DONE_FELL) | (reason == DONE_SIM_FAILURE)
+        terminal[done] = (reason == DONE_FELL) | (reason == DONE_SIM_FAILURE) | (reason == DONE_STUCK)
         ended = np.zeros(self.num_worlds, bool)
         ended[done] = True
         final_obs = obs[done].copy()
@@ -224,6 +246,7 @@ class TeacherEnv:
             "targets": [self.targets[i, :self.age[i]].copy() for i in range(self.num_worlds)],
             "last_action": self.action.last_action.copy(), "filtered": self.action.filtered.copy(),
             "start_progress": self.start_progress.copy(),
+            "stuck_progress": self.stuck_progress.copy(), "stuck_age": self.stuck_age.copy(),
             "curriculum": self.curriculum.state_dict() if self.curriculum is not None else None,
             "obs": self.build_observation().copy(),  # of the current state, for the replay check
         }
@@ -261,6 +284,8 @@ class TeacherEnv:
         self.action.last_action[:] = state["last_action"]
         self.action.filtered[:] = state["filtered"]
         self.start_progress[:] = state["start_progress"]
+        self.stuck_progress[:] = state.get("stuck_progress", self.start_progress)  # before env.stuck: unused
+        self.stuck_age[:] = state.get("stuck_age", 0)
         if self.curriculum is not None:
             self.curriculum.load_state_dict(state["curriculum"])
         obs = self.build_observation()

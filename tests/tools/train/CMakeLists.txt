@@ -16,6 +16,7 @@ set(BURROW_TRAIN_TESTS
   standing_episodes    # env.stand_share: commanded 0, their own velocity term, levels untouched, counted apart
   settle_episodes      # env.settle: a share starts from the controller's Stand stance; the eval settles all
   command_ramp         # env.command_accel: the speed command ramps up as the controller's shaper ramps it
+  stuck_episodes       # env.stuck: no progress for its seconds ends a walking episode, terminal; resumes replay it
   config               # `extends`: merged over the named file, errors name the file; stage seven = the shipped config
   rewards)             # the weighted total, and rewards.only_positive's clip at 0
 foreach(name ${BURROW_TRAIN_TESTS})
@@ -25,6 +26,6 @@ foreach(name ${BURROW_TRAIN_TESTS})
 endforeach()
 set_tests_properties(train_teacher_end_to_end train_teacher_resume train_student_end_to_end train_student_resume
   train_student_depth_input train_action_mapping train_curriculum train_teacher_eval train_teacher_initial_weights
-  train_standing_episodes train_settle_episodes train_command_ramp train_config train_rewards
+  train_standing_episodes train_settle_episodes train_command_ramp train_stuck_episodes train_config train_rewards
   PROPERTIES LABELS integration TIMEOUT 300)
 set_tests_properties(train_teacher_warm_start PROPERTIES LABELS golden TIMEOUT 120)
