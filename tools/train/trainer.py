@@ -12,7 +12,7 @@ from . import bundle as bundle_module
 from . import checkpoint
 from . import config as config_module
 from . import training_log
-from .env import TeacherEnv, import_batch_env
+from .env import DONE_FELL, DONE_STUCK, TeacherEnv, import_batch_env
 from .model import Teacher, warm_start
 from .ppo import PPO, Rollout, sample
 from .rewards import TERMS
@@ -62,13 +62,13 @@ def load_initial_weights(model, source):
 
 def _episode_stats(episodes_list):
     """Ended episodes as [ended, succeeded, fell] per pipe radius and per curriculum level (walking
-    episodes), and of the standing ones."""
+    episodes), and of the standing ones; and how many walking ones ended stuck (env.stuck)."""
     by_radius, by_level = {}, {}
-    total, standing = [0, 0, 0], [0, 0, 0]
+    total, standing, stuck = [0, 0, 0], [0, 0, 0], 0
     for ep in episodes_list:
         for radius, level, success, reason, stood in zip(ep["radius"], ep["level"], ep["success"], ep["reason"],
                                                          ep["standing"]):
-            counts = (1, int(success), int(reason == 1))
+            counts = (1, int(success), int(reason == DONE_FELL))
             if stood:
                 for k in range(3):
                     standing[k] += counts[k]
@@ -79,7 +79,8 @@ def _episode_stats(episodes_list):
                     entry[k] += counts[k]
             for k in range(3):
                 total[k] += counts[k]
-    return {"episodes": total[0], "success": total[1], "fell": total[2], "standing_episodes": standing,
+            stuck += int(reason == DONE_STUCK)
+    return {"episodes": total[0], "success": total[1], "fell": total[2], "stuck": stuck, "standing_episodes": standing,
             "episodes_by_radius": dict(sorted(by_radius.items())),
             "episodes_by_level": dict(sorted(by_level.items(), key=lambda item: int(item[0])))}
 

@@ -15,6 +15,7 @@ import numpy as np
 import support
 from train import config
 from train.env import DONE_STUCK, TeacherEnv
+from train.trainer import _episode_stats
 
 
 def stuck_env(seconds, stand_share=0.5, distance=0.1):
@@ -27,14 +28,17 @@ def stuck_env(seconds, stand_share=0.5, distance=0.1):
 
 
 def first_ends(env, steps):
-    """world -> (step, reason, terminal) of its first episode end within `steps` steps of the held pose."""
+    """(world -> (step, reason, terminal) of its first episode end, the ended episodes' statistics)
+    within `steps` steps of the held pose."""
     hold = np.zeros((env.num_worlds, 12), np.float32)  # raw action 0: the default pose, walks nowhere
-    ends = {}
+    ends, seen = {}, []
     for step in range(1, steps + 1):
         _, _, terminal, ended, _, episodes = env.step(hold)
+        if episodes is not None:
+            seen.append(episodes)
         for k, world in enumerate(np.flatnonzero(ended)):
             ends.setdefault(int(world), (step, int(episodes["reason"][k]), bool(terminal[world])))
-    return ends
+    return ends, seen
 
 
 class StuckEpisodesTest(unittest.TestCase):
@@ -44,16 +48,17 @@ class StuckEpisodesTest(unittest.TestCase):
         standing = np.flatnonzero(env.target_speed == 0)
         self.assertTrue(len(walking) and len(standing), env.target_speed)
         steps = int(round(0.3 / env.env.control_period))
-        ends = first_ends(env, steps + 2)
+        ends, seen = first_ends(env, steps + 2)
         for world in walking:
             self.assertEqual(ends.get(int(world)), (steps, DONE_STUCK, True), f"walking world {world}")
         for world in standing:
             self.assertNotIn(int(world), ends, f"standing world {world} was ended")
+        stats = _episode_stats(seen)  # the log's counts
+        self.assertEqual((stats["stuck"], stats["episodes"], stats["fell"]), (len(walking), len(walking), 0))
 
     def test_off_at_zero_seconds(self):
         env = stuck_env(0.0)
-        ends = first_ends(env, env.max_steps - 2)
-        self.assertEqual(ends, {})
+        self.assertEqual(first_ends(env, env.max_steps - 2)[0], {})
 
     def test_progress_restarts_the_clock(self):
         # The rule alone, on recorded progress: a unit test of TeacherEnv._stuck without physics.
@@ -89,7 +94,7 @@ class StuckEpisodesTest(unittest.TestCase):
         again.load_state_dict(state)
         np.testing.assert_array_equal(again.stuck_age, env.stuck_age)
         np.testing.assert_array_equal(again.stuck_progress, env.stuck_progress)
-        self.assertEqual(first_ends(again, 20), first_ends(env, 20))
+        self.assertEqual(first_ends(again, 20)[0], first_ends(env, 20)[0])
 
 
 if __name__ == "__main__":
