@@ -47,13 +47,14 @@ def load_policy(source):
 
 def eval_config(cfg, rows, trials):
     """The training config turned into an evaluation one: no randomisation but the spawn's
-    (eval.spawn_yaw, eval.spawn_jitter), no pushes, fixed speed."""
+    (eval.spawn_yaw, eval.spawn_jitter), no pushes, every trial at the fixed speed."""
     out = copy.deepcopy(cfg)
     ev = cfg["eval"]
     env = out["env"]
     env["num_worlds"] = len(rows) * trials
     env["randomisation"] = {"spawn_yaw": [-ev["spawn_yaw"], ev["spawn_yaw"]]} if ev["spawn_yaw"] > 0 else {}
     env["target_speed"] = [ev["target_speed"], ev["target_speed"]]
+    env["stand_share"] = 0.0  # training's standing episodes: a trial commanded 0 m/s can only fail
     env["command_accel"] = ev["command_accel"]
     if not 0.0 <= ev["settle_s"] <= 10.0:
         raise config_module.ConfigError(f"eval.settle_s: expected 0-10 s, got {ev['settle_s']}")
