@@ -147,9 +147,11 @@ def export(run_dir, out_dir, infer, name="go2_pipe_teacher", description=None):
                               output_names=["actions"], do_constant_folding=True)
         worst, cases = _verify(graph, candidate, observations, infer)
         shutil.copyfile(candidate, os.path.join(out_dir, "policy.onnx"))
+    start = (f"every network from {cfg['model']['initial_weights']}" if cfg["model"]["initial_weights"]
+             else f"warm-started from {os.path.basename(cfg['warm_start'])}")
     description = description or (
-        f"Pipe teacher trained by tools/train/teacher.py ({state['iteration']} PPO iterations, warm-started "
-        f"from {os.path.basename(cfg['warm_start'])}). Privileged inputs: simulation only.")
+        f"Pipe teacher trained by tools/train/teacher.py ({state['iteration']} PPO iterations, {start}). "
+        f"Privileged inputs: simulation only.")
     bundle_module.write_policy_yaml(os.path.join(out_dir, "policy.yaml"), cfg, base, name, description, "policy.onnx")
     with open(os.path.join(out_dir, "config.yaml"), "w") as f, open(os.path.join(run_dir, "config.yaml")) as src:
         f.write(src.read())

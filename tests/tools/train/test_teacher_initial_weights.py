@@ -12,6 +12,7 @@ import os
 import unittest
 
 import torch
+import yaml
 
 import support
 from train import checkpoint, config, trainer
@@ -53,6 +54,10 @@ class InitialWeights(unittest.TestCase):
             warm = next(line for line in f if line.startswith("| warm start |"))
         self.assertIn(f"every network and the action std from `{self.source}`", warm)
         self.assertNotIn("fresh critic", warm)
+        with open(os.path.join(bundle, "policy.yaml")) as f:  # and so does its description
+            description = " ".join(yaml.safe_load(f)["description"].split())
+        self.assertIn(f"every network from {self.source}", description)
+        self.assertNotIn("warm-started", description)
 
     def test_networks_of_another_shape_name_the_key_and_the_checkpoint(self):
         cfg = copy.deepcopy(support.tiny_config())
