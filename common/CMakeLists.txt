@@ -1,9 +1,10 @@
 # burrow_common: what every layer shares — strict YAML config reading, the robot description
-# (RobotModel: joint names, limits, the three joint orders, poses), the robot state value types
+# (RobotModel: joint names, limits, the three joint orders, poses), posture moves, the robot state value types
 # and real-time primitives (SeqLock, thread priority and pinning).
 add_library(burrow_common
   domain_lease.cc
   numbered_nodes.cc
+  posture.cc
   robot_model.cc
   thread_priority.cc
   yaml_reader.cc

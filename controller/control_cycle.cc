@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/posture.h"
+
 namespace burrow::controller {
 namespace {
 
@@ -21,9 +23,6 @@ bool StateFinite(const common::RobotState& s) {
   return AllFinite(s.q) && AllFinite(s.dq) && AllFinite(s.imu_quaternion) && AllFinite(s.imu_gyroscope) &&
          AllFinite(s.imu_rpy) && AllFinite(s.tau_est);
 }
-
-// Half-cosine ease: 0 -> 1 with zero velocity at both ends.
-double Ease(double s) { return 0.5 - 0.5 * std::cos(M_PI * std::min(1.0, std::max(0.0, s))); }
 
 bool HoldsTorque(Mode mode) {
   return mode == Mode::kStandUp || mode == Mode::kStand || mode == Mode::kWalk || mode == Mode::kLieDown;
@@ -66,19 +65,12 @@ void ControlCycle::OnEnter(Mode mode, const CycleInputs& in) {
 void ControlCycle::PostureCommand(const common::JointVector& from, const common::JointVector& to, double s,
                                   bool ramp_gains, bool last, common::JointCommand* command, uint32_t* flags,
                                   double now_s) {
-  const double blend = Ease(s);
   const double gain = ramp_gains ? std::min(1.0, std::max(0.0, s)) : 1.0;
-  for (int i = 0; i < kNumJoints; ++i) {
-    double target = from[i] + (to[i] - from[i]) * blend;
-    const double step = target - last_target_[i];
-    if (std::fabs(step) > safety_.max_target_step_rad) {
-      target = last_target_[i] + std::copysign(safety_.max_target_step_rad, step);
-      *flags |= kTargetRateLimited;
-    }
-    command->q[i] = target;
-    command->kp[i] = posture_.kp * gain;
-    command->kd[i] = posture_.kd;
-  }
+  command->q = last_target_;
+  if (common::PostureStep(from, to, s, safety_.max_target_step_rad, &command->q))
+    *flags |= kTargetRateLimited;
+  command->kp.fill(posture_.kp * gain);
+  command->kd.fill(posture_.kd);
   if (last && s >= 1.0 && (*flags & kTargetRateLimited) == 0) fsm_.Finish(now_s);
 }
 
@@ -217,12 +209,11 @@ void ControlCycle::Step(const CycleInputs& in, common::JointCommand* command, Cy
     }
   }
 
-  // Position targets inside the joint limits, with margin.
+  // Position targets inside the joint limits, with margin (a non-finite one is left to the check below).
   for (int i = 0; i < kNumJoints; ++i) {
-    const double lo = limits_[i].position_min + safety_.joint_limit_margin_rad;
-    const double hi = limits_[i].position_max - safety_.joint_limit_margin_rad;
-    if (command->kp[i] > 0.0 && (command->q[i] < lo || command->q[i] > hi)) {
-      command->q[i] = std::min(hi, std::max(lo, command->q[i]));
+    const double inside = common::InsideLimits(limits_[i], safety_.joint_limit_margin_rad, command->q[i]);
+    if (command->kp[i] > 0.0 && std::isfinite(command->q[i]) && inside != command->q[i]) {
+      command->q[i] = inside;
       flags |= kJointClamped;
     }
   }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/posture.h"
 #include "common/yaml_reader.h"
 #include "drivers/dds/state_conversion.h"
 #include "sim_bridge/internal/seeded_random.h"
@@ -41,6 +42,16 @@ const BatchOptions& Checked(const Scenario& scenario, const BatchOptions& o) {
   if (o.scan.x.empty() || o.scan.y.empty()) fail("the height-scan grid needs at least one point per axis");
   if (!(o.scan.range > 0.0)) fail("scan_range must be positive");
   if (!(o.settle_kp >= 0.0 && o.settle_kd >= 0.0)) fail("settle_kp and settle_kd must be >= 0");
+  const BatchOptions::StandUp& up = o.stand_up;
+  if (up.enabled) {
+    if (!(up.passive_s >= 0.0 && up.tuck_s >= 0.0 && up.stand_up_s > 0.0 && up.stand_s >= 0.0 &&
+          up.passive_s + up.tuck_s + up.stand_up_s + up.stand_s <= 10.0)) {
+      fail("stand_up: passive_s, tuck_s, stand_s >= 0 and stand_up_s > 0, 10 s at most in all");
+    }
+    if (!(up.max_target_step > 0.0) || !(up.joint_limit_margin >= 0.0 && up.joint_limit_margin < 0.5)) {
+      fail("stand_up: max_target_step must be > 0 rad and joint_limit_margin in [0, 0.5) rad");
+    }
+  }
   if (o.depth && !scenario.camera.enabled) fail("depth needs the scenario's camera (camera.enabled)");
   const DomainRandomisation& r = o.randomisation;
   const bool pipe = scenario.world == WorldType::kPipe;
@@ -422,8 +433,66 @@ void BatchEnv::Settle(World& w, double seconds) {
                                 std::to_string(options_.settle_kd) +
                                 ") is outside the scenario's robot.motors bounds");
   }
+  if (options_.stand_up.enabled) {
+    StandUp(w, hold, seconds);
+    return;
+  }
   robot.SetCommand(hold);
   robot.Step(physics_steps_ * static_cast<int>(std::lround(seconds / control_period_)));
+}
+
+void BatchEnv::StandUp(World& w, MotorCommand posture, double hold_s) {
+  // burrow-controller's modes cycle by cycle (control_cycle.cc, ControlCycle::Step), `posture`
+  // carrying the Stand gains.
+  const BatchOptions::StandUp& up = options_.stand_up;
+  SimRobot& robot = *w.robot;
+  const auto& limits = robot.robot().limits();
+  const common::JointVector& tuck = robot.robot().Pose(up.tuck_pose);
+  const common::JointVector& stand = robot.robot().Pose(options_.settle_pose);
+  const auto cycles = [this](double s) { return static_cast<int>(std::lround(s / control_period_)); };
+  const auto send = [&](const common::JointVector& q, double kp) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      posture.target.q[j] = static_cast<float>(q[j]);
+      posture.target.kp[j] = static_cast<float>(kp);
+    }
+    robot.SetCommand(posture);
+    robot.Step(physics_steps_);
+  };
+  const double kd = posture.target.kd[0];
+  posture.target.kd.fill(0.0);
+  robot.ReadState(&w.state);
+  for (int k = 0; k < cycles(up.passive_s); ++k) send(w.state.q, 0.0);  // Passive: no torque
+  robot.ReadState(&w.state);
+  common::JointVector measured;  // as the controller reads it, from LowState's float32
+  for (int j = 0; j < kNumJoints; ++j) measured[j] = static_cast<float>(w.state.q[j]);
+  common::JointVector target = measured;  // the previous cycle's, as sent
+  posture.target.kd.fill(kd);
+  // One cycle of a move at progress s; whether the rate limit held a joint back. The controller
+  // keeps a target with stiffness inside the joint limits.
+  const auto cycle = [&](const common::JointVector& from, const common::JointVector& to, double s,
+                         double kp) {
+    const bool held_back = common::PostureStep(from, to, s, up.max_target_step, &target);
+    if (kp > 0.0) {
+      for (int j = 0; j < kNumJoints; ++j)
+        target[j] = common::InsideLimits(limits[j], up.joint_limit_margin, target[j]);
+    }
+    send(target, kp);
+    return held_back;
+  };
+  const double kp = options_.settle_kp;
+  // StandUp: fold with the gains ramped up, then rise until the pose is reached.
+  const int fold = cycles(up.tuck_s), rise = cycles(up.stand_up_s);
+  for (int k = 0; k < fold; ++k) cycle(measured, tuck, static_cast<double>(k) / fold, kp * k / fold);
+  for (int k = 0; k <= rise + cycles(10.0); ++k) {  // bounded: a pose outside the limits is never reached
+    const double s = static_cast<double>(k) / rise;
+    const bool held_back = cycle(fold > 0 ? tuck : measured, stand, s, fold > 0 ? kp : kp * std::min(1.0, s));
+    if (s >= 1.0 && !held_back) break;
+  }
+  // Stand: from the last target into the pose over stand_s, then held for the rest of hold_s.
+  const common::JointVector from = target;
+  const int blend = cycles(up.stand_s);
+  for (int k = 0; k < cycles(hold_s); ++k)
+    cycle(from, stand, blend > 0 ? static_cast<double>(k) / blend : 1.0, kp);
 }
 
 StepError BatchEnv::Step(const float* q_des) {

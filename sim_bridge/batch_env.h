@@ -74,6 +74,7 @@ struct EpisodeOverrides {
   // s before the first step in which the robot holds BatchOptions::settle_pose under settle_kp /
   // settle_kd, as burrow-controller's Stand does before Walk: the episode (its step 0, timeout,
   // start progress) begins from that stance. 0: from the spawn, under the caller's first command.
+  // With BatchOptions::stand_up enabled the robot stands up first (not counted in settle_s).
   double settle_s = 0.0;
 };
 
@@ -103,6 +104,24 @@ struct BatchOptions {
   std::string settle_pose = "stand";
   double settle_kp = 60.0;  // N*m/rad
   double settle_kd = 5.0;   // N*m*s/rad
+  // How a settled episode gets to that stance. Disabled: held from the spawn. Enabled: as
+  // burrow-eval's trials get there through burrow-controller (control_cycle.cc, the deploy config's
+  // posture and safety keys): limp (Passive) for passive_s, StandUp folds the legs into tuck_pose
+  // over tuck_s with the gains ramped up and rises into settle_pose over stand_up_s, then Stand
+  // blends to it over stand_s before the settle_s hold; each control cycle's targets move at most
+  // max_target_step from the last and stay inside the joint limits by joint_limit_margin. The
+  // stance differs (hips splayed by the fold, ~0.03 rad), and a policy trained from the held one
+  // fell at r 0.5 m where it passes through the controller.
+  struct StandUp {
+    bool enabled = false;
+    std::string tuck_pose = "tuck";
+    double passive_s = 0.5;
+    double tuck_s = 1.0;
+    double stand_up_s = 2.0;
+    double stand_s = 0.5;
+    double max_target_step = 0.05;     // rad per control cycle
+    double joint_limit_margin = 0.05;  // rad
+  } stand_up;
 };
 
 // Reward terms, raw (unweighted), index into the rewards array.
@@ -193,8 +212,11 @@ class BatchEnv {
   struct World;
   static void StepTask(void* env, int world);
   void StepWorld(int index);
-  // Holds options_.settle_pose under the settle gains for `seconds` (EpisodeOverrides::settle_s).
+  // Holds options_.settle_pose under the settle gains for `seconds` (EpisodeOverrides::settle_s),
+  // after options_.stand_up's sequence when it is enabled.
   void Settle(World& w, double seconds);
+  // options_.stand_up's sequence from the spawn, then hold_s in Stand; `posture`: the settle command.
+  void StandUp(World& w, MotorCommand posture, double hold_s);
   // Writes world `index`'s outputs from its current state; `stepped`: after a control step (else a reset).
   void Publish(int index, bool stepped);
   void MeasureContacts(int index, int* pressing_bodies);

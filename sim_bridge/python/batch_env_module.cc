@@ -101,6 +101,37 @@ DomainRandomisation ToRandomisation(const py::dict& values) {
   return r;
 }
 
+// None: disabled; a dict: enabled, its keys (all optional) BatchOptions::StandUp's fields.
+BatchOptions::StandUp ToStandUp(const py::object& values) {
+  BatchOptions::StandUp up;
+  if (values.is_none()) return up;
+  up.enabled = true;
+  for (const auto& item : values.cast<py::dict>()) {
+    const std::string key = item.first.cast<std::string>();
+    const py::handle value = item.second;
+    if (key == "tuck_pose") {
+      up.tuck_pose = value.cast<std::string>();
+    } else if (key == "passive_s") {
+      up.passive_s = value.cast<double>();
+    } else if (key == "tuck_s") {
+      up.tuck_s = value.cast<double>();
+    } else if (key == "stand_up_s") {
+      up.stand_up_s = value.cast<double>();
+    } else if (key == "stand_s") {
+      up.stand_s = value.cast<double>();
+    } else if (key == "max_target_step") {
+      up.max_target_step = value.cast<double>();
+    } else if (key == "joint_limit_margin") {
+      up.joint_limit_margin = value.cast<double>();
+    } else {
+      throw py::key_error("stand_up: unknown key '" + key +
+                          "' (known: tuck_pose, passive_s, tuck_s, stand_up_s, stand_s, max_target_step, "
+                          "joint_limit_margin)");
+    }
+  }
+  return up;
+}
+
 std::string StepErrorText(const BatchEnv& env, const StepError& error, const float* q_des) {
   const std::string where = "world " + std::to_string(error.world);
   const int k = error.world * common::kNumJoints + error.joint;
@@ -149,7 +180,8 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
                                   std::uint64_t seed, const py::dict& randomisation,
                                   const std::optional<std::vector<double>>& scan_x,
                                   const std::optional<std::vector<double>>& scan_y, double scan_range,
-                                  const std::string& settle_pose, double settle_kp, double settle_kd) {
+                                  const std::string& settle_pose, double settle_kp, double settle_kd,
+                                  const py::object& stand_up) {
   if (scenario_file.has_value() == scenario_yaml.has_value()) {
     throw py::value_error("BatchEnv: give exactly one of scenario_file and scenario_yaml");
   }
@@ -170,6 +202,7 @@ std::unique_ptr<BatchEnv> MakeEnv(const std::optional<std::string>& scenario_fil
   options.settle_pose = settle_pose;
   options.settle_kp = settle_kp;
   options.settle_kd = settle_kd;
+  options.stand_up = ToStandUp(stand_up);
   return std::make_unique<BatchEnv>(scenario, options);
 }
 
@@ -243,10 +276,13 @@ PYBIND11_MODULE(burrow_sim_py, module) {
           py::arg("episode_length_s") = 20.0, py::arg("privileged") = true, py::arg("depth") = false,
           py::arg("seed") = 0, py::arg("randomisation") = py::dict(), py::arg("scan_x") = py::none(),
           py::arg("scan_y") = py::none(), py::arg("scan_range") = 1.0, py::arg("settle_pose") = "stand",
-          py::arg("settle_kp") = 60.0, py::arg("settle_kd") = 5.0,
+          py::arg("settle_kp") = 60.0, py::arg("settle_kd") = 5.0, py::arg("stand_up") = py::none(),
           "Builds num_worlds worlds from a scenario file (or YAML text, relative paths resolved against "
           "scenario_name) and resets each. randomisation: dict of ranges, see docs/sim.md. settle_*: the "
-          "stance reset(settle_s=...) holds (a robot description pose, N*m/rad, N*m*s/rad).");
+          "stance reset(settle_s=...) holds (a robot description pose, N*m/rad, N*m*s/rad). stand_up: None "
+          "(the stance held from the spawn) or a dict (keys tuck_pose, passive_s, tuck_s, stand_up_s, "
+          "stand_s, max_target_step, joint_limit_margin; all optional): a settled episode first stands up "
+          "as burrow-controller's Passive, StandUp and Stand do.");
   env.def(
       "step",
       [](BatchEnv& self, py::array_t<float, py::array::c_style | py::array::forcecast> q_des) {

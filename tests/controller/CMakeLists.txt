@@ -9,6 +9,11 @@ burrow_add_test(depth_worker_test SOURCES depth_worker_test.cc
   LIBS burrow_controller FIXTURES policy_runtime_fixtures)
 burrow_add_test(run_log_test SOURCES run_log_test.cc LIBS burrow_controller nlohmann_json::nlohmann_json)
 burrow_add_test(control_socket_test SOURCES control_socket_test.cc LIBS burrow_controller nlohmann_json::nlohmann_json)
+if(TARGET burrow_sim)
+  # The batch environment's stand-up against ControlCycle's Passive, StandUp and Stand.
+  burrow_add_test(stand_up_parity_test SOURCES stand_up_parity_test.cc LIBS burrow_controller burrow_sim
+    FIXTURES policy_runtime_fixtures)
+endif()
 if(TARGET burrow_eval)
   burrow_add_test(sim_in_the_loop_test SOURCES sim_in_the_loop_test.cc
     LIBS burrow_controller burrow_eval burrow_allocation_counter nlohmann_json::nlohmann_json

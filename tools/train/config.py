@@ -29,6 +29,14 @@ DEFAULTS = {
             "seconds": [1.0, 2.0],        # gains (deploy configs' posture.kp / kd) for a drawn time,
             "kp": 60.0,                   # then the policy from a zero last action
             "kd": 5.0,
+            "stand_up": {                 # enabled: a settled episode first stands up as burrow-eval's
+                "enabled": False,         # trials do through burrow-controller (limp, fold, rise,
+                "passive_s": 0.5,         # Stand; config/deploy/sim.yaml's posture tuck_s, stand_up_s,
+                "tuck_s": 1.0,            # stand_s and safety max_target_step_rad; joint_limit_margin_rad
+                "stand_up_s": 2.0,        # is env's), `seconds` then counting the Stand; disabled: the
+                "stand_s": 0.5,           # pose is held from the spawn
+                "max_target_step_rad": 0.05,
+            },
         },
         "command_accel": 0.0,             # m/s^2: each episode's speed command ramps up from 0 at this
                                           # rate, as burrow-controller's command shaper does at Walk's
@@ -114,6 +122,8 @@ DEFAULTS = {
                                           # gait at another phase)
         "settle_s": 1.5,                  # s of env.settle's stance before each trial, as burrow-eval's
                                           # trials walk off burrow-controller's Stand (0: from the spawn)
+        "stand_up": True,                 # and env.settle.stand_up's way there, as burrow-eval's trials'
+                                          # (false: the stance held from the spawn)
         "command_accel": 1.0,             # m/s^2: env.command_accel of the trials, burrow-controller's
                                           # ramp (0: the speed from the first step)
     },

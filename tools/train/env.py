@@ -44,6 +44,16 @@ def scenario_text(env_cfg):
     return yaml.safe_dump(config_module.deep_merge(scenario, env_cfg["scenario_overrides"]), sort_keys=False), path
 
 
+def stand_up_options(env_cfg):
+    """BatchEnv's stand_up argument from env.settle.stand_up: None when disabled."""
+    up = env_cfg["settle"]["stand_up"]
+    if not up["enabled"]:
+        return None
+    return {"passive_s": float(up["passive_s"]), "tuck_s": float(up["tuck_s"]), "stand_up_s": float(up["stand_up_s"]),
+            "stand_s": float(up["stand_s"]), "max_target_step": float(up["max_target_step_rad"]),
+            "joint_limit_margin": float(env_cfg["joint_limit_margin_rad"])}
+
+
 class TeacherEnv:
     def __init__(self, cfg, bundle, observation_spec, rng, sim, episode_length_s=None, curriculum=True, depth=False):
         env_cfg = cfg["env"]
@@ -55,7 +65,7 @@ class TeacherEnv:
                                 seed=cfg["seed"], randomisation=env_cfg["randomisation"],
                                 scan_x=env_cfg["scan_x"], scan_y=env_cfg["scan_y"],
                                 scan_range=env_cfg["scan_range"], settle_kp=env_cfg["settle"]["kp"],
-                                settle_kd=env_cfg["settle"]["kd"])
+                                settle_kd=env_cfg["settle"]["kd"], stand_up=stand_up_options(env_cfg))
         if list(self.env.reward_names) != ENV_TERMS:
             raise RuntimeError(f"the batch environment's reward terms are {self.env.reward_names}, not {ENV_TERMS}")
         n = self.num_worlds = self.env.num_worlds

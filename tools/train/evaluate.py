@@ -1,6 +1,7 @@
 """Pipe-crossing evaluation in the batch environment: for every (radius, obstacle count) row, `trials`
 episodes from the platform through the whole pipe at a fixed target speed, with the policy's mean
-action after eval.settle_s in burrow-controller's Stand stance (env.settle), the command ramped up as
+action after eval.settle_s in burrow-controller's Stand stance (env.settle; stood up as the controller
+stands the robot up, eval.stand_up), the command ramped up as
 the controller's shaper does (eval.command_accel), no randomisation and no pushes, wall friction as
 configured (0.2: the seed's Table III).
 Success = the base passed the pipe's exit before the time limit; crossing time = episode time at
@@ -58,7 +59,8 @@ def eval_config(cfg, rows, trials):
     env["command_accel"] = ev["command_accel"]
     if not 0.0 <= ev["settle_s"] <= 10.0:
         raise config_module.ConfigError(f"eval.settle_s: expected 0-10 s, got {ev['settle_s']}")
-    env["settle"] = dict(env["settle"], share=1.0 if ev["settle_s"] > 0 else 0.0, seconds=[ev["settle_s"]] * 2)
+    env["settle"] = dict(env["settle"], share=1.0 if ev["settle_s"] > 0 else 0.0, seconds=[ev["settle_s"]] * 2,
+                         stand_up=dict(env["settle"]["stand_up"], enabled=bool(ev["stand_up"])))
     overrides = copy.deepcopy(env["scenario_overrides"])
     overrides["pushes"] = {"interval_s": 0.0}
     jitter = ev["spawn_jitter"]
