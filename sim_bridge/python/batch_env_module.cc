@@ -8,9 +8,12 @@
 // so training images come from the code path the robot runs (tools/train/student.py).
 // Reference: docs/sim.md, "Batch environment".
 
+#include <algorithm>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -103,31 +106,31 @@ DomainRandomisation ToRandomisation(const py::dict& values) {
 
 // None: disabled; a dict: enabled, its keys (all optional) BatchOptions::StandUp's fields.
 BatchOptions::StandUp ToStandUp(const py::object& values) {
-  BatchOptions::StandUp up;
+  using StandUp = BatchOptions::StandUp;
+  static const std::pair<const char*, double StandUp::*> kNumbers[] = {
+      {"passive_s", &StandUp::passive_s},
+      {"tuck_s", &StandUp::tuck_s},
+      {"stand_up_s", &StandUp::stand_up_s},
+      {"stand_s", &StandUp::stand_s},
+      {"max_target_step", &StandUp::max_target_step},
+      {"joint_limit_margin", &StandUp::joint_limit_margin}};
+  StandUp up;
   if (values.is_none()) return up;
   up.enabled = true;
   for (const auto& item : values.cast<py::dict>()) {
     const std::string key = item.first.cast<std::string>();
-    const py::handle value = item.second;
     if (key == "tuck_pose") {
-      up.tuck_pose = value.cast<std::string>();
-    } else if (key == "passive_s") {
-      up.passive_s = value.cast<double>();
-    } else if (key == "tuck_s") {
-      up.tuck_s = value.cast<double>();
-    } else if (key == "stand_up_s") {
-      up.stand_up_s = value.cast<double>();
-    } else if (key == "stand_s") {
-      up.stand_s = value.cast<double>();
-    } else if (key == "max_target_step") {
-      up.max_target_step = value.cast<double>();
-    } else if (key == "joint_limit_margin") {
-      up.joint_limit_margin = value.cast<double>();
-    } else {
+      up.tuck_pose = item.second.cast<std::string>();
+      continue;
+    }
+    const auto* number = std::find_if(std::begin(kNumbers), std::end(kNumbers),
+                                      [&](const auto& entry) { return key == entry.first; });
+    if (number == std::end(kNumbers)) {
       throw py::key_error("stand_up: unknown key '" + key +
                           "' (known: tuck_pose, passive_s, tuck_s, stand_up_s, stand_s, max_target_step, "
                           "joint_limit_margin)");
     }
+    up.*(number->second) = item.second.cast<double>();
   }
   return up;
 }
