@@ -1,8 +1,8 @@
-# Stage seven of the pipe teacher, as run (resolved; the repository's form is
-# tools/train/configs/teacher_overspeed.yaml, which extends teacher_ramp.yaml): `warm_start` is stage
-# three's export, `initial_weights` stage six's run (its last checkpoint, iteration 138); the run was
-# set to 1500 iterations and its iteration 609 is this bundle.
-seed: 19
+# Stage eight of the pipe teacher, as run (resolved; the repository's form is
+# tools/train/configs/teacher_stuck.yaml, which extends teacher_overspeed.yaml): `warm_start` is stage
+# three's export, `initial_weights` stage seven's run (its iteration 609, the bundle shipped before
+# this one); the run was set to 500 iterations, stopped at 389, and its iteration 296 is this bundle.
+seed: 20
 warm_start: runs/teacher_stage3
 env:
   scenario: config/scenarios/pipe.yaml
@@ -36,6 +36,9 @@ env:
     kp: 60.0
     kd: 5.0
   command_accel: 1.0
+  stuck:
+    seconds: 4.0
+    distance: 0.1
   heading: 0.0
   randomisation:
     ground_friction:
@@ -85,12 +88,14 @@ curriculum:
   radius:
   - 0.5
   - 0.2
+  - 0
+  - 6
   obstacles:
   - 0
   - 4
   - 6
   - 9
-  initial_max_level: 6
+  initial_max_level: 4
   up: 0.8
   down: 0.4
   wall_friction:
@@ -136,7 +141,7 @@ model:
   - 128
   init_std: 0.2
   warm_start: true
-  initial_weights: runs/teacher_stage6_run
+  initial_weights: runs/teacher_stage7_run
 ppo:
   steps_per_iteration: 32
   epochs: 5
@@ -154,7 +159,7 @@ ppo:
   max_grad_norm: 1.0
   critic_warmup_iterations: 20
 train:
-  iterations: 609
+  iterations: 296
   checkpoint_minutes: 3.0
   keep_checkpoints: 1000
   torch_threads: 1

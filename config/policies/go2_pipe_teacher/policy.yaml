@@ -1,8 +1,9 @@
 # Written by tools/train/teacher.py export; format: docs/policy-bundles.md, training: docs/training.md.
 name: go2_pipe_teacher
 description: >-
-  Pipe teacher trained by tools/train/teacher.py (stage seven: 609 PPO iterations from stage six,
-  r 0.5 -> 0.2 m with an overspeed cost, see README.md). Privileged inputs: simulation only.
+  Pipe teacher trained by tools/train/teacher.py (stage eight: 296 PPO iterations from stage seven,
+  r 0.2 m reached without obstacles and stuck episodes ended, see README.md). Privileged inputs:
+  simulation only.
 control_hz: 50
 
 joints: [FR_hip_joint, FR_thigh_joint, FR_calf_joint,

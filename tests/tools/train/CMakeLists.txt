@@ -17,7 +17,7 @@ set(BURROW_TRAIN_TESTS
   settle_episodes      # env.settle: a share starts from the controller's Stand stance; the eval settles all
   command_ramp         # env.command_accel: the speed command ramps up as the controller's shaper ramps it
   stuck_episodes       # env.stuck: no progress for its seconds ends a walking episode, terminal; resumes replay it
-  config               # `extends`: merged over the named file, errors name the file; stage seven = the shipped config
+  config               # `extends`: merged over the named file, errors name the file; stage eight = the shipped config
   rewards)             # the weighted total, and rewards.only_positive's clip at 0
 foreach(name ${BURROW_TRAIN_TESTS})
   add_test(NAME train_${name}

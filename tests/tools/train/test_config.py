@@ -97,18 +97,18 @@ class ShippedConfigsTest(unittest.TestCase):
     def test_every_config_loads(self):
         teachers = glob.glob(os.path.join(CONFIGS, "teacher*.yaml"))
         students = glob.glob(os.path.join(CONFIGS, "student*.yaml"))
-        self.assertGreaterEqual(len(teachers), 7)
+        self.assertGreaterEqual(len(teachers), 8)
         for path in teachers:
             config.load(path)
         for path in students:
             dagger.load_config(path)
 
-    def test_stage_seven_resolves_to_the_shipped_teachers_config(self):
-        """teacher_overspeed.yaml extends stages six, five, four and three: resolved, it is the run
-        config the shipped bundle records (what a rerun of the README's commands trains)."""
+    def test_stage_eight_resolves_to_the_shipped_teachers_config(self):
+        """teacher_stuck.yaml extends stages seven to three: resolved, it is the run config the
+        shipped bundle records (what a rerun of the README's commands trains)."""
         with open(os.path.join(support.REPO, "config", "policies", "go2_pipe_teacher", "config.yaml")) as f:
             shipped = config.complete(yaml.safe_load(f), "go2_pipe_teacher/config.yaml")
-        self.assertEqual(config.load(os.path.join(CONFIGS, "teacher_overspeed.yaml")), shipped)
+        self.assertEqual(config.load(os.path.join(CONFIGS, "teacher_stuck.yaml")), shipped)
 
 
 if __name__ == "__main__":
