@@ -121,6 +121,14 @@ def _export(module, args, path, input_names, output_names):
     torch.onnx.export(module, args, path, opset_version=14, input_names=input_names, output_names=output_names)
 
 
+def folded_description(text):
+    """`text` as the indented lines of a policy.yaml `description: >-` block. Lines break at spaces
+    only: YAML folds each line break back into a space, so a break after a hyphen (a path such as
+    /work/ci-clone) would come back as "ci- clone"."""
+    return "\n".join("  " + line for line in textwrap.wrap(text, 96, break_on_hyphens=False,
+                                                           break_long_words=False))
+
+
 def write_bundle(student, out_dir, name, description, depth_spec=DEPTH_SPEC):
     """Writes OUT_DIR/{encoder,head,actor}.onnx and policy.yaml for `student` (a Student). `depth_spec`
     (the `depth:` block) is DEPTH_SPEC but for tools/train's lower-resolution training camera."""
@@ -133,7 +141,7 @@ def write_bundle(student, out_dir, name, description, depth_spec=DEPTH_SPEC):
                 os.path.join(out_dir, "head.onnx"), ["latent", "proprio", "h_in"], ["depth_out", "h_out"])
         _export(student.actor, (torch.zeros(1, HISTORY, PROPRIO), torch.zeros(1, DEPTH_OUT)),
                 os.path.join(out_dir, "actor.onnx"), ["history", "depth_out"], ["actions"])
-    description = "\n".join("  " + line for line in textwrap.wrap(description, 96))
+    description = folded_description(description)
     with open(os.path.join(out_dir, "policy.yaml"), "w") as f:
         f.write(f"""\
 # Written by tools/pipe_student.py; format: docs/policy-bundles.md, depth: docs/depth.md.

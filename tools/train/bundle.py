@@ -6,11 +6,10 @@ mean what the blind walker's meant.
 """
 
 import os
-import textwrap
 
 import yaml
 
-from pipe_student import PROPRIO, PROPRIO_TERMS
+from pipe_student import PROPRIO, PROPRIO_TERMS, folded_description
 
 from . import config as config_module
 
@@ -69,7 +68,7 @@ def _flow(value):
 
 
 def write_policy_yaml(path, cfg, base, name, description, model_file):
-    description = "\n".join("  " + line for line in textwrap.wrap(description, 96))
+    description = folded_description(description)
     env = cfg["env"]
     joints = base["joints"]
     joint_lines = ",\n         ".join(", ".join(joints[i:i + 3]) for i in range(0, 12, 3))

@@ -15,6 +15,7 @@ import torch
 import yaml
 
 import support
+from pipe_student import folded_description
 from train import checkpoint, config, trainer
 
 
@@ -58,6 +59,12 @@ class InitialWeights(unittest.TestCase):
             description = " ".join(yaml.safe_load(f)["description"].split())
         self.assertIn(f"every network from {self.source}", description)
         self.assertNotIn("warm-started", description)
+
+    def test_a_description_folds_back_to_itself_hyphenated_paths_and_all(self):
+        text = ("Pipe teacher trained by tools/train/teacher.py (2 PPO iterations, every network from "
+                "/work/ci-clone4/build/tests/train/teacher_initial_weights/source-with-hyphens). " * 2)
+        folded = yaml.safe_load("description: >-\n" + folded_description(text.strip()))
+        self.assertEqual(folded["description"], text.strip())
 
     def test_networks_of_another_shape_name_the_key_and_the_checkpoint(self):
         cfg = copy.deepcopy(support.tiny_config())
