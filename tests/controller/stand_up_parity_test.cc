@@ -15,6 +15,7 @@
 #include "policy/bundle.h"
 #include "sim_bridge/batch_env.h"
 #include "tests/policy/probe_bundles.h"
+#include "tests/sim_bridge/batch_env_arrays.h"
 #include "tests/sim_bridge/shipped_scenarios.h"
 #include "tests/support/thrown_message.h"
 
@@ -24,23 +25,12 @@ namespace {
 const std::string kSource = BURROW_SOURCE_DIR;
 using common::kNumJoints;
 using policy::testing::Robot;
+using sim::testing::InputFloats;
+using sim::testing::WorldFloats;
 
 constexpr std::uint64_t kSeed = 300;  // burrow-eval's first trial seed: its spawn jitter
 constexpr double kPassiveS = 0.5;     // burrow-eval's remote asks for StandUp then
 constexpr double kStandS = 1.3;       // then Walk 1.3 s after Stand begins
-
-// World 0's values of a float32 array (one world: all of them).
-std::vector<float> Array(const sim::BatchEnv& env, const char* name) {
-  const auto* view = env.FindArray(name);
-  std::size_t count = 1;
-  for (const int n : view->shape) count *= static_cast<std::size_t>(n);
-  const float* data = static_cast<const float*>(view->data);
-  return {data, data + count};
-}
-
-float* Input(const sim::BatchEnv& env, const char* name) {
-  return static_cast<float*>(env.FindArray(name)->data);
-}
 
 sim::BatchOptions Options(const DeployConfig& config, bool stand_up) {
   sim::BatchOptions options;
@@ -61,7 +51,7 @@ sim::BatchOptions Options(const DeployConfig& config, bool stand_up) {
 common::RobotState StateOf(const sim::BatchEnv& env) {
   common::RobotState s;
   const auto copy = [&](const char* name, auto& out) {
-    const auto values = Array(env, name);
+    const auto values = WorldFloats(env, name, 0);
     std::copy_n(values.begin(), out.size(), out.begin());
   };
   copy("q", s.q);
@@ -107,8 +97,8 @@ TEST(StandUpParity, TheBatchEnvStandsUpAsTheControllerDoes) {
     cycle.Step(in, &command, &record);
     for (int j = 0; j < kNumJoints; ++j) {
       q_des[j] = static_cast<float>(command.q[j]);
-      Input(driven, "kp")[j] = static_cast<float>(command.kp[j]);
-      Input(driven, "kd")[j] = static_cast<float>(command.kd[j]);
+      InputFloats(driven, "kp")[j] = static_cast<float>(command.kp[j]);
+      InputFloats(driven, "kd")[j] = static_cast<float>(command.kd[j]);
       ASSERT_EQ(command.dq[j], 0.0);
       ASSERT_EQ(command.tau_ff[j], 0.0);
     }
@@ -117,14 +107,14 @@ TEST(StandUpParity, TheBatchEnvStandsUpAsTheControllerDoes) {
   }
   ASSERT_EQ(cycle.mode(), Mode::kStand);
   for (const char* name : {"q", "dq", "imu_quaternion", "imu_gyroscope", "progress"}) {
-    const auto a = Array(settled, name), b = Array(driven, name);
+    const auto a = WorldFloats(settled, name, 0), b = WorldFloats(driven, name, 0);
     for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], b[k], 1e-5) << name << "[" << k << "]";
   }
 
   // Held from the spawn instead: another stance (the fold splays the hips).
   sim::BatchEnv held(scenario, Options(config, false));
   held.Reset(0, kSeed, settle);
-  const auto a = Array(settled, "q"), h = Array(held, "q");
+  const auto a = WorldFloats(settled, "q", 0), h = WorldFloats(held, "q", 0);
   double most = 0.0;
   for (int j = 0; j < kNumJoints; ++j) most = std::max(most, std::fabs(static_cast<double>(a[j]) - h[j]));
   EXPECT_GT(most, 0.01);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "batch_env_arrays.h"
 #include "drivers/dds/state_conversion.h"
 #include "shipped_scenarios.h"
 #include "sim_bridge/privileged_observation.h"
@@ -22,6 +23,8 @@ namespace burrow::sim {
 namespace {
 
 using ::burrow::test_support::ThrownMessage;
+using testing::InputFloats;
+using testing::WorldFloats;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -38,11 +41,6 @@ EpisodeOverrides Level(double radius, int obstacles, std::optional<double> entra
 
 const float* Floats(const BatchEnv& env, const char* name) {
   return static_cast<const float*>(env.FindArray(name)->data);
-}
-float* InputFloats(BatchEnv& env, const char* name) {
-  const ArrayView* view = env.FindArray(name);
-  EXPECT_TRUE(view->writable) << name;
-  return static_cast<float*>(view->data);
 }
 const std::uint8_t* Bytes(const BatchEnv& env, const char* name) {
   return static_cast<const std::uint8_t*>(env.FindArray(name)->data);
@@ -70,19 +68,6 @@ std::string WorldBytes(const BatchEnv& env, int world) {
     bytes.append(static_cast<const char*>(view.data) + world * per_world, per_world);
   }
   return bytes;
-}
-
-// A float32 array's values of one world.
-std::vector<float> WorldFloats(const BatchEnv& env, const char* name, int world) {
-  const ArrayView* view = env.FindArray(name);
-  if (view == nullptr) {
-    ADD_FAILURE() << "no array " << name;
-    return {};
-  }
-  std::size_t per_world = 1;
-  for (const int extent : view->shape) per_world *= extent;
-  const float* first = static_cast<const float*>(view->data) + world * per_world;
-  return std::vector<float>(first, first + per_world);
 }
 
 std::string AllBytes(const BatchEnv& env) {
