@@ -442,44 +442,42 @@ void BatchEnv::Settle(World& w, double seconds) {
 }
 
 void BatchEnv::StandUp(World& w, MotorCommand posture, double hold_s) {
-  // burrow-controller's modes cycle by cycle (control_cycle.cc, ControlCycle::Step), `posture`
-  // carrying the Stand gains.
+  // burrow-controller's modes cycle by cycle (control_cycle.cc, ControlCycle::Step); each cycle
+  // sets `posture`'s q, kp and kd (its modes, dq and tau_ff are the settle command's).
   const BatchOptions::StandUp& up = options_.stand_up;
   SimRobot& robot = *w.robot;
   const auto& limits = robot.robot().limits();
   const common::JointVector& tuck = robot.robot().Pose(up.tuck_pose);
   const common::JointVector& stand = robot.robot().Pose(options_.settle_pose);
   const auto cycles = [this](double s) { return static_cast<int>(std::lround(s / control_period_)); };
-  const auto send = [&](const common::JointVector& q, double kp) {
+  const double kp = options_.settle_kp, kd = options_.settle_kd;
+  const auto send = [&](const common::JointVector& q, double cycle_kp, double cycle_kd) {
     for (int j = 0; j < kNumJoints; ++j) {
       posture.target.q[j] = static_cast<float>(q[j]);
-      posture.target.kp[j] = static_cast<float>(kp);
+      posture.target.kp[j] = static_cast<float>(cycle_kp);
+      posture.target.kd[j] = static_cast<float>(cycle_kd);
     }
     robot.SetCommand(posture);
     robot.Step(physics_steps_);
   };
-  const double kd = posture.target.kd[0];
-  posture.target.kd.fill(0.0);
   robot.ReadState(&w.state);
-  for (int k = 0; k < cycles(up.passive_s); ++k) send(w.state.q, 0.0);  // Passive: no torque
+  for (int k = 0; k < cycles(up.passive_s); ++k) send(w.state.q, 0.0, 0.0);  // Passive: no torque
   robot.ReadState(&w.state);
   common::JointVector measured;  // as the controller reads it, from LowState's float32
   for (int j = 0; j < kNumJoints; ++j) measured[j] = static_cast<float>(w.state.q[j]);
   common::JointVector target = measured;  // the previous cycle's, as sent
-  posture.target.kd.fill(kd);
   // One cycle of a move at progress s; whether the rate limit held a joint back. The controller
   // keeps a target with stiffness inside the joint limits.
   const auto cycle = [&](const common::JointVector& from, const common::JointVector& to, double s,
-                         double kp) {
+                         double cycle_kp) {
     const bool held_back = common::PostureStep(from, to, s, up.max_target_step, &target);
-    if (kp > 0.0) {
+    if (cycle_kp > 0.0) {
       for (int j = 0; j < kNumJoints; ++j)
         target[j] = common::InsideLimits(limits[j], up.joint_limit_margin, target[j]);
     }
-    send(target, kp);
+    send(target, cycle_kp, kd);
     return held_back;
   };
-  const double kp = options_.settle_kp;
   // StandUp: fold with the gains ramped up, then rise until the pose is reached.
   const int fold = cycles(up.tuck_s), rise = cycles(up.stand_up_s);
   for (int k = 0; k < fold; ++k) cycle(measured, tuck, static_cast<double>(k) / fold, kp * k / fold);

@@ -181,12 +181,12 @@ class TeacherEnv:
 
     def _stuck(self):
         """The walking worlds that made no stuck_distance of progress in the last stuck_steps (env.stuck)."""
+        if self.stuck_steps == 0:
+            return np.zeros(self.num_worlds, bool)
         progress = self.env.progress.astype(np.float64)
         moved = progress >= self.stuck_progress + self.stuck_distance
         self.stuck_progress[moved] = progress[moved]
         self.stuck_age[moved] = self.age[moved]
-        if self.stuck_steps == 0:
-            return np.zeros(self.num_worlds, bool)
         return (self.target_speed > 0) & (self.age - self.stuck_age >= self.stuck_steps)
 
     def _new_episodes(self, worlds, radius=None, obstacles=None):
